@@ -1,0 +1,78 @@
+cmake_minimum_required(VERSION 3.20...3.31)
+
+# Under scikit-build-core the name and version come from pyproject.toml (one place for each fact).
+if(SKBUILD_PROJECT_NAME)
+  project(${SKBUILD_PROJECT_NAME} VERSION ${SKBUILD_PROJECT_VERSION} LANGUAGES CXX)
+else()
+  project(sensorplan VERSION 0.1.0 LANGUAGES CXX)
+endif()
+
+option(SENSORPLAN_BUILD_TESTS "Build the GoogleTest suites (ctest)" ON)
+option(SENSORPLAN_BUILD_BENCH "Build the sensorplan_bench binary" ON)
+option(SENSORPLAN_BUILD_PYTHON "Build the sensorplan._core Python extension" OFF)
+option(SENSORPLAN_USE_OPENMP "Evaluate populations in parallel with OpenMP" ON)
+option(SENSORPLAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(Dependencies)
+include(CompilerWarnings)
+
+# The one library that does all numeric work; the extension, the tests and the bench link it.
+add_library(sensorplan_core STATIC
+  cpp/src/camera.cpp
+)
+target_include_directories(sensorplan_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
+set_target_properties(sensorplan_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(sensorplan_core
+  PUBLIC Eigen3::Eigen sensorplan::kdl sensorplan::urdfdom fcl assimp::assimp
+         $<TARGET_NAME_IF_EXISTS:OpenMP::OpenMP_CXX>)
+target_compile_definitions(sensorplan_core PUBLIC
+  $<$<BOOL:${SENSORPLAN_USE_OPENMP}>:SENSORPLAN_WITH_OPENMP=1>
+  SENSORPLAN_VERSION="${PROJECT_VERSION}")
+sensorplan_set_warnings(sensorplan_core)
+if(SENSORPLAN_SANITIZE)
+  target_compile_options(sensorplan_core PUBLIC -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                -fno-sanitize-recover=undefined)
+  target_link_options(sensorplan_core PUBLIC -fsanitize=address,undefined)
+endif()
+
+if(SENSORPLAN_BUILD_PYTHON)
+  find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(_core MODULE
+    cpp/bindings/module.cpp
+    cpp/bindings/errors.cpp
+  )
+  target_link_libraries(_core PRIVATE sensorplan_core)
+  sensorplan_set_warnings(_core)
+  install(TARGETS _core LIBRARY DESTINATION sensorplan COMPONENT python)
+endif()
+
+if(SENSORPLAN_BUILD_TESTS)
+  enable_testing()
+  set(SENSORPLAN_TEST_AREAS )
+  include(GoogleTest)
+  foreach(area ${SENSORPLAN_TEST_AREAS})
+    add_executable(test_${area} tests/cpp/test_${area}.cpp)
+    target_link_libraries(test_${area} PRIVATE sensorplan_core GTest::gtest_main)
+    target_compile_definitions(test_${area} PRIVATE
+      SENSORPLAN_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/python/sensorplan/data")
+    sensorplan_set_warnings(test_${area})
+    gtest_discover_tests(test_${area} DISCOVERY_MODE PRE_TEST)
+  endforeach()
+endif()
+
+if(SENSORPLAN_BUILD_BENCH)
+  add_executable(sensorplan_bench cpp/bench/sensorplan_bench.cpp)
+  target_link_libraries(sensorplan_bench PRIVATE sensorplan_core)
+  target_compile_definitions(sensorplan_bench PRIVATE
+    SENSORPLAN_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/python/sensorplan/data")
+  sensorplan_set_warnings(sensorplan_bench)
+endif()

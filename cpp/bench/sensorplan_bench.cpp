@@ -1,0 +1,7 @@
+// Standalone benchmark of sensorplan's C++ core; prints one JSON object.
+#include <iostream>
+
+int main() {
+  std::cout << "{}\n";
+  return 0;
+}

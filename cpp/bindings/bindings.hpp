@@ -1,0 +1,10 @@
+// One register_<area> per header of cpp/include/sensorplan, each in bind_<area>.cpp.
+#pragma once
+
+#include <pybind11/pybind11.h>
+
+namespace sensorplan::bindings {
+
+void register_errors(pybind11::module_& m);
+
+}  // namespace sensorplan::bindings

@@ -1,0 +1,13 @@
+#include "bindings.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "sensorplan's C++ core. Use the public API in the sensorplan package instead.";
+  m.attr("__version__") = SENSORPLAN_VERSION;
+#ifdef SENSORPLAN_WITH_OPENMP
+  m.attr("with_openmp") = true;
+#else
+  m.attr("with_openmp") = false;
+#endif
+  using namespace sensorplan::bindings;
+  register_errors(m);
+}

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Installs everything sensorplan needs on a fresh Debian 12 machine: the system packages (only those
+# missing), a virtual environment in .venv and the package itself. Safe to run again: it only does
+# what is not done yet, and rebuilds incrementally.
+#   scripts/setup.sh            the package
+#   scripts/setup.sh --dev      plus the test and benchmark dependencies, and the C++ tests and bench
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+dev=0
+[ "${1:-}" = "--dev" ] && dev=1
+
+apt_packages=(build-essential cmake pkg-config liborocos-kdl-dev liburdfdom-dev libfcl-dev
+              libeigen3-dev libassimp-dev libgtest-dev)
+missing=()
+for p in "${apt_packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+python3 -c "import venv, ensurepip" 2>/dev/null || missing+=(python3-venv)
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing Debian packages: ${missing[*]}"
+  sudo=""; [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+[ -x .venv/bin/python ] || python3 -m venv .venv
+.venv/bin/python -m pip install -q --upgrade pip
+export CMAKE_BUILD_PARALLEL_LEVEL="${CMAKE_BUILD_PARALLEL_LEVEL:-2}"
+if [ $dev -eq 1 ]; then
+  # One CMake build serves the wheel, the C++ tests and the bench: tests and bench are built in the
+  # same tree but stay out of the wheel (install.components = python).
+  .venv/bin/python -m pip install -q ".[test,bench]" \
+    -Cbuild-dir=build/dev \
+    -Ccmake.define.SENSORPLAN_BUILD_TESTS=ON -Ccmake.define.SENSORPLAN_BUILD_BENCH=ON
+else
+  .venv/bin/python -m pip install -q .
+fi
+echo "setup: done. Activate with: source .venv/bin/activate"
