@@ -97,7 +97,8 @@ def features() -> np.ndarray:
     face([(x, y, BASE_TOP) for x, y in ((-0.065, -0.055), (-0.065, 0.0), (-0.065, 0.055), (-0.02, -0.06),
                                          (-0.02, 0.06), (0.03, -0.055), (0.03, 0.0), (0.03, 0.055))], up)
     face([(x, -0.08, 0.025) for x in (-0.06, -0.02, 0.02, 0.04)], minus_y)  # front face of the base
-    face([(x, y, POCKET_FLOOR) for x in (-0.03, 0.0) for y in (-0.015, 0.015)], up)  # pocket floor
+    # The pocket floor, toward its far corner (-x, +y): seen over the near walls from up, +x and -y.
+    face([(x, y, POCKET_FLOOR) for x in (-0.03, -0.015) for y in (0.005, 0.02)], up)
     face([(-0.04, y, 0.035) for y in (-0.015, 0.015)], plus_x)  # pocket wall facing +x
     face([(x, 0.03, 0.035) for x in (-0.025, -0.005)], minus_y)  # pocket wall facing -y
     face([(0.05, y, 0.0375) for y in (-0.05, 0.0, 0.05)], plus_x)  # the riser of the step

@@ -12,3 +12,7 @@ from . import _core
 __version__: str = _core.__version__
 
 __all__ = ["__version__"]
+
+from .scene import Box, Environment, Features, Mesh, Scene, bundled_object, bundled_objects
+
+__all__ += ["Box", "Environment", "Features", "Mesh", "Scene", "bundled_object", "bundled_objects"]
