@@ -573,6 +573,13 @@ std::optional<RobotContact> RobotCollision::first_contact(const std::vector<Eige
       }
     }
   }
+  // FCL reports surface crossings only: a shape wholly inside the object touches none of its
+  // triangles. Its origin inside the object's box is rare, so the parity test costs little overall.
+  for (std::size_t k = 0; k < shapes_.size(); ++k) {
+    const Shape& s = shapes_[k];
+    const Eigen::Vector3d centre = base_pose_ * link_frames[static_cast<std::size_t>(s.link)] * s.origin.translation();
+    if (object_.contains(centre)) return RobotContact{static_cast<int>(k), s.link_name, "object"};
+  }
   return std::nullopt;
 }
 

@@ -555,6 +555,12 @@ TEST(RobotCollision, HandBuiltShapes) {
   const auto on_upright = std::vector<Eigen::Isometry3d>{base, at(Vector3d(0, 0, 0.5)), at(Vector3d(0.55, 0, 0.12))};
   ASSERT_TRUE(robot.first_contact(on_upright).has_value());
   EXPECT_EQ(robot.first_contact(on_upright)->obstacle, "object");
+  // Wholly inside the foot (world (0.1, 0, 0.02), radius 1 cm < 2 cm from every face): no surface
+  // crossing, still a collision.
+  const sp::RobotCollision small({shape(Kind::Sphere, Vector3d(0.01, 0, 0), 1)}, 2, scene);
+  EXPECT_FALSE(small.in_collision({base, at(Vector3d(0.1, 0, 0.1))}));
+  ASSERT_TRUE(small.first_contact({base, at(Vector3d(0.1, 0, 0.02))}).has_value());
+  EXPECT_EQ(small.first_contact({base, at(Vector3d(0.1, 0, 0.02))})->obstacle, "object");
   // Without the base's table allowance, the base touches the table.
   sp::RobotCollisionOptions strict;
   strict.table_contact_links = {};

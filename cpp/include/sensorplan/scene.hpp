@@ -204,7 +204,9 @@ class RobotCollision {
   int num_shapes() const { return static_cast<int>(shapes_.size()); }
   int num_links() const { return num_links_; }
   const Eigen::Isometry3d& base_pose() const { return base_pose_; }
-  // Throws InvalidArgument unless there are num_links() frames.
+  // Each shape against the object (its surface, then whether the shape's centre is inside it, since
+  // FCL sees surface crossings only) and the environment's solids; the table is skipped for the
+  // table_contact_links. Throws InvalidArgument unless there are num_links() frames.
   bool in_collision(const std::vector<Eigen::Isometry3d>& link_frames) const;
   std::optional<RobotContact> first_contact(const std::vector<Eigen::Isometry3d>& link_frames) const;
 
