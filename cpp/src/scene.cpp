@@ -1,5 +1,6 @@
 #include "sensorplan/scene.hpp"
 
+#include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
@@ -163,6 +164,9 @@ Mesh Mesh::load(const std::string& path, const Eigen::Vector3d& scale) {
   Assimp::Importer importer;
   // Points and lines are dropped; node transforms (DAE) are baked into the vertices.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  // assimp turns Z-up COLLADA files to Y-up by default; robot meshes (URDF, ROS) are Z-up as written.
+  // The file's unit (<unit meter=...>) is still applied.
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   const aiScene* scene = importer.ReadFile(
       path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
                 aiProcess_PreTransformVertices);

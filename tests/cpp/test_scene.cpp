@@ -256,6 +256,35 @@ TEST(Mesh, LoadsObjAndStlWithTheSameGeometry) {
   EXPECT_TRUE(b.bounds().max().isApprox(Vector3d(2, 2, 2)));
 }
 
+TEST(Mesh, LoadsPlyAndColladaZUpInMillimetres) {
+  const sp::Mesh ply = sp::Mesh::load(temp_file("tri.ply",
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n2 0 0\n0 1 0\n3 0 1 2\n"));
+  EXPECT_EQ(ply.num_triangles(), 1);
+  EXPECT_NEAR(ply.surface_area(), 1.0, 1e-12);
+  // A right triangle in the z = 100 mm plane, Z up: read in metres, not turned to Y up.
+  const std::string dae = R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="millimeter" meter="0.001"/><up_axis>Z_UP</up_axis></asset>
+  <library_geometries><geometry id="g"><mesh>
+    <source id="p"><float_array id="pa" count="9">0 0 100 200 0 100 0 300 100</float_array>
+      <technique_common><accessor source="#pa" count="3" stride="3">
+        <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+      </accessor></technique_common></source>
+    <vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+    <triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>
+  </mesh></geometry></library_geometries>
+  <library_visual_scenes><visual_scene id="s"><node id="n">
+    <instance_geometry url="#g"/></node></visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>
+)";
+  const sp::Mesh collada = sp::Mesh::load(temp_file("tri.dae", dae));
+  ASSERT_EQ(collada.num_triangles(), 1);
+  EXPECT_TRUE(collada.bounds().min().isApprox(Vector3d(0, 0, 0.1), 1e-6)) << collada.bounds().min().transpose();
+  EXPECT_TRUE(collada.bounds().max().isApprox(Vector3d(0.2, 0.3, 0.1), 1e-6)) << collada.bounds().max().transpose();
+}
+
 TEST(Mesh, LoadErrorsNameTheFile) {
   expect_throw_containing([] { sp::Mesh::load("/nonexistent/part.stl"); }, "/nonexistent/part.stl");
   EXPECT_THROW(sp::Mesh::load("/nonexistent/part.stl"), sp::FileNotFound);
