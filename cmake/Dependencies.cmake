@@ -28,7 +28,7 @@ if(NOT urdfdom_FOUND OR NOT TARGET urdfdom::urdfdom_model)
   sensorplan_missing("urdfdom" liburdfdom-dev)
 endif()
 add_library(sensorplan::urdfdom INTERFACE IMPORTED)
-target_link_libraries(sensorplan::urdfdom INTERFACE urdfdom::urdfdom_model)
+target_link_libraries(sensorplan::urdfdom INTERFACE urdfdom::urdfdom_model ${console_bridge_LIBRARIES})
 target_include_directories(sensorplan::urdfdom INTERFACE ${urdfdom_INCLUDE_DIRS})
 
 find_package(fcl 0.6 CONFIG QUIET)

@@ -6,5 +6,6 @@
 namespace sensorplan::bindings {
 
 void register_errors(pybind11::module_& m);
+void register_kinematics(pybind11::module_& m);
 
 }  // namespace sensorplan::bindings

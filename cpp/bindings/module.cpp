@@ -10,4 +10,5 @@ PYBIND11_MODULE(_core, m) {
 #endif
   using namespace sensorplan::bindings;
   register_errors(m);
+  register_kinematics(m);
 }

@@ -1,0 +1,490 @@
+#include "sensorplan/kinematics.hpp"
+
+#include <console_bridge/console.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainiksolverpos_lma.hpp>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <urdf_parser/urdf_parser.h>
+
+#include "sensorplan/errors.hpp"
+
+namespace sensorplan {
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------------
+// Conversions
+
+KDL::Vector to_kdl(const urdf::Vector3& v) { return {v.x, v.y, v.z}; }
+
+KDL::Frame to_kdl(const urdf::Pose& p) {
+  return {KDL::Rotation::Quaternion(p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w), to_kdl(p.position)};
+}
+
+Eigen::Isometry3d to_eigen(const KDL::Frame& f) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) t.linear()(r, c) = f.M(r, c);
+    t.translation()(r) = f.p(r);
+  }
+  return t;
+}
+
+Eigen::Isometry3d to_eigen(const urdf::Pose& p) { return to_eigen(to_kdl(p)); }
+
+KDL::Frame to_kdl(const Eigen::Isometry3d& t) {
+  const Eigen::Matrix3d& R = t.linear();
+  return {KDL::Rotation(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)),
+          KDL::Vector(t.translation().x(), t.translation().y(), t.translation().z())};
+}
+
+// urdfdom reports parse errors through console_bridge and returns null. Collect them during one parse
+// so the exception can say what was wrong. console_bridge's handler is global: serialise parses.
+class CollectingHandler : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) messages_ << (messages_.tellp() > 0 ? "; " : "") << text;
+  }
+  std::string text() const { return messages_.str(); }
+
+ private:
+  std::ostringstream messages_;
+};
+
+urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const std::string& source) {
+  static std::mutex parse_mutex;
+  std::lock_guard<std::mutex> lock(parse_mutex);
+  CollectingHandler handler;
+  console_bridge::useOutputHandler(&handler);
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(xml);
+  } catch (const std::exception& e) {
+    console_bridge::restorePreviousOutputHandler();
+    SENSORPLAN_THROW(ParseError, source, ": malformed URDF: ", e.what());
+  }
+  console_bridge::restorePreviousOutputHandler();
+  if (!model) {
+    const std::string why = handler.text();
+    SENSORPLAN_THROW(ParseError, source, ": malformed URDF: ", why.empty() ? "urdfdom could not parse it" : why);
+  }
+  return model;
+}
+
+const char* joint_type_name(int type) {
+  switch (type) {
+    case urdf::Joint::FLOATING: return "floating";
+    case urdf::Joint::PLANAR: return "planar";
+    default: return "unknown";
+  }
+}
+
+std::string resolve_mesh_path(const std::string& filename, const std::string& mesh_dir, const std::string& source,
+                              const std::string& link) {
+  namespace fs = std::filesystem;
+  std::string name = filename;
+  for (const char* scheme : {"file://", "package://"}) {
+    if (name.rfind(scheme, 0) == 0) name = name.substr(std::string(scheme).size());
+  }
+  fs::path p(name);
+  if (p.is_relative()) p = fs::path(mesh_dir) / p;
+  if (!fs::exists(p)) {
+    SENSORPLAN_THROW(FileNotFound, source, ": link '", link, "': collision mesh '", filename, "' not found (looked at ",
+                     p.string(), ")");
+  }
+  return fs::absolute(p).string();
+}
+
+void append_collision_shapes(const urdf::Link& link, int link_index, const std::string& mesh_dir,
+                             const std::string& source, std::vector<CollisionShape>& out) {
+  for (const auto& collision : link.collision_array) {
+    if (!collision || !collision->geometry) continue;
+    CollisionShape shape;
+    shape.link = link_index;
+    shape.link_name = link.name;
+    shape.origin = to_eigen(collision->origin);
+    const auto& g = *collision->geometry;
+    switch (g.type) {
+      case urdf::Geometry::BOX: {
+        const auto& box = static_cast<const urdf::Box&>(g);
+        shape.kind = CollisionShape::Kind::Box;
+        shape.size = {box.dim.x, box.dim.y, box.dim.z};
+        break;
+      }
+      case urdf::Geometry::CYLINDER: {
+        const auto& cyl = static_cast<const urdf::Cylinder&>(g);
+        shape.kind = CollisionShape::Kind::Cylinder;
+        shape.size = {cyl.radius, cyl.length, 0.0};
+        break;
+      }
+      case urdf::Geometry::SPHERE: {
+        const auto& sphere = static_cast<const urdf::Sphere&>(g);
+        shape.kind = CollisionShape::Kind::Sphere;
+        shape.size = {sphere.radius, 0.0, 0.0};
+        break;
+      }
+      case urdf::Geometry::MESH: {
+        const auto& mesh = static_cast<const urdf::Mesh&>(g);
+        shape.kind = CollisionShape::Kind::Mesh;
+        shape.size = {mesh.scale.x, mesh.scale.y, mesh.scale.z};
+        shape.mesh_path = resolve_mesh_path(mesh.filename, mesh_dir, source, link.name);
+        break;
+      }
+    }
+    if (!shape.size.allFinite() || (shape.kind != CollisionShape::Kind::Mesh && shape.size.maxCoeff() <= 0.0)) {
+      SENSORPLAN_THROW(ParseError, source, ": link '", link.name, "': collision geometry has non-positive size");
+    }
+    out.push_back(std::move(shape));
+  }
+}
+
+// Wraps a revolute angle by multiples of 2 pi into [lo, hi], choosing the candidate nearest to `near`.
+// Returns false when no multiple lands inside the limits.
+bool wrap_into_limits(double& q, double lo, double hi, double near) {
+  constexpr double two_pi = 2.0 * M_PI;
+  double candidate = lo + std::fmod(std::fmod(q - lo, two_pi) + two_pi, two_pi);
+  bool found = false;
+  double best = q;
+  for (; candidate <= hi + 1e-12; candidate += two_pi) {
+    if (!found || std::abs(candidate - near) < std::abs(best - near)) best = candidate;
+    found = true;
+  }
+  if (found) q = std::min(std::max(best, lo), hi);
+  return found;
+}
+
+Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& z) {
+  Eigen::Vector3d x = z.cross(std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY());
+  return x.normalized();
+}
+
+}  // namespace
+
+// -----------------------------------------------------------------------------------------------------
+// Robot
+
+Robot::Robot(const Robot& other)
+    : chain_(other.chain_),
+      joint_names_(other.joint_names_),
+      joint_types_(other.joint_types_),
+      lower_(other.lower_),
+      upper_(other.upper_),
+      max_velocity_(other.max_velocity_),
+      base_link_(other.base_link_),
+      tip_link_(other.tip_link_),
+      urdf_path_(other.urdf_path_),
+      link_names_(other.link_names_),
+      collision_shapes_(other.collision_shapes_) {}
+
+Robot& Robot::operator=(const Robot& other) {
+  if (this != &other) {
+    Robot copy(other);
+    *this = std::move(copy);
+  }
+  return *this;
+}
+
+Robot::Robot(Robot&&) noexcept = default;
+Robot& Robot::operator=(Robot&&) noexcept = default;
+Robot::~Robot() = default;
+
+Robot Robot::from_urdf_file(const std::string& path, const std::string& base_link, const std::string& tip_link) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) SENSORPLAN_THROW(FileNotFound, path, ": URDF file not found");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) SENSORPLAN_THROW(FileNotFound, path, ": URDF file cannot be read");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string dir = fs::absolute(fs::path(path)).parent_path().string();
+  Robot robot = from_urdf_string(buffer.str(), base_link, tip_link, path, dir);
+  robot.urdf_path_ = fs::absolute(fs::path(path)).string();
+  return robot;
+}
+
+Robot Robot::from_urdf_string(const std::string& xml, const std::string& base_link, const std::string& tip_link,
+                              const std::string& source, const std::string& mesh_dir) {
+  const auto model = parse_urdf(xml, source);
+  const auto root = model->getRoot();
+  if (!root) SENSORPLAN_THROW(ParseError, source, ": URDF has no root link");
+
+  const std::string base = base_link.empty() ? root->name : base_link;
+  std::string tip = tip_link;
+  if (tip.empty()) {
+    // The single leaf below the base: a serial robot has exactly one.
+    auto link = model->getLink(base);
+    while (link && link->child_links.size() == 1) link = link->child_links.front();
+    if (!link || !link->child_links.empty()) {
+      SENSORPLAN_THROW(InvalidArgument, source, ": the tree branches below '", base, "'; name the tip_link");
+    }
+    tip = link->name;
+  }
+  if (!model->getLink(base)) SENSORPLAN_THROW(InvalidArgument, source, ": base_link '", base, "' is not a link of the URDF");
+  if (!model->getLink(tip)) SENSORPLAN_THROW(InvalidArgument, source, ": tip_link '", tip, "' is not a link of the URDF");
+
+  // Walk from the tip up to the base, then build the chain top-down (as kdl_parser does).
+  std::vector<urdf::JointConstSharedPtr> joints;
+  for (auto link = model->getLink(tip); link->name != base;) {
+    const auto joint = link->parent_joint;
+    if (!joint) {
+      SENSORPLAN_THROW(InvalidArgument, source, ": tip_link '", tip, "' is not below base_link '", base, "'");
+    }
+    joints.push_back(joint);
+    link = model->getLink(joint->parent_link_name);
+  }
+  std::reverse(joints.begin(), joints.end());
+
+  Robot robot;
+  robot.base_link_ = base;
+  robot.tip_link_ = tip;
+  robot.link_names_.push_back(base);
+  append_collision_shapes(*model->getLink(base), 0, mesh_dir, source, robot.collision_shapes_);
+  std::vector<double> lower, upper, velocity;
+  for (const auto& joint : joints) {
+    const std::string& name = joint->name;
+    if (joint->type == urdf::Joint::FLOATING || joint->type == urdf::Joint::PLANAR ||
+        joint->type == urdf::Joint::UNKNOWN) {
+      SENSORPLAN_THROW(InvalidArgument, source, ": joint '", name, "' is ", joint_type_name(joint->type),
+                       "; only revolute, continuous, prismatic and fixed joints are supported");
+    }
+    if (joint->mimic) {
+      SENSORPLAN_THROW(InvalidArgument, source, ": joint '", name, "' is a mimic joint, which is not supported");
+    }
+    const KDL::Frame origin = to_kdl(joint->parent_to_joint_origin_transform);
+    KDL::Joint kdl_joint(name, KDL::Joint::None);
+    if (joint->type != urdf::Joint::FIXED) {
+      KDL::Vector axis = to_kdl(joint->axis);
+      const double norm = axis.Norm();
+      if (!(norm > 1e-12) || !std::isfinite(norm)) {
+        SENSORPLAN_THROW(InvalidArgument, source, ": joint '", name, "' has a zero or invalid axis");
+      }
+      axis = axis / norm;  // URDF allows unnormalised axes; KDL's joint pose assumes unit ones
+      const bool prismatic = joint->type == urdf::Joint::PRISMATIC;
+      kdl_joint = KDL::Joint(name, origin.p, origin.M * axis, prismatic ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
+      const auto& limits = joint->limits;
+      double lo = -M_PI, hi = M_PI, vmax = std::numeric_limits<double>::infinity();
+      if (joint->type == urdf::Joint::CONTINUOUS) {
+        robot.joint_types_.push_back(JointType::Continuous);
+      } else {
+        if (!limits) SENSORPLAN_THROW(InvalidArgument, source, ": joint '", name, "' has no <limit> element");
+        lo = limits->lower;
+        hi = limits->upper;
+        // urdfdom reads a missing lower or upper attribute as 0, so an empty range means it was left out.
+        if (!(lo < hi)) {
+          SENSORPLAN_THROW(InvalidArgument, source, ": joint '", name, "' has lower limit ", lo,
+                           " not below upper limit ", hi, " (a missing lower/upper attribute reads as 0)");
+        }
+        robot.joint_types_.push_back(prismatic ? JointType::Prismatic : JointType::Revolute);
+      }
+      if (limits && limits->velocity > 0.0) vmax = limits->velocity;
+      robot.joint_names_.push_back(name);
+      lower.push_back(lo);
+      upper.push_back(hi);
+      velocity.push_back(vmax);
+    }
+    robot.chain_.addSegment(KDL::Segment(joint->child_link_name, kdl_joint, origin));
+    robot.link_names_.push_back(joint->child_link_name);
+    append_collision_shapes(*model->getLink(joint->child_link_name), static_cast<int>(robot.link_names_.size()) - 1,
+                            mesh_dir, source, robot.collision_shapes_);
+  }
+  if (robot.joint_names_.empty()) {
+    SENSORPLAN_THROW(InvalidArgument, source, ": no movable joint between '", base, "' and '", tip, "'");
+  }
+  robot.lower_ = Eigen::Map<Eigen::VectorXd>(lower.data(), lower.size());
+  robot.upper_ = Eigen::Map<Eigen::VectorXd>(upper.data(), upper.size());
+  robot.max_velocity_ = Eigen::Map<Eigen::VectorXd>(velocity.data(), velocity.size());
+  return robot;
+}
+
+Robot Robot::from_dh(const std::vector<DhRow>& rows, const Eigen::Isometry3d& tool) {
+  if (rows.empty()) SENSORPLAN_THROW(InvalidArgument, "DH table: at least one row is needed");
+  if (!tool.matrix().allFinite()) SENSORPLAN_THROW(InvalidArgument, "DH table: the tool transform must be finite");
+  Robot robot;
+  robot.base_link_ = "base_link";
+  robot.tip_link_ = "tool";
+  robot.link_names_.push_back(robot.base_link_);
+  const int n = static_cast<int>(rows.size());
+  robot.lower_.resize(n);
+  robot.upper_.resize(n);
+  robot.max_velocity_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const DhRow& r = rows[i];
+    const std::string where = "DH table row " + std::to_string(i + 1) + ": ";
+    for (double v : {r.a, r.alpha, r.d, r.theta_offset}) {
+      if (!std::isfinite(v)) SENSORPLAN_THROW(InvalidArgument, where, "a, alpha, d and theta_offset must be finite");
+    }
+    if (!(r.lower < r.upper)) SENSORPLAN_THROW(InvalidArgument, where, "lower limit must be below upper limit");
+    if (!(r.max_velocity > 0.0)) SENSORPLAN_THROW(InvalidArgument, where, "max_velocity must be > 0");
+    const std::string joint = "joint_" + std::to_string(i + 1);
+    // Standard DH: T_i = Rz(q_i + offset) Tz(d) Tx(a) Rx(alpha); KDL's Frame::DH is exactly that.
+    robot.chain_.addSegment(KDL::Segment("link_" + std::to_string(i + 1), KDL::Joint(joint, KDL::Joint::RotZ),
+                                         KDL::Frame::DH(r.a, r.alpha, r.d, r.theta_offset)));
+    robot.link_names_.push_back("link_" + std::to_string(i + 1));
+    robot.joint_names_.push_back(joint);
+    robot.joint_types_.push_back(JointType::Revolute);
+    robot.lower_[i] = r.lower;
+    robot.upper_[i] = r.upper;
+    robot.max_velocity_[i] = r.max_velocity;
+  }
+  robot.chain_.addSegment(KDL::Segment(robot.tip_link_, KDL::Joint("tool_mount", KDL::Joint::None), to_kdl(tool)));
+  robot.link_names_.push_back(robot.tip_link_);
+  return robot;
+}
+
+void Robot::check_configuration(const Eigen::VectorXd& q) const {
+  if (q.size() != dof()) {
+    SENSORPLAN_THROW(InvalidArgument, "joint configuration has ", q.size(), " values, the robot has ", dof(), " joints");
+  }
+  if (!q.allFinite()) SENSORPLAN_THROW(InvalidArgument, "joint configuration must be finite (got NaN or inf)");
+}
+
+bool Robot::within_limits(const Eigen::VectorXd& q, double tolerance) const {
+  return q.size() == dof() && ((q.array() >= lower_.array() - tolerance) && (q.array() <= upper_.array() + tolerance)).all();
+}
+
+Eigen::Isometry3d Robot::fk(const Eigen::VectorXd& q) const {
+  check_configuration(q);
+  std::lock_guard<std::mutex> lock(*fk_mutex_);
+  KDL::ChainFkSolverPos_recursive solver(chain_);
+  KDL::JntArray jq(dof());
+  jq.data = q;
+  KDL::Frame f;
+  solver.JntToCart(jq, f);
+  return to_eigen(f);
+}
+
+// -----------------------------------------------------------------------------------------------------
+// KinematicsSolver
+
+struct KinematicsSolver::Impl {
+  KDL::Chain chain;     // private copy: KDL joints cache their last pose
+  KDL::Chain aligned;   // [fixed alignment segment] + chain, for the free-roll IK
+  KDL::ChainFkSolverPos_recursive fk;
+  KDL::ChainIkSolverPos_LMA ik_free_roll;
+  KDL::ChainIkSolverPos_LMA ik_full;
+  KDL::JntArray q_in, q_out;
+  std::mt19937_64 rng;
+
+  static KDL::Chain make_aligned(const KDL::Chain& c) {
+    KDL::Chain a;
+    a.addSegment(KDL::Segment("alignment", KDL::Joint("alignment", KDL::Joint::None), KDL::Frame::Identity()));
+    a.addChain(c);
+    return a;
+  }
+
+  Impl(const Robot& robot, const IkOptions& o)
+      : chain(robot.chain_),
+        aligned(make_aligned(robot.chain_)),
+        fk(chain),
+        // Free roll: the task frame's z is the goal's optical axis, so weight 0 on the rotation about
+        // z leaves the roll to the solver (a 5-DOF task). Position in m, rotation in rad, weighted 1:1.
+        ik_free_roll(aligned, (Eigen::Matrix<double, 6, 1>() << 1, 1, 1, 1, 1, 0).finished(), 1e-10, o.max_iterations),
+        ik_full(aligned, (Eigen::Matrix<double, 6, 1>() << 1, 1, 1, 1, 1, 1).finished(), 1e-10, o.max_iterations),
+        q_in(robot.dof()),
+        q_out(robot.dof()) {}
+};
+
+KinematicsSolver::KinematicsSolver(const Robot& robot, const IkOptions& options)
+    : robot_(&robot), options_(options), impl_(std::make_unique<Impl>(robot, options)) {}
+
+KinematicsSolver::~KinematicsSolver() = default;
+
+Eigen::Isometry3d KinematicsSolver::fk(const Eigen::VectorXd& q) {
+  robot_->check_configuration(q);
+  impl_->q_in.data = q;
+  KDL::Frame f;
+  impl_->fk.JntToCart(impl_->q_in, f);
+  return to_eigen(f);
+}
+
+void KinematicsSolver::link_frames(const Eigen::VectorXd& q, std::vector<Eigen::Isometry3d>& frames) {
+  robot_->check_configuration(q);
+  const auto& segments = impl_->chain.segments;
+  frames.resize(segments.size() + 1);
+  KDL::Frame f = KDL::Frame::Identity();
+  frames[0] = Eigen::Isometry3d::Identity();
+  int j = 0;
+  for (std::size_t s = 0; s < segments.size(); ++s) {
+    const auto& seg = segments[s];
+    const bool moves = seg.getJoint().getType() != KDL::Joint::None;
+    f = f * seg.pose(moves ? q[j++] : 0.0);
+    frames[s + 1] = to_eigen(f);
+  }
+}
+
+std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goal, const Eigen::VectorXd& seed,
+                                                    bool free_roll) {
+  last_attempts_ = 0;
+  robot_->check_configuration(seed);
+  if (!goal.matrix().allFinite()) SENSORPLAN_THROW(InvalidArgument, "IK goal pose must be finite");
+  const Eigen::Vector3d goal_z = goal.linear().col(2).normalized();
+  const Eigen::VectorXd& lo = robot_->lower();
+  const Eigen::VectorXd& hi = robot_->upper();
+  const auto& types = robot_->joint_types();
+  const int n = robot_->dof();
+
+  // The task frame B': z along the goal's optical axis. Rotations about it are free.
+  Eigen::Matrix3d R_base_task;
+  if (free_roll) {
+    const Eigen::Vector3d x = any_perpendicular(goal_z);
+    R_base_task << x, goal_z.cross(x), goal_z;
+  } else {
+    R_base_task.setIdentity();
+  }
+  Eigen::Isometry3d T_task_base = Eigen::Isometry3d::Identity();
+  T_task_base.linear() = R_base_task.transpose();
+  impl_->aligned.segments[0] = KDL::Segment("alignment", KDL::Joint("alignment", KDL::Joint::None), to_kdl(T_task_base));
+  KDL::ChainIkSolverPos_LMA& solver = free_roll ? impl_->ik_free_roll : impl_->ik_full;
+
+  impl_->rng.seed(options_.restart_seed);  // each call is a pure function of its arguments
+  Eigen::VectorXd start = seed;
+  for (int attempt = 0; attempt <= options_.restarts; ++attempt) {
+    ++last_attempts_;
+    if (attempt > 0) {
+      for (int j = 0; j < n; ++j) start[j] = std::uniform_real_distribution<double>(lo[j], hi[j])(impl_->rng);
+    }
+    // Give the goal the roll of the start pose, so the rotation error seen by the solver is small and
+    // lies off the free axis; weight 0 then makes the roll genuinely free.
+    Eigen::Isometry3d target = goal;
+    if (free_roll) {
+      const Eigen::Vector3d start_x = fk(start).linear().col(0);
+      Eigen::Vector3d x = start_x - start_x.dot(goal_z) * goal_z;
+      x = x.norm() > 1e-9 ? x.normalized() : any_perpendicular(goal_z);
+      target.linear() << x, goal_z.cross(x), goal_z;
+    }
+    impl_->q_in.data = start;
+    // The solver's return code is not trusted either way: the result is checked below.
+    solver.CartToJnt(impl_->q_in, to_kdl(T_task_base * target), impl_->q_out);
+    Eigen::VectorXd q = impl_->q_out.data;
+    bool inside = q.allFinite();
+    for (int j = 0; inside && j < n; ++j) {
+      if (types[j] == JointType::Prismatic) {
+        inside = q[j] >= lo[j] && q[j] <= hi[j];
+      } else {
+        inside = wrap_into_limits(q[j], lo[j], hi[j], seed[j]);
+      }
+    }
+    if (!inside) continue;
+    // Accept on the task's own terms, measured independently of the solver's stopping rule.
+    const Eigen::Isometry3d reached = fk(q);
+    const double position_error = (reached.translation() - goal.translation()).norm();
+    const Eigen::Vector3d reached_z = reached.linear().col(2);
+    const double axis_error = std::atan2(reached_z.cross(goal_z).norm(), reached_z.dot(goal_z));
+    bool ok = position_error <= options_.position_tolerance && axis_error <= options_.axis_tolerance;
+    if (ok && !free_roll) {
+      const Eigen::AngleAxisd err(reached.linear().transpose() * goal.linear());
+      ok = std::abs(err.angle()) <= options_.axis_tolerance;
+    }
+    if (ok) return q;
+  }
+  return std::nullopt;
+}
+
+}  // namespace sensorplan
