@@ -1,7 +1,102 @@
-// Standalone benchmark of sensorplan's C++ core; prints one JSON object.
+// Standalone benchmark of sensorplan's C++ core, single thread unless stated; prints one JSON object.
+//   sensorplan_bench [DATA_DIR]     DATA_DIR defaults to the source tree's python/sensorplan/data
+// Each section is a function returning a JSON fragment; main() joins them.
+#include <algorithm>
+#include <chrono>
 #include <iostream>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
 
-int main() {
-  std::cout << "{}\n";
+#include "sensorplan/kinematics.hpp"
+
+using namespace sensorplan;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+Eigen::VectorXd random_configuration(const Robot& robot, std::mt19937_64& rng) {
+  Eigen::VectorXd q(robot.dof());
+  for (int j = 0; j < robot.dof(); ++j) q[j] = std::uniform_real_distribution<double>(robot.lower()[j], robot.upper()[j])(rng);
+  return q;
+}
+
+// ---- kinematics ---------------------------------------------------------------------------------
+std::string bench_kinematics(const std::string& data_dir) {
+  std::ostringstream out;
+  out << "\"kinematics\": {";
+  bool first = true;
+  for (const char* name : {"puma560", "ur5"}) {
+    const Robot robot = Robot::from_urdf_file(data_dir + "/robots/" + name + ".urdf", "base_link", "camera_optical_frame");
+    KinematicsSolver solver(robot);
+    std::mt19937_64 rng(1);
+    const int n = 2000;
+    std::vector<Eigen::VectorXd> qs;
+    std::vector<Eigen::Isometry3d> goals;
+    std::uniform_real_distribution<double> roll(-M_PI, M_PI);
+    for (int k = 0; k < n; ++k) {
+      qs.push_back(random_configuration(robot, rng));
+      Eigen::Isometry3d g = robot.fk(qs.back());
+      g.linear() = g.linear() * Eigen::AngleAxisd(roll(rng), Eigen::Vector3d::UnitZ());
+      goals.push_back(g);
+    }
+    auto t0 = Clock::now();
+    double sink = 0.0;
+    for (int rep = 0; rep < 50; ++rep)
+      for (const auto& q : qs) sink += solver.fk(q).translation().x();
+    const double fk_per_s = 50.0 * n / seconds_since(t0);
+
+    // Warm: seeded from a nearby configuration, as consecutive viewpoints of a plan are.
+    // Cold: seeded from the zero configuration, restarts allowed.
+    std::vector<double> warm_us, cold_us;
+    int warm_ok = 0, cold_ok = 0, warm_first_try = 0;
+    std::normal_distribution<double> jitter(0.0, 0.05);
+    for (int k = 0; k < n; ++k) {
+      Eigen::VectorXd seed = qs[k];
+      for (int j = 0; j < seed.size(); ++j) seed[j] += jitter(rng);
+      auto t = Clock::now();
+      const auto q = solver.ik(goals[k], seed);
+      warm_us.push_back(1e6 * seconds_since(t));
+      warm_ok += q.has_value();
+      warm_first_try += q.has_value() && solver.last_attempts() == 1;
+      t = Clock::now();
+      const auto q_cold = solver.ik(goals[k], Eigen::VectorXd::Zero(robot.dof()));
+      cold_us.push_back(1e6 * seconds_since(t));
+      cold_ok += q_cold.has_value();
+    }
+    out << (first ? "" : ", ") << "\"" << name << "\": {\"fk_per_s\": " << fk_per_s
+        << ", \"ik_warm_median_us\": " << median(warm_us) << ", \"ik_warm_success\": " << double(warm_ok) / n
+        << ", \"ik_warm_first_attempt_success\": " << double(warm_first_try) / n
+        << ", \"ik_cold_median_us\": " << median(cold_us) << ", \"ik_cold_success_with_restarts\": " << double(cold_ok) / n
+        << ", \"ik_warm_per_s\": " << 1e6 * n / std::accumulate(warm_us.begin(), warm_us.end(), 0.0)
+        << ", \"ik_cold_per_s\": " << 1e6 * n / std::accumulate(cold_us.begin(), cold_us.end(), 0.0) << ", \"poses\": " << n
+        << ", \"checksum\": " << sink << "}";
+    first = false;
+  }
+  out << "}";
+  return out.str();
+}
+// ---- end kinematics -----------------------------------------------------------------------------
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string data_dir = argc > 1 ? argv[1] : SENSORPLAN_DATA_DIR;
+  std::vector<std::string> sections;
+  sections.push_back(bench_kinematics(data_dir));
+  std::cout << "{\n  ";
+  for (std::size_t i = 0; i < sections.size(); ++i) std::cout << (i ? ",\n  " : "") << sections[i];
+  std::cout << "\n}\n";
   return 0;
 }

@@ -8,7 +8,8 @@ sensing plans.
 from __future__ import annotations
 
 from . import _core
+from .kinematics import Robot, bundled_robots
 
 __version__: str = _core.__version__
 
-__all__ = ["__version__"]
+__all__ = ["Robot", "__version__", "bundled_robots"]
