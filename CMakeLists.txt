@@ -28,6 +28,7 @@ include(CompilerWarnings)
 add_library(sensorplan_core STATIC
   cpp/src/camera.cpp
   cpp/src/kinematics.cpp
+  cpp/src/motion.cpp
 )
 target_include_directories(sensorplan_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
 set_target_properties(sensorplan_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -51,6 +52,7 @@ if(SENSORPLAN_BUILD_PYTHON)
     cpp/bindings/module.cpp
     cpp/bindings/errors.cpp
     cpp/bindings/bind_kinematics.cpp
+    cpp/bindings/bind_motion.cpp
   )
   target_link_libraries(_core PRIVATE sensorplan_core)
   sensorplan_set_warnings(_core)
@@ -59,7 +61,7 @@ endif()
 
 if(SENSORPLAN_BUILD_TESTS)
   enable_testing()
-  set(SENSORPLAN_TEST_AREAS kinematics)
+  set(SENSORPLAN_TEST_AREAS kinematics motion)
   include(GoogleTest)
   foreach(area ${SENSORPLAN_TEST_AREAS})
     add_executable(test_${area} tests/cpp/test_${area}.cpp)

@@ -15,13 +15,6 @@ namespace sensorplan::bindings {
 
 namespace {
 
-// A Robot with its own solver for calls from Python; Python calls hold the GIL, so one solver suffices.
-struct PyRobot {
-  explicit PyRobot(Robot r) : robot(std::make_shared<Robot>(std::move(r))), solver(*robot) {}
-  std::shared_ptr<Robot> robot;
-  KinematicsSolver solver;
-};
-
 Eigen::Isometry3d to_isometry(const Eigen::Matrix4d& m, const char* what) {
   if (!m.allFinite()) SENSORPLAN_THROW(InvalidArgument, what, " must be finite");
   if ((m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) {

@@ -3,9 +3,22 @@
 
 #include <pybind11/pybind11.h>
 
+#include <memory>
+
+#include "sensorplan/kinematics.hpp"
+
 namespace sensorplan::bindings {
+
+// The Robot behind Python's _core._Robot, with its own solver for calls from Python; such calls hold
+// the GIL, so one solver suffices. Other bindings take a robot as this type.
+struct PyRobot {
+  explicit PyRobot(Robot r) : robot(std::make_shared<Robot>(std::move(r))), solver(*robot) {}
+  std::shared_ptr<Robot> robot;
+  KinematicsSolver solver;
+};
 
 void register_errors(pybind11::module_& m);
 void register_kinematics(pybind11::module_& m);
+void register_motion(pybind11::module_& m);
 
 }  // namespace sensorplan::bindings

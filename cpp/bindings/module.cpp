@@ -11,4 +11,5 @@ PYBIND11_MODULE(_core, m) {
   using namespace sensorplan::bindings;
   register_errors(m);
   register_kinematics(m);
+  register_motion(m);
 }

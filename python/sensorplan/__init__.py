@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from . import _core
 from .kinematics import Robot, bundled_robots
+from .motion import motion_cost
 
 __version__: str = _core.__version__
 
-__all__ = ["Robot", "__version__", "bundled_robots"]
+__all__ = ["Robot", "__version__", "bundled_robots", "motion_cost"]
