@@ -10,7 +10,8 @@ from __future__ import annotations
 from . import _core
 from .kinematics import Robot, bundled_robots
 from .motion import motion_cost
+from .scenario import Scenario, ScenarioError
 
 __version__: str = _core.__version__
 
-__all__ = ["Robot", "__version__", "bundled_robots", "motion_cost"]
+__all__ = ["Robot", "Scenario", "ScenarioError", "__version__", "bundled_robots", "motion_cost"]

@@ -1,0 +1,277 @@
+"""Scenarios: everything a planning run needs, read from TOML and validated.
+
+A scenario file states only what differs from the paper's experiment: it is laid over the bundled
+``data/scenarios/paper.toml``, which holds the default of every key (one place for each default).
+Paths in a file are relative to that file. Unknown keys and bad values raise :class:`ScenarioError`
+(a ValueError) naming the file, the key and the reason.
+"""
+
+from __future__ import annotations
+
+import copy
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from .kinematics import bundled_robots, data_path
+
+__all__ = ["Scenario", "ScenarioError"]
+
+DEFAULT_SCENARIO = "paper"
+
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+Probability = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+Vec2 = Annotated[list[Finite], Field(min_length=2, max_length=2)]
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be used: the message names the file, the key and the reason."""
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+
+
+class Pose(_Section):
+    xyz: Vec3
+    rpy: Vec3  # rad, URDF convention R = Rz(yaw) Ry(pitch) Rx(roll)
+
+
+class RobotSection(_Section):
+    model: str
+    urdf: str
+    base_link: str
+    tip_link: str
+    base_pose: Pose
+    home: list[Finite]
+
+    @field_validator("model")
+    @classmethod
+    def _known_model(cls, v: str) -> str:
+        if v not in bundled_robots():
+            raise ValueError(f"unknown bundled robot {v!r}; choose one of {', '.join(bundled_robots())}")
+        return v
+
+
+class CameraSection(_Section):
+    fx: PositiveFloat
+    fy: PositiveFloat
+    cx: Finite
+    cy: Finite
+    width: Annotated[int, Field(gt=0)]
+    height: Annotated[int, Field(gt=0)]
+
+
+class ObjectSection(_Section):
+    mesh: str
+    features: str
+    sample_features: Annotated[int, Field(ge=0)]
+    feature_spacing: Annotated[float, Field(ge=0, allow_inf_nan=False)]
+    pose: Pose
+
+
+class Table(_Section):
+    enabled: bool
+    height: Finite
+    center: Vec2
+    size: Annotated[list[PositiveFloat], Field(min_length=2, max_length=2)]
+    thickness: PositiveFloat
+
+
+class Obstacle(_Section):
+    center: Vec3
+    size: Annotated[list[PositiveFloat], Field(min_length=3, max_length=3)]
+    rpy: Vec3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+class EnvironmentSection(_Section):
+    table: Table
+    obstacles: list[Obstacle]
+
+
+class SphereSection(_Section):
+    center: Annotated[list[Finite], Field(max_length=3)]
+    radius: PositiveFloat
+    azimuth: Vec2
+    elevation: Vec2
+
+    @field_validator("center")
+    @classmethod
+    def _center(cls, v: list[float]) -> list[float]:
+        if len(v) not in (0, 3):
+            raise ValueError("center must be [x, y, z], or [] for the object's bounding-box centre")
+        return v
+
+    @field_validator("azimuth")
+    @classmethod
+    def _azimuth(cls, v: list[float]) -> list[float]:
+        if not (v[0] < v[1] and v[1] - v[0] <= 360.0):
+            raise ValueError("azimuth must be [low, high] in degrees with low < high, spanning at most 360")
+        return v
+
+    @field_validator("elevation")
+    @classmethod
+    def _elevation(cls, v: list[float]) -> list[float]:
+        if not (-90.0 <= v[0] < v[1] <= 90.0):
+            raise ValueError("elevation must be [low, high] in degrees with -90 <= low < high <= 90")
+        return v
+
+
+class NetworkSection(_Section):
+    cameras: Annotated[int, Field(ge=2)]
+    min_views: Annotated[int, Field(ge=1)]
+    max_incidence: Annotated[float, Field(gt=0, lt=90)]
+    image_margin: Annotated[float, Field(ge=0, allow_inf_nan=False)]
+
+    @model_validator(mode="after")
+    def _views(self) -> NetworkSection:
+        if self.min_views > self.cameras:
+            raise ValueError(f"min_views ({self.min_views}) cannot exceed cameras ({self.cameras})")
+        return self
+
+
+class ObjectivesSection(_Section):
+    accuracy: Literal["max_diagonal", "trace", "max_eigenvalue"]
+    motion: Literal["joint", "weighted", "time", "cartesian"]
+    order: Literal["genome", "shortest"]
+    joint_weights: list[PositiveFloat]
+
+
+class ConstraintsSection(_Section):
+    handling: Literal["dominance", "penalty"]
+    penalty: PositiveFloat
+    repair_tries: Annotated[int, Field(ge=0)]
+    write_back: bool
+
+
+class Nsga2Section(_Section):
+    population: Annotated[int, Field(ge=4)]
+    generations: Annotated[int, Field(ge=1)]
+    crossover_prob: Probability
+    crossover_eta: Annotated[float, Field(ge=0, allow_inf_nan=False)]
+    mutation_prob: Probability
+    mutation_eta: Annotated[float, Field(ge=0, allow_inf_nan=False)]
+    seed: Annotated[int, Field(ge=0, lt=2**63)]
+
+
+class Scenario(_Section):
+    """A validated scenario. Build it with :meth:`default`, :meth:`load` or :meth:`from_dict`."""
+
+    name: Annotated[str, Field(min_length=1)]
+    robot: RobotSection
+    camera: CameraSection
+    object: ObjectSection
+    environment: EnvironmentSection
+    sphere: SphereSection
+    network: NetworkSection
+    objectives: ObjectivesSection
+    constraints: ConstraintsSection
+    nsga2: Nsga2Section
+    source: str = Field(default="", exclude=True)  # the file it came from, for messages
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Scenario:
+        if self.objectives.motion == "weighted" and not self.objectives.joint_weights:
+            raise ValueError("objectives.joint_weights must be given for motion = 'weighted'")
+        return self
+
+    # -- construction ------------------------------------------------------------------------------
+    @classmethod
+    def default(cls) -> Scenario:
+        """The paper's experiment (bundled ``paper.toml``)."""
+        return cls.from_dict({}, source="<default>")
+
+    @classmethod
+    def load(cls, path: str | Path) -> Scenario:
+        """Read a TOML scenario file, laid over the defaults."""
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: scenario file not found")
+        try:
+            data = tomllib.loads(path.read_text())
+        except tomllib.TOMLDecodeError as e:
+            raise ScenarioError(f"{path}: TOML syntax error: {e}") from None
+        except UnicodeDecodeError:
+            raise ScenarioError(f"{path}: not a text file (UTF-8 expected)") from None
+        return cls.from_dict(data, source=str(path), base_dir=path.resolve().parent)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], source: str = "<dict>", base_dir: Path | None = None) -> Scenario:
+        """A scenario from nested dicts (as TOML gives), laid over the defaults."""
+        defaults = tomllib.loads(data_path("scenarios", f"{DEFAULT_SCENARIO}.toml").read_text())
+        user = copy.deepcopy(data)
+        _resolve_paths(user, base_dir)
+        merged = _overlay(defaults, user, source)
+        try:
+            scenario = cls.model_validate({**merged, "source": source})
+        except ValidationError as e:
+            raise ScenarioError(_describe(e, source)) from None
+        scenario._check_files()
+        return scenario
+
+    def with_overrides(self, **sections: dict[str, Any]) -> Scenario:
+        """A copy with some keys changed, e.g. ``scn.with_overrides(nsga2={"generations": 10})``."""
+        data = self.model_dump()
+        return Scenario.from_dict(_overlay(data, sections, self.source), source=self.source)
+
+    def _check_files(self) -> None:
+        for key, value in (("robot.urdf", self.robot.urdf), ("object.features", self.object.features)):
+            if value and not Path(value).is_file():
+                raise ScenarioError(f"{self.source}: {key}: file not found: {value}")
+        mesh = self.object.mesh
+        if _is_path(mesh) and not Path(mesh).is_file():
+            raise ScenarioError(f"{self.source}: object.mesh: file not found: {mesh}")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The resolved scenario as plain data (every key, paths absolute)."""
+        return self.model_dump(mode="json")
+
+
+def _is_path(value: str) -> bool:
+    """A bundled name is a bare word; anything with a separator or a suffix is a file."""
+    return "/" in value or "\\" in value or Path(value).suffix != ""
+
+
+def _resolve_paths(data: dict[str, Any], base_dir: Path | None) -> None:
+    if base_dir is None:
+        return
+    for section, key in (("robot", "urdf"), ("object", "mesh"), ("object", "features")):
+        value = data.get(section, {}).get(key) if isinstance(data.get(section), dict) else None
+        if isinstance(value, str) and value and (key != "mesh" or _is_path(value)):
+            p = Path(value).expanduser()
+            data[section][key] = str(p if p.is_absolute() else (base_dir / p).resolve())
+
+
+def _overlay(base: dict[str, Any], over: dict[str, Any], source: str, prefix: str = "") -> dict[str, Any]:
+    """``over`` laid on ``base`` section by section; a key unknown to ``base`` is an error."""
+    out = dict(base)
+    for key, value in over.items():
+        where = f"{prefix}{key}"
+        if key not in base:
+            known = ", ".join(sorted(k for k in base if k != "source"))
+            raise ScenarioError(f"{source}: {where}: unknown key (known here: {known})")
+        if isinstance(base[key], dict) and key not in ("base_pose", "pose", "table"):
+            if not isinstance(value, dict):
+                raise ScenarioError(f"{source}: {where}: must be a table (section), got {type(value).__name__}")
+            out[key] = _overlay(base[key], value, source, where + ".")
+        elif isinstance(base[key], dict) and isinstance(value, dict):
+            out[key] = {**base[key], **value}  # small inline tables: keys merge, pydantic rejects unknown ones
+        else:
+            out[key] = value
+    return out
+
+
+def _describe(error: ValidationError, source: str) -> str:
+    first = error.errors()[0]
+    where = ".".join(str(p) for p in first["loc"] if p != "__root__")
+    msg = first["msg"].removeprefix("Value error, ")
+    if first["type"] == "extra_forbidden":
+        msg = "unknown key"
+    got = first.get("input")
+    shown = "" if first["type"] in ("extra_forbidden", "missing") or isinstance(got, dict) else f" (got {got!r})"
+    more = f" [and {error.error_count() - 1} more problem(s)]" if error.error_count() > 1 else ""
+    return f"{source}: {where or 'scenario'}: {msg}{shown}{more}"
