@@ -1,48 +1,132 @@
-// Standalone benchmark of sensorplan's C++ core; prints one JSON object, one member per area.
-// Single thread throughout: the figures are per-query costs.
+// Standalone benchmark of sensorplan's C++ core, single thread unless stated; prints one JSON object.
+//   sensorplan_bench [DATA_DIR]     DATA_DIR defaults to the source tree's python/sensorplan/data
+// Each section is a function returning a JSON fragment; main() joins them.
+#include <algorithm>
 #include <chrono>
 #include <iostream>
+#include <numeric>
 #include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "sensorplan/kinematics.hpp"
 #include "sensorplan/scene.hpp"
+
+using namespace sensorplan;
 
 namespace {
 
-// Mean microseconds per call of body(), over repeated batches of `calls` lasting at least ~0.3 s.
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+Eigen::VectorXd random_configuration(const Robot& robot, std::mt19937_64& rng) {
+  Eigen::VectorXd q(robot.dof());
+  for (int j = 0; j < robot.dof(); ++j) q[j] = std::uniform_real_distribution<double>(robot.lower()[j], robot.upper()[j])(rng);
+  return q;
+}
+
+// ---- kinematics ---------------------------------------------------------------------------------
+std::string bench_kinematics(const std::string& data_dir) {
+  std::ostringstream out;
+  out << "\"kinematics\": {";
+  bool first = true;
+  for (const char* name : {"puma560", "ur5"}) {
+    const Robot robot = Robot::from_urdf_file(data_dir + "/robots/" + name + ".urdf", "base_link", "camera_optical_frame");
+    KinematicsSolver solver(robot);
+    std::mt19937_64 rng(1);
+    const int n = 2000;
+    std::vector<Eigen::VectorXd> qs;
+    std::vector<Eigen::Isometry3d> goals;
+    std::uniform_real_distribution<double> roll(-M_PI, M_PI);
+    for (int k = 0; k < n; ++k) {
+      qs.push_back(random_configuration(robot, rng));
+      Eigen::Isometry3d g = robot.fk(qs.back());
+      g.linear() = g.linear() * Eigen::AngleAxisd(roll(rng), Eigen::Vector3d::UnitZ());
+      goals.push_back(g);
+    }
+    auto t0 = Clock::now();
+    double sink = 0.0;
+    for (int rep = 0; rep < 50; ++rep)
+      for (const auto& q : qs) sink += solver.fk(q).translation().x();
+    const double fk_per_s = 50.0 * n / seconds_since(t0);
+
+    // Warm: seeded from a nearby configuration, as consecutive viewpoints of a plan are.
+    // Cold: seeded from the zero configuration, restarts allowed.
+    std::vector<double> warm_us, cold_us;
+    int warm_ok = 0, cold_ok = 0, warm_first_try = 0;
+    std::normal_distribution<double> jitter(0.0, 0.05);
+    for (int k = 0; k < n; ++k) {
+      Eigen::VectorXd seed = qs[k];
+      for (int j = 0; j < seed.size(); ++j) seed[j] += jitter(rng);
+      auto t = Clock::now();
+      const auto q = solver.ik(goals[k], seed);
+      warm_us.push_back(1e6 * seconds_since(t));
+      warm_ok += q.has_value();
+      warm_first_try += q.has_value() && solver.last_attempts() == 1;
+      t = Clock::now();
+      const auto q_cold = solver.ik(goals[k], Eigen::VectorXd::Zero(robot.dof()));
+      cold_us.push_back(1e6 * seconds_since(t));
+      cold_ok += q_cold.has_value();
+    }
+    out << (first ? "" : ", ") << "\"" << name << "\": {\"fk_per_s\": " << fk_per_s
+        << ", \"ik_warm_median_us\": " << median(warm_us) << ", \"ik_warm_success\": " << double(warm_ok) / n
+        << ", \"ik_warm_first_attempt_success\": " << double(warm_first_try) / n
+        << ", \"ik_cold_median_us\": " << median(cold_us) << ", \"ik_cold_success_with_restarts\": " << double(cold_ok) / n
+        << ", \"ik_warm_per_s\": " << 1e6 * n / std::accumulate(warm_us.begin(), warm_us.end(), 0.0)
+        << ", \"ik_cold_per_s\": " << 1e6 * n / std::accumulate(cold_us.begin(), cold_us.end(), 0.0) << ", \"poses\": " << n
+        << ", \"checksum\": " << sink << "}";
+    first = false;
+  }
+  out << "}";
+  return out.str();
+}
+// ---- end kinematics -----------------------------------------------------------------------------
+
+// ---- scene --------------------------------------------------------------------------------------
+// Mean microseconds per call of body(i), over repeated batches of `calls` lasting at least ~0.3 s.
 template <typename Body>
 double microseconds_per_call(long calls, Body&& body) {
-  using clock = std::chrono::steady_clock;
   long done = 0;
-  const auto start = clock::now();
-  double elapsed = 0.0;
+  const auto t0 = Clock::now();
   do {
     for (long i = 0; i < calls; ++i) body(i);
     done += calls;
-    elapsed = std::chrono::duration<double, std::micro>(clock::now() - start).count();
-  } while (elapsed < 3e5);
-  return elapsed / static_cast<double>(done);
+  } while (seconds_since(t0) < 0.3);
+  return 1e6 * seconds_since(t0) / static_cast<double>(done);
 }
 
-}  // namespace
+Eigen::Isometry3d pose_xyz_yaw(const Eigen::Vector3d& xyz, double yaw) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  t.translation() = xyz;
+  return t;
+}
 
-// ---- scene (begin) ---------------------------------------------------------------------------------
-namespace {
-
-std::string bench_scene() {
-  using namespace sensorplan;
-  const std::string objects = std::string(SENSORPLAN_DATA_DIR) + "/objects/";
-  const Scene scene(Mesh::load(objects + "bracket.obj"), Features::load_csv(objects + "bracket_features.csv"),
-                    Environment(0.0, std::nullopt, {}));
-  const Eigen::Vector3d centre(0.0, 0.0, 0.1);
+// The paper scenario's geometry (data/scenarios/paper.toml): the bracket on a table box, the robot
+// base at the world origin, the viewing sphere about the bracket's centre.
+std::string bench_scene(const std::string& data_dir) {
+  const Eigen::Isometry3d object_pose = pose_xyz_yaw(Eigen::Vector3d(0.6, 0.0, 0.35), M_PI);
+  Box table;
+  table.center = Eigen::Vector3d(0.6, 0.0, 0.325);
+  table.size = Eigen::Vector3d(1.0, 1.2, 0.05);
+  const Scene scene(Mesh::load(data_dir + "/objects/bracket.obj").transformed(object_pose),
+                    Features::load_csv(data_dir + "/objects/bracket_features.csv").transformed(object_pose),
+                    Environment(std::nullopt, table, {}));
+  const Eigen::Vector3d centre = scene.object().bounds().center();
   std::mt19937_64 rng(1);
-  std::uniform_real_distribution<double> azimuth(0.0, 360.0), elevation(5.0, 85.0), unit(-1.0, 1.0);
+  std::uniform_real_distribution<double> azimuth(-180.0, 180.0), elevation(5.0, 85.0), unit(-1.0, 1.0);
 
   // Lines of sight as the planner asks them: from cameras on the viewing sphere to the features.
   std::vector<Camera> cameras;
-  for (int i = 0; i < 200; ++i) cameras.emplace_back(Intrinsics{}, look_at_pose(azimuth(rng), elevation(rng), centre, 0.6));
+  for (int i = 0; i < 200; ++i) cameras.emplace_back(Intrinsics{}, look_at_pose(azimuth(rng), elevation(rng), centre, 0.45));
   const auto& points = scene.features().points;
   const long m = static_cast<long>(points.size());
   long blocked = 0;
@@ -50,7 +134,6 @@ std::string bench_scene() {
     blocked += scene.object().occluded(cameras[static_cast<std::size_t>(i / m)].position(),
                                        points[static_cast<std::size_t>(i % m)]);
   });
-  // Random segments through the part's neighbourhood.
   std::vector<Eigen::Vector3d> ends;
   for (int i = 0; i < 4000; ++i) ends.push_back(centre + 0.2 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng)));
   const double random_sight_us = microseconds_per_call(2000, [&](long i) {
@@ -62,67 +145,54 @@ std::string bench_scene() {
     scene.visibility(cameras[static_cast<std::size_t>(i)], visible.data(), incidence.data());
   });
 
-  // Robot collision: a six-link arm of cylinders and a sphere (PUMA-like proportions) at random
-  // link poses around the part, the base on the table 0.5 m away.
-  using Kind = CollisionShape::Kind;
-  std::vector<CollisionShape> shapes;
-  const double radius[7] = {0.15, 0.1, 0.08, 0.07, 0.05, 0.05, 0.04};
-  const double length[7] = {0.6, 0.3, 0.45, 0.3, 0.4, 0.1, 0.1};
-  for (int k = 0; k < 7; ++k) {
-    CollisionShape s;
-    s.kind = k == 6 ? Kind::Sphere : Kind::Cylinder;
-    s.size = Eigen::Vector3d(radius[k], length[k], 0.0);
-    s.link = k;
-    s.link_name = "link" + std::to_string(k);
-    s.origin.translation() = Eigen::Vector3d(0.0, 0.0, k == 0 ? 0.3 : 0.0);
-    shapes.push_back(s);
-  }
-  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
-  base.translation() = Eigen::Vector3d(-0.7, 0.0, 0.0);
-  const RobotCollision robot(shapes, 7, scene, base);
-  // Clear configurations only: a clear check is the full cost (a contact ends a check early).
-  std::vector<std::vector<Eigen::Isometry3d>> configurations;
-  while (configurations.size() < 500) {
-    std::vector<Eigen::Isometry3d> frames(7, Eigen::Isometry3d::Identity());
-    for (std::size_t k = 1; k < 7; ++k) {
-      frames[k].linear() =
-          Eigen::Quaterniond(Eigen::Vector4d(unit(rng), unit(rng), unit(rng), unit(rng)).normalized()).toRotationMatrix();
-      // Links reaching from the base (at 0) toward the part (at 0.7 m).
-      frames[k].translation() = Eigen::Vector3d(0.1 * static_cast<double>(k) + 0.2 * unit(rng), 0.3 * unit(rng),
-                                                0.45 + 0.2 * unit(rng));
-    }
-    if (!robot.in_collision(frames)) configurations.push_back(frames);
-  }
-  long collisions = 0;
-  const double collision_us = microseconds_per_call(500, [&](long i) {
-    collisions += robot.in_collision(configurations[static_cast<std::size_t>(i)]);
-  });
-
   std::ostringstream out;
-  out << "  \"scene\": {\n"
-      << "    \"object_triangles\": " << scene.object().num_triangles() << ",\n"
-      << "    \"features\": " << m << ",\n"
-      << "    \"line_of_sight_us\": " << sight_us << ",\n"
-      << "    \"line_of_sight_random_segments_us\": " << random_sight_us << ",\n"
-      << "    \"visibility_per_camera_us\": " << camera_us << ",\n"
-      << "    \"robot_collision_check_clear_us\": " << collision_us << ",\n"
-      << "    \"robot_collision_shapes\": " << robot.num_shapes() << "\n"
-      << "  }";
-  (void)blocked;
-  (void)collisions;
+  out << "\"scene\": {\"object_triangles\": " << scene.object().num_triangles() << ", \"features\": " << m
+      << ", \"line_of_sight_us\": " << sight_us << ", \"line_of_sight_random_segments_us\": " << random_sight_us
+      << ", \"visibility_per_camera_us\": " << camera_us;
+  // Robot collision at the configurations the planner meets: IK solutions for cameras on the sphere.
+  for (const char* name : {"puma560", "ur5"}) {
+    const Robot robot = Robot::from_urdf_file(data_dir + "/robots/" + name + ".urdf", "base_link", "camera_optical_frame");
+    const RobotCollision collision(robot, scene);
+    KinematicsSolver solver(robot);
+    std::vector<std::vector<Eigen::Isometry3d>> frames;
+    std::vector<Eigen::VectorXd> configurations;
+    Eigen::VectorXd seed = Eigen::VectorXd::Zero(robot.dof());
+    for (int i = 0; i < 400 && configurations.size() < 200; ++i) {
+      const auto q = solver.ik(look_at_pose(azimuth(rng), elevation(rng), centre, 0.45), seed);
+      if (!q) continue;
+      configurations.push_back(*q);
+      frames.emplace_back();
+      solver.link_frames(*q, frames.back());
+    }
+    const long n = static_cast<long>(frames.size());
+    long colliding = 0;
+    for (const auto& f : frames) colliding += collision.in_collision(f);
+    const double check_us = microseconds_per_call(n, [&](long i) {
+      blocked += collision.in_collision(frames[static_cast<std::size_t>(i)]);
+    });
+    std::vector<Eigen::Isometry3d> scratch;
+    const double with_fk_us = microseconds_per_call(n, [&](long i) {
+      solver.link_frames(configurations[static_cast<std::size_t>(i)], scratch);
+      blocked += collision.in_collision(scratch);
+    });
+    out << ", \"" << name << "\": {\"collision_shapes\": " << collision.num_shapes()
+        << ", \"configurations\": " << n << ", \"colliding_fraction\": " << static_cast<double>(colliding) / static_cast<double>(n)
+        << ", \"collision_check_us\": " << check_us << ", \"collision_check_with_link_frames_us\": " << with_fk_us << "}";
+  }
+  out << ", \"checksum\": " << blocked << "}";
   return out.str();
 }
+// ---- end scene ----------------------------------------------------------------------------------
 
 }  // namespace
-// ---- scene (end) -----------------------------------------------------------------------------------
 
-int main() {
-  // One entry per area, each a `"name": {...}` member.
-  const std::vector<std::string> sections = {
-      bench_scene(),
-  };
-  std::cout << "{\n";
-  for (std::size_t i = 0; i < sections.size(); ++i) std::cout << (i ? ",\n" : "") << sections[i];
+int main(int argc, char** argv) {
+  const std::string data_dir = argc > 1 ? argv[1] : SENSORPLAN_DATA_DIR;
+  std::vector<std::string> sections;
+  sections.push_back(bench_kinematics(data_dir));
+  sections.push_back(bench_scene(data_dir));
+  std::cout << "{\n  ";
+  for (std::size_t i = 0; i < sections.size(); ++i) std::cout << (i ? ",\n  " : "") << sections[i];
   std::cout << "\n}\n";
   return 0;
 }

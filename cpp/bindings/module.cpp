@@ -11,4 +11,6 @@ PYBIND11_MODULE(_core, m) {
   using namespace sensorplan::bindings;
   register_errors(m);
   register_scene(m);
+  register_kinematics(m);
+  register_motion(m);
 }

@@ -8,10 +8,13 @@ sensing plans.
 from __future__ import annotations
 
 from . import _core
+from .kinematics import Robot, bundled_robots
+from .motion import motion_cost
+from .scenario import Scenario, ScenarioError
 
 __version__: str = _core.__version__
 
-__all__ = ["__version__"]
+__all__ = ["Robot", "Scenario", "ScenarioError", "__version__", "bundled_robots", "motion_cost"]
 
 from .scene import Box, Environment, Features, Mesh, Scene, bundled_object, bundled_objects
 
