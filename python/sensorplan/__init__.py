@@ -16,6 +16,6 @@ __version__: str = _core.__version__
 
 __all__ = ["Robot", "Scenario", "ScenarioError", "__version__", "bundled_robots", "motion_cost"]
 
-from .scene import Box, Environment, Features, Mesh, Scene, bundled_object, bundled_objects
+from .scene import Box, Environment, Features, Mesh, RobotCollision, Scene, bundled_object, bundled_objects
 
-__all__ += ["Box", "Environment", "Features", "Mesh", "Scene", "bundled_object", "bundled_objects"]
+__all__ += ["Box", "Environment", "Features", "Mesh", "RobotCollision", "Scene", "bundled_object", "bundled_objects"]

@@ -5,11 +5,21 @@ The classes are the C++ core's (``sensorplan._core``); this module adds the bund
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _core
 from ._core import Box, Environment, Features, Mesh, Scene
 
-__all__ = ["Box", "Environment", "Features", "Mesh", "Scene", "bundled_object", "bundled_objects", "OBJECTS_DIR"]
+if TYPE_CHECKING:
+    from .kinematics import Robot
+
+__all__ = ["OBJECTS_DIR", "Box", "Environment", "Features", "Mesh", "RobotCollision", "Scene", "bundled_object",
+           "bundled_objects"]
 
 #: Directory of the bundled objects: ``<name>.obj`` and ``<name>_features.csv`` for each.
 OBJECTS_DIR = Path(__file__).resolve().parent / "data" / "objects"
@@ -31,3 +41,48 @@ def bundled_object(name: str = "bracket") -> tuple[Mesh, Features]:
     if not mesh_path.is_file():
         raise ValueError(f"unknown bundled object {name!r}; available: {', '.join(bundled_objects())}")
     return Mesh.load(mesh_path), Features.load(OBJECTS_DIR / f"{name}_features.csv")
+
+
+class RobotCollision:
+    """The robot's collision shapes (from its URDF) against the scene's object and environment (FCL).
+
+    Parameters
+    ----------
+    robot : Robot
+        Its collision shapes are posed by forward kinematics at each configuration.
+    scene : Scene
+        The object and the environment, in the world frame.
+    base_pose : (4, 4) array, optional
+        The robot base in the world; identity by default.
+    table_contact_links : sequence of int
+        Links (indices into ``robot.link_names``) that may touch the table: the base stands on it.
+        Their contacts with the object and the obstacles still count.
+    """
+
+    def __init__(self, robot: Robot, scene: Scene, base_pose: ArrayLike | None = None,
+                 table_contact_links: Sequence[int] = (0,)) -> None:
+        pose = np.eye(4) if base_pose is None else np.asarray(base_pose, dtype=float)
+        self._core = _core._RobotCollision(robot._core, scene, pose, [int(k) for k in table_contact_links])
+
+    @property
+    def num_shapes(self) -> int:
+        """Number of collision shapes of the robot."""
+        return int(self._core.num_shapes)
+
+    def in_collision(self, q: ArrayLike, threads: int = 0) -> bool | NDArray[np.bool_]:
+        """Whether configuration ``q`` (dof,) collides; for ``q`` of shape (k, dof), a (k,) array
+        computed in parallel on ``threads`` threads (0: all)."""
+        q = np.asarray(q, dtype=float)
+        if q.ndim == 2:
+            return self._core.in_collision_batch(q, threads)
+        return bool(self._core.in_collision(q))
+
+    def first_contact(self, q: ArrayLike) -> dict[str, int | str] | None:
+        """The first contact found at ``q``: ``{"shape": k, "link": name, "obstacle": "object" |
+        "table" | "obstacle <k>"}``, or None when clear."""
+        return self._core.first_contact(np.asarray(q, dtype=float))
+
+    def in_collision_frames(self, frames: ArrayLike) -> bool:
+        """Whether the robot collides with its links at ``frames`` (links, 4, 4), in the base frame
+        (as ``Robot.link_frames`` gives them)."""
+        return bool(self._core.in_collision_frames(np.asarray(frames, dtype=float)))

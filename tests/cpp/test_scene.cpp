@@ -618,3 +618,28 @@ TEST(RobotCollision, MeshShapesAndBadShapes) {
   EXPECT_THROW(sp::RobotCollision({shape(Kind::Box, Vector3d(0.1, 0, 0.1), 1)}, 2, scene), sp::InvalidArgument);
   EXPECT_THROW(sp::RobotCollision({shape(Kind::Sphere, Vector3d(0.1, 0, 0), 2)}, 2, scene), sp::InvalidArgument);
 }
+
+TEST(RobotCollision, BundledPumaShoulderThroughATable) {
+  const sp::Robot puma = sp::Robot::from_urdf_file(std::string(SENSORPLAN_DATA_DIR) + "/robots/puma560.urdf",
+                                                   "base_link", "camera_optical_frame");
+  sp::KinematicsSolver solver(puma);
+  std::vector<Eigen::Isometry3d> frames;
+  // The paper scenario's home (data/scenarios/paper.toml).
+  Eigen::VectorXd home(6);
+  home << 0.0, M_PI / 4, -M_PI, 0.0, M_PI / 4, 0.0;
+  solver.link_frames(home, frames);
+  // The object far out of reach; the shoulder (a cylinder about z = 0.6718, 0.18 m long) crosses a
+  // table top at 0.65 m but not one at 0.5 m, where only the base pedestal (0.58 m) reaches it.
+  const sp::Mesh far = box_mesh(Vector3d(2, 0, 0), Vector3d(2.1, 0.1, 0.1));
+  const sp::Features one({Vector3d(2, 0, 0.1)}, {Vector3d::UnitZ()});
+  const sp::Scene high(far, one, sp::Environment(0.65, std::nullopt, {}));
+  const sp::Scene low(far, one, sp::Environment(0.5, std::nullopt, {}));
+  const auto contact = sp::RobotCollision(puma, high).first_contact(frames);
+  ASSERT_TRUE(contact.has_value());
+  EXPECT_EQ(contact->link_name, "link_1");
+  EXPECT_EQ(contact->obstacle, "table");
+  EXPECT_FALSE(sp::RobotCollision(puma, low).in_collision(frames));
+  sp::RobotCollisionOptions strict;
+  strict.table_contact_links = {};
+  EXPECT_TRUE(sp::RobotCollision(puma, low, Eigen::Isometry3d::Identity(), strict).in_collision(frames));
+}

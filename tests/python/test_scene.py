@@ -344,3 +344,89 @@ def test_reference_object_self_occlusion_and_a_common_view_region(bracket_scene)
     assert np.ptp(az[everything]) <= 60 and np.ptp(el[everything]) <= 40
     # ... and no direction sees everything outside it (the features are not all on one face).
     assert visible.sum(axis=1).min() < 10
+
+
+# -------------------------------------------------------------------------------- robot collision
+
+UR5_HOME = [0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0]  # Universal Robots' "home": the arm upright
+
+
+def yaw_pose(xyz, yaw):
+    pose = np.eye(4)
+    c, s = np.cos(yaw), np.sin(yaw)
+    pose[:3, :3] = [[c, -s, 0], [s, c, 0], [0, 0, 1]]
+    pose[:3, 3] = xyz
+    return pose
+
+
+def paper_scene(bracket):
+    """The paper scenario's layout (data/scenarios/paper.toml): the bracket on a table box."""
+    scenario = sp.Scenario.default()
+    mesh, features = bracket
+    pose = yaw_pose(scenario.object.pose.xyz, scenario.object.pose.rpy[2])
+    table = scenario.environment.table
+    top = table.height
+    box_table = sp.Box(center=[*table.center, top - table.thickness / 2], size=[*table.size, table.thickness])
+    return sp.Scene(mesh.transformed(pose), features.transformed(pose), sp.Environment(table_box=box_table))
+
+
+def test_bundled_robots_at_home_are_collision_free(bracket):
+    scene = paper_scene(bracket)
+    puma = sp.Robot.bundled("puma560")
+    assert sp.RobotCollision(puma, scene).first_contact(sp.Scenario.default().robot.home) is None
+    assert sp.RobotCollision(sp.Robot.bundled("ur5"), scene).first_contact(UR5_HOME) is None
+    assert sp.RobotCollision(puma, scene).num_shapes == 12
+
+
+def test_a_link_through_the_table(bracket):
+    mesh, features = bracket
+    far = yaw_pose([2.0, 0.0, 0.0], 0.0)  # the object out of reach
+    puma = sp.Robot.bundled("puma560")
+    home = sp.Scenario.default().robot.home
+    # The shoulder (link_1: a cylinder about z = 0.6718, 0.18 m long) crosses a table top at 0.65 m;
+    # the base pedestal below it stands on the table and may.
+    scene = sp.Scene(mesh.transformed(far), features.transformed(far), sp.Environment(table_height=0.65))
+    assert sp.RobotCollision(puma, scene).first_contact(home) == {"shape": 1, "link": "link_1", "obstacle": "table"}
+    low = sp.Scene(mesh.transformed(far), features.transformed(far), sp.Environment(table_height=0.5))
+    assert sp.RobotCollision(puma, low).first_contact(home) is None
+    assert sp.RobotCollision(puma, low, table_contact_links=()).first_contact(home)["link"] == "base_link"
+
+
+def test_a_link_inside_the_objects_bounding_box_but_clear_of_it(bracket):
+    mesh, features = bracket
+    puma = sp.Robot.bundled("puma560")
+    home = np.array(sp.Scenario.default().robot.home)
+    camera = puma.link_frames(home)[puma.link_names.index("camera_link")][:3, 3]
+
+    def bracket_with(point_in_object_frame):
+        # The bracket turned by 180 degrees and placed so that the camera is at the given point.
+        pose = yaw_pose([0, 0, 0], np.pi)
+        pose[:3, 3] = camera - pose[:3, :3] @ point_in_object_frame
+        return sp.Scene(mesh.transformed(pose), features.transformed(pose))
+
+    # Above the base plate (top at z = 0.05), between the upright (x < -0.08) and the step.
+    notch = bracket_with(np.array([0.04, 0.0, 0.13]))
+    lo, hi = notch.object.bounds
+    assert np.all((camera > lo) & (camera < hi))
+    assert not sp.RobotCollision(puma, notch).in_collision(home)
+    # Inside the base plate: a collision.
+    inside = bracket_with(np.array([0.04, 0.0, 0.03]))
+    assert sp.RobotCollision(puma, inside).first_contact(home)["obstacle"] == "object"
+
+
+def test_robot_collision_batch_and_errors(bracket):
+    scene = paper_scene(bracket)
+    puma = sp.Robot.bundled("puma560")
+    collision = sp.RobotCollision(puma, scene)
+    qs = np.random.default_rng(2).uniform(puma.lower, puma.upper, (200, puma.dof))
+    batch = collision.in_collision(qs)
+    assert batch.shape == (200,) and 0 < batch.sum() < 200
+    np.testing.assert_array_equal(batch, [collision.in_collision(q) for q in qs])
+    np.testing.assert_array_equal(collision.in_collision(qs, threads=1), batch)
+    np.testing.assert_array_equal(batch, [collision.in_collision_frames(puma.link_frames(q)) for q in qs])
+    with pytest.raises(ValueError, match="configurations must have shape"):
+        collision.in_collision(np.zeros((3, 5)))
+    with pytest.raises(ValueError):
+        collision.in_collision(np.zeros(5))
+    with pytest.raises(ValueError, match="link frames"):
+        collision.in_collision_frames(np.zeros((3, 4)))
