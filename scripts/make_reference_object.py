@@ -7,6 +7,10 @@ grid of its footprint, so its surface is built cell by cell: a top and a bottom 
 vertical walls wherever neighbouring cells differ in height, split at every height level in use so
 that no vertex lies inside another triangle's edge (the mesh is closed and manifold).
 
+The part is designed in centimetre steps and written scaled by SCALE = 0.8 (0.192 x 0.128 x 0.16 m), so
+that the whole part fits the image, with margin, from every point of the paper scenario's viewing
+sphere (radius 0.45 m, 640 x 480 pixels, f = 800 px).
+
 The target features sit on faces whose normals all lie within 80 degrees of one direction (up and
 toward +x, -y), so that every feature can be seen from one region of the viewing sphere; the upright
 wall and the pocket hide many of them from other directions (self-occlusion).
@@ -24,8 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
-CELL = 0.01  # m, grid step of the footprint
-NX, NY = 24, 16  # cells: the footprint is 0.24 m x 0.16 m
+SCALE = 0.8  # written size / design size; the design's lengths below are in metres before scaling
+CELL = 0.01  # grid step of the footprint
+NX, NY = 24, 16  # cells: the footprint is 0.24 x 0.16
 X0, Y0 = -0.12, -0.08  # footprint corner, so that the footprint is centred on the origin
 
 UPRIGHT_TOP = 0.20  # the L's upright wall: cells 0..3 in x (x in [-0.12, -0.08])
@@ -124,11 +129,11 @@ def main() -> None:
     out = parser.parse_args().out
     out.mkdir(parents=True, exist_ok=True)
     vertices, faces = height_field_mesh(heights())
-    write_obj(out / "bracket.obj", vertices, faces)
-    np.savetxt(out / "bracket_features.csv", features(), delimiter=",", fmt="%.6f",
-               header="x,y,z,nx,ny,nz", comments="")
-    print(f"{out / 'bracket.obj'}: {len(vertices)} vertices, {len(faces)} triangles; "
-          f"{len(features())} features")
+    targets = features()
+    targets[:, :3] *= SCALE
+    write_obj(out / "bracket.obj", SCALE * vertices, faces)
+    np.savetxt(out / "bracket_features.csv", targets, delimiter=",", fmt="%.6f", header="x,y,z,nx,ny,nz", comments="")
+    print(f"{out / 'bracket.obj'}: {len(vertices)} vertices, {len(faces)} triangles; {len(targets)} features")
 
 
 if __name__ == "__main__":

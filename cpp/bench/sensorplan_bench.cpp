@@ -147,7 +147,8 @@ std::string bench_scene(const std::string& data_dir) {
 
   std::ostringstream out;
   out << "\"scene\": {\"object_triangles\": " << scene.object().num_triangles() << ", \"features\": " << m
-      << ", \"line_of_sight_us\": " << sight_us << ", \"line_of_sight_random_segments_us\": " << random_sight_us
+      << ", \"line_of_sight_us\": " << sight_us << ", \"line_of_sight_per_s\": " << 1e6 / sight_us
+      << ", \"line_of_sight_random_segments_us\": " << random_sight_us
       << ", \"visibility_per_camera_us\": " << camera_us;
   // Robot collision at the configurations the planner meets: IK solutions for cameras on the sphere.
   for (const char* name : {"puma560", "ur5"}) {
@@ -177,7 +178,8 @@ std::string bench_scene(const std::string& data_dir) {
     });
     out << ", \"" << name << "\": {\"collision_shapes\": " << collision.num_shapes()
         << ", \"configurations\": " << n << ", \"colliding_fraction\": " << static_cast<double>(colliding) / static_cast<double>(n)
-        << ", \"collision_check_us\": " << check_us << ", \"collision_check_with_link_frames_us\": " << with_fk_us << "}";
+        << ", \"collision_check_us\": " << check_us << ", \"collision_checks_per_s\": " << 1e6 / check_us
+        << ", \"collision_check_with_link_frames_us\": " << with_fk_us << "}";
   }
   out << ", \"checksum\": " << blocked << "}";
   return out.str();

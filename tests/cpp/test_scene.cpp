@@ -302,12 +302,14 @@ TEST(Mesh, ContainsMatchesTheBoxAndTheBracket) {
     const bool inside = std::abs(p.x()) < 1 && std::abs(p.y()) < 2 && std::abs(p.z()) < 3;
     EXPECT_EQ(box.contains(p), inside) << p.transpose();
   }
+  // The bracket (scripts/make_reference_object.py): upright x < -0.064 up to z = 0.16, base plate up
+  // to z = 0.04 with a pocket x in [-0.032, 0.008], |y| < 0.024 down to z = 0.016, step up to 0.02.
   const sp::Mesh bracket = sp::Mesh::load(kBracket);
-  EXPECT_TRUE(bracket.contains(Vector3d(-0.10, 0.0, 0.15)));   // in the upright
-  EXPECT_TRUE(bracket.contains(Vector3d(0.02, 0.0, 0.03)));    // in the base plate
-  EXPECT_FALSE(bracket.contains(Vector3d(-0.02, 0.0, 0.03)));  // in the pocket
-  EXPECT_FALSE(bracket.contains(Vector3d(0.08, 0.0, 0.04)));   // above the step
-  EXPECT_FALSE(bracket.contains(Vector3d(0.0, 0.0, 0.15)));    // in the L's bounding box, clear of it
+  EXPECT_TRUE(bracket.contains(Vector3d(-0.08, 0.0, 0.12)));    // in the upright
+  EXPECT_TRUE(bracket.contains(Vector3d(0.016, 0.0, 0.024)));   // in the base plate
+  EXPECT_FALSE(bracket.contains(Vector3d(-0.016, 0.0, 0.03)));  // in the pocket
+  EXPECT_FALSE(bracket.contains(Vector3d(0.064, 0.0, 0.032)));  // above the step
+  EXPECT_FALSE(bracket.contains(Vector3d(0.0, 0.0, 0.12)));     // in the L's bounding box, clear of it
 }
 
 // ------------------------------------------------------------------------------------- line of sight
@@ -482,7 +484,7 @@ TEST(Visibility, BatchMatchesAnIndependentEvaluation) {
   std::vector<sp::Camera> cameras;
   for (int a = 0; a < 360; a += 30) {
     for (int b = 10; b <= 80; b += 14) {
-      cameras.emplace_back(sp::Intrinsics{}, sp::look_at_pose(a, b, Vector3d(0, 0, 0.07), 0.6));
+      cameras.emplace_back(sp::Intrinsics{}, sp::look_at_pose(a, b, Vector3d(0, 0, 0.08), 0.45));
     }
   }
   const sp::VisibilityMatrix serial = scene.visibility(cameras, 1);

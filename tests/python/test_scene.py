@@ -16,8 +16,7 @@ import sensorplan as sp
 K = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
 WIDTH, HEIGHT = 640, 480
 END_EPSILON = 1e-4
-CENTER = np.array([0.0, 0.0, 0.1])  # the bracket's centre: the viewing sphere's
-RADIUS = 0.6
+CENTER = np.array([0.0, 0.0, 0.08])  # the bracket's bounding-box centre: the viewing sphere's
 
 
 def box(lo, hi):
@@ -40,8 +39,8 @@ def look_at(eye, target):
     return pose
 
 
-def sphere_poses(azimuths, elevations):
-    eyes = [CENTER + RADIUS * np.array([np.cos(b) * np.cos(a), np.cos(b) * np.sin(a), np.sin(b)])
+def sphere_poses(azimuths, elevations, radius):
+    eyes = [CENTER + radius * np.array([np.cos(b) * np.cos(a), np.cos(b) * np.sin(a), np.sin(b)])
             for a, b in zip(np.radians(azimuths), np.radians(elevations))]
     return np.array([look_at(e, CENTER) for e in eyes])
 
@@ -263,7 +262,7 @@ def test_visibility_rejects_bad_cameras_and_options():
 def test_bracket_visibility_matches_an_independent_evaluation(bracket_scene):
     features = bracket_scene.features
     az, el = np.meshgrid(np.arange(0, 360, 30), np.arange(10, 90, 20))
-    poses = sphere_poses(az.ravel(), el.ravel())
+    poses = sphere_poses(az.ravel(), el.ravel(), 0.5)
     visible, incidence = bracket_scene.visibility(poses, K, WIDTH, HEIGHT)
     one_thread = bracket_scene.visibility(poses, K, WIDTH, HEIGHT, threads=1)
     np.testing.assert_array_equal(one_thread[0], visible)
@@ -285,7 +284,7 @@ def test_bracket_visibility_matches_an_independent_evaluation(bracket_scene):
 
 
 def test_position_blocked(bracket_scene):
-    points = [[0, 0, -0.01], [-0.1, 0, 0.15], [0, 0, 0.15], [0.3, 0.3, 0.3]]
+    points = [[0, 0, -0.01], [-0.08, 0, 0.12], [0, 0, 0.12], [0.3, 0.3, 0.3]]
     np.testing.assert_array_equal(bracket_scene.position_blocked(points), [True, True, False, False])
 
 
@@ -296,17 +295,18 @@ def test_reference_object_is_a_closed_part_of_the_stated_size(bracket):
     mesh, features = bracket
     assert 1000 <= mesh.num_triangles <= 5000
     assert mesh.dropped_degenerate == 0
-    np.testing.assert_allclose(mesh.bounds, [[-0.12, -0.08, 0.0], [0.12, 0.08, 0.2]])
+    np.testing.assert_allclose(mesh.bounds, [[-0.096, -0.064, 0.0], [0.096, 0.064, 0.16]], atol=1e-7)
     # Closed and consistently oriented: every directed edge once, and its reverse once.
     f = mesh.faces
     edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
     unique, counts = np.unique(edges, axis=0, return_counts=True)
     assert np.all(counts == 1)
     assert set(map(tuple, unique)) == set(map(tuple, unique[:, ::-1]))
-    # Volume (divergence theorem) against the design: plate + upright - step - pocket.
+    # Volume (divergence theorem) against the design, scaled by 0.8: plate + upright - step - pocket.
     a, b, c = (mesh.vertices[f[:, k]] for k in range(3))
     volume = np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6
-    assert volume == pytest.approx(0.24 * 0.16 * 0.05 + 0.04 * 0.16 * 0.15 - 0.07 * 0.16 * 0.025 - 0.05 * 0.06 * 0.03)
+    design = 0.24 * 0.16 * 0.05 + 0.04 * 0.16 * 0.15 - 0.07 * 0.16 * 0.025 - 0.05 * 0.06 * 0.03
+    assert volume == pytest.approx(0.8**3 * design, rel=1e-6)
     assert 30 <= len(features) <= 50
 
 
@@ -329,10 +329,14 @@ def test_reference_features_lie_on_faces_with_their_normals(bracket):
     assert len(planes) >= 8
 
 
-def test_reference_object_self_occlusion_and_a_common_view_region(bracket_scene):
+@pytest.mark.parametrize("radius", [0.45, 0.6])
+def test_reference_object_self_occlusion_and_a_common_view_region(bracket, radius):
+    # As the paper scenario sees it (an image margin of 10 px), from its sphere and a larger one.
+    mesh, features = bracket
+    scene = sp.Scene(mesh, features, sp.Environment(table_height=0.0), image_margin=10.0)
     az, el = np.meshgrid(np.arange(0, 360, 5), np.arange(5, 90, 5))
     az, el = az.ravel(), el.ravel()
-    visible, incidence = bracket_scene.visibility(sphere_poses(az, el), K, WIDTH, HEIGHT)
+    visible, incidence = scene.visibility(sphere_poses(az, el, radius), K, WIDTH, HEIGHT)
     # Self-occlusion: features that face the camera within max_incidence yet are hidden by the part.
     facing = incidence <= 80
     hidden = (facing & ~visible).sum(axis=0) / facing.sum(axis=0)
@@ -404,13 +408,13 @@ def test_a_link_inside_the_objects_bounding_box_but_clear_of_it(bracket):
         pose[:3, 3] = camera - pose[:3, :3] @ point_in_object_frame
         return sp.Scene(mesh.transformed(pose), features.transformed(pose))
 
-    # Above the base plate (top at z = 0.05), between the upright (x < -0.08) and the step.
-    notch = bracket_with(np.array([0.04, 0.0, 0.13]))
+    # Above the base plate (top at z = 0.04), between the upright (x < -0.064) and the step.
+    notch = bracket_with(np.array([0.032, 0.0, 0.104]))
     lo, hi = notch.object.bounds
     assert np.all((camera > lo) & (camera < hi))
     assert not sp.RobotCollision(puma, notch).in_collision(home)
     # Inside the base plate: a collision.
-    inside = bracket_with(np.array([0.04, 0.0, 0.03]))
+    inside = bracket_with(np.array([0.032, 0.0, 0.02]))
     assert sp.RobotCollision(puma, inside).first_contact(home)["obstacle"] == "object"
 
 
