@@ -107,20 +107,15 @@ struct Mesh::Data {
   std::shared_ptr<const Geometry> bvh;
 };
 
-Mesh::Mesh(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector3i> faces, const std::string& source) {
-  if (vertices.empty() || faces.empty()) {
-    SENSORPLAN_THROW(InvalidArgument, source, ": the mesh is empty (", vertices.size(), " vertices, ", faces.size(),
-                     " triangles)");
-  }
-  for (std::size_t i = 0; i < vertices.size(); ++i) {
-    if (!vertices[i].allFinite()) {
-      SENSORPLAN_THROW(InvalidArgument, source, ": vertex ", i, " is not finite (", vertices[i].transpose(), ")");
-    }
-  }
+namespace {
+
+// The faces that are triangles: indices in range (else an error), degenerate ones dropped and counted.
+std::vector<Eigen::Vector3i> proper_faces(const std::vector<Eigen::Vector3d>& vertices,
+                                          const std::vector<Eigen::Vector3i>& faces, const std::string& source,
+                                          int& dropped) {
   const int nv = static_cast<int>(vertices.size());
-  auto data = std::make_shared<Data>();
-  data->source = source;
-  data->faces.reserve(faces.size());
+  std::vector<Eigen::Vector3i> kept;
+  kept.reserve(faces.size());
   for (std::size_t f = 0; f < faces.size(); ++f) {
     const Eigen::Vector3i& t = faces[f];
     if ((t.array() < 0).any() || (t.array() >= nv).any()) {
@@ -132,27 +127,49 @@ Mesh::Mesh(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector3i> f
     // Degenerate when the sine of the smallest angle is negligible: such slivers make FCL's
     // narrow phase ~100x slower (DESIGN §3) and carry no surface.
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || !((b - a).cross(c - a).norm() > 1e-10 * longest)) {
-      ++data->dropped;
+      ++dropped;
       continue;
     }
-    data->faces.push_back(t);
+    kept.push_back(t);
   }
+  return kept;
+}
+
+std::shared_ptr<const Geometry> build_bvh(const std::vector<Eigen::Vector3d>& vertices,
+                                          const std::vector<Eigen::Vector3i>& faces) {
+  auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBd>>();
+  std::vector<fcl::Triangle> triangles;
+  triangles.reserve(faces.size());
+  for (const auto& t : faces) triangles.emplace_back(t[0], t[1], t[2]);
+  bvh->beginModel(static_cast<int>(triangles.size()), static_cast<int>(vertices.size()));
+  bvh->addSubModel(vertices, triangles);
+  bvh->endModel();
+  bvh->computeLocalAABB();
+  return bvh;
+}
+
+}  // namespace
+
+Mesh::Mesh(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector3i> faces, const std::string& source) {
+  if (vertices.empty() || faces.empty()) {
+    SENSORPLAN_THROW(InvalidArgument, source, ": the mesh is empty (", vertices.size(), " vertices, ", faces.size(),
+                     " triangles)");
+  }
+  for (std::size_t i = 0; i < vertices.size(); ++i) {
+    if (!vertices[i].allFinite()) {
+      SENSORPLAN_THROW(InvalidArgument, source, ": vertex ", i, " is not finite (", vertices[i].transpose(), ")");
+    }
+  }
+  auto data = std::make_shared<Data>();
+  data->source = source;
+  data->faces = proper_faces(vertices, faces, source, data->dropped);
   if (data->faces.empty()) {
     SENSORPLAN_THROW(InvalidArgument, source, ": all ", faces.size(), " triangles are degenerate");
   }
   data->vertices = std::move(vertices);
   data->bounds.setEmpty();
   for (const auto& v : data->vertices) data->bounds.extend(v);
-
-  auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBd>>();
-  std::vector<fcl::Triangle> triangles;
-  triangles.reserve(data->faces.size());
-  for (const auto& t : data->faces) triangles.emplace_back(t[0], t[1], t[2]);
-  bvh->beginModel(static_cast<int>(triangles.size()), nv);
-  bvh->addSubModel(data->vertices, triangles);
-  bvh->endModel();
-  bvh->computeLocalAABB();
-  data->bvh = std::move(bvh);
+  data->bvh = build_bvh(data->vertices, data->faces);
   data_ = std::move(data);
 }
 

@@ -53,7 +53,8 @@ class Mesh {
   Mesh transformed(const Eigen::Isometry3d& pose) const;
 
   // True when the segment origin -> target crosses the mesh, the last `end_epsilon` metres at the
-  // target end excluded (so a target on the surface does not block itself). See LineOfSight.
+  // target end excluded (so a target on the surface does not block itself). The segment is an FCL
+  // capsule of radius 1e-6 m (libccd solver): segments passing closer than that are blocked too.
   bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& target, double end_epsilon = 1e-4) const;
   // Inside the closed surface (ray parity, majority of three rays; the mesh should be watertight).
   bool contains(const Eigen::Vector3d& point) const;
