@@ -6,5 +6,7 @@
 namespace sensorplan::bindings {
 
 void register_errors(pybind11::module_& m);
+void register_camera(pybind11::module_& m);
+void register_uncertainty(pybind11::module_& m);
 
 }  // namespace sensorplan::bindings

@@ -10,4 +10,6 @@ PYBIND11_MODULE(_core, m) {
 #endif
   using namespace sensorplan::bindings;
   register_errors(m);
+  register_camera(m);
+  register_uncertainty(m);
 }
