@@ -12,3 +12,10 @@ from . import _core
 __version__: str = _core.__version__
 
 __all__ = ["__version__"]
+
+# Camera model and reconstruction uncertainty (camera.hpp, uncertainty.hpp).
+from ._core import Camera, Intrinsics, NoiseModel, look_at_pose, viewing_sphere_point  # noqa: E402
+from ._core import accuracy, image_noise, incidence_angle, point_covariance, triangulate  # noqa: E402
+
+__all__ += ["Camera", "Intrinsics", "NoiseModel", "look_at_pose", "viewing_sphere_point"]
+__all__ += ["accuracy", "image_noise", "incidence_angle", "point_covariance", "triangulate"]
