@@ -37,7 +37,10 @@ Eigen::Vector2d Camera::project(const Eigen::Vector3d& p_world) const {
 }
 
 Eigen::Matrix<double, 2, 3> Camera::projection_jacobian(const Eigen::Vector3d& p_world) const {
-  const Eigen::Vector3d p = to_camera(p_world);
+  return projection_jacobian_at(to_camera(p_world));
+}
+
+Eigen::Matrix<double, 2, 3> Camera::projection_jacobian_at(const Eigen::Vector3d& p) const {
   const double iz = 1.0 / p.z();
   Eigen::Matrix<double, 2, 3> d_uv_d_pc;
   d_uv_d_pc << intrinsics_.fx * iz, 0.0, -intrinsics_.fx * p.x() * iz * iz,  //

@@ -21,10 +21,18 @@ constexpr int kMaxStepHalvings = 30;
 // more than that; a strict "must decrease" stops early, with errors ~1e-11 m.
 constexpr double kCostRoundingTolerance = 1e-9;
 
-// Eq. 2 for an incidence already checked to lie in [0, 90).
-double noise_unchecked(double x, const NoiseModel& m) {
+// Eq. 2 with the range checks of image_noise, for a model already validated.
+double checked_noise(double x, const NoiseModel& m) {
+  if (!(x >= 0.0 && x < 90.0)) {
+    SENSORPLAN_THROW(InvalidArgument, "image noise: the incidence angle must be in [0, 90) degrees, got ", x);
+  }
   if (m.beta == 0.0) return m.gamma;  // avoids 0 * inf near 90 deg
-  return m.beta * (std::exp(m.alpha / (90.0 - x)) + std::exp(m.alpha / (90.0 + x))) + m.gamma;
+  const double y = m.beta * (std::exp(m.alpha / (90.0 - x)) + std::exp(m.alpha / (90.0 + x))) + m.gamma;
+  if (!std::isfinite(y)) {
+    SENSORPLAN_THROW(InvalidArgument, "image noise: overflows a double at incidence ", x, " deg (finite below ",
+                     m.max_finite_incidence(), " deg)");
+  }
+  return y;
 }
 
 // The regularised inverse of an information-like matrix: the degenerate rule of the header.
@@ -155,16 +163,7 @@ double NoiseModel::max_finite_incidence() const {
 
 double image_noise(double incidence_deg, const NoiseModel& model) {
   model.validate();
-  if (!(incidence_deg >= 0.0 && incidence_deg < 90.0)) {
-    SENSORPLAN_THROW(InvalidArgument, "image noise: the incidence angle must be in [0, 90) degrees, got ",
-                     incidence_deg);
-  }
-  const double y = noise_unchecked(incidence_deg, model);
-  if (!std::isfinite(y)) {
-    SENSORPLAN_THROW(InvalidArgument, "image noise: overflows a double at incidence ", incidence_deg,
-                     " deg (finite below ", model.max_finite_incidence(), " deg)");
-  }
-  return y;
+  return checked_noise(incidence_deg, model);
 }
 
 double incidence_angle(const Eigen::Vector3d& camera_position, const Eigen::Vector3d& point,
@@ -181,15 +180,17 @@ double incidence_angle(const Eigen::Vector3d& camera_position, const Eigen::Vect
 
 Eigen::Matrix3d point_information(const Observation* observations, std::size_t count,
                                   const Eigen::Vector3d& point, const NoiseModel& noise) {
+  noise.validate();
   Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
   for (std::size_t i = 0; i < count; ++i) {
     const Camera& camera = *observations[i].camera;
-    if (!(camera.depth(point) > 0.0)) {
+    const Eigen::Vector3d p_camera = camera.to_camera(point);
+    if (!(p_camera.z() > 0.0)) {
       SENSORPLAN_THROW(InvalidArgument, "point covariance: the point is not in front of camera ", i);
     }
-    const double variance = image_noise(observations[i].incidence_deg, noise);  // Lambda_p = diag(y, y)
-    const Eigen::Matrix<double, 2, 3> jacobian = camera.projection_jacobian(point);
-    information.noalias() += (1.0 / variance) * jacobian.transpose() * jacobian;
+    const double variance = checked_noise(observations[i].incidence_deg, noise);  // Lambda_p = diag(y, y)
+    const Eigen::Matrix<double, 2, 3> jacobian = camera.projection_jacobian_at(p_camera);
+    information.noalias() += (1.0 / variance) * (jacobian.transpose() * jacobian);
   }
   return information;
 }

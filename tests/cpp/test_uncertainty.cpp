@@ -1,7 +1,10 @@
 #include "sensorplan/uncertainty.hpp"
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -12,6 +15,22 @@
 #include "sensorplan/errors.hpp"
 
 namespace sp = sensorplan;
+
+// Counts heap allocations in this test binary, to check that the hot path makes none. GCC 12 warns
+// about malloc/free inside replacement operators once it inlines them (a false positive: both
+// operators are replaced together), hence the pragma.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+namespace {
+std::atomic<long> allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -178,6 +197,15 @@ TEST(PointCovariance, EqualsEquation1ForTheTriangulation) {
   for (std::size_t k = 0; k < 2 * n; ++k) lambda_p(k) = var[k / 2];
   const Eigen::Matrix3d eq1 = g * lambda_p.asDiagonal() * g.transpose();
   EXPECT_LT(relative_error(sp::point_covariance(net.observations, kPoint), eq1), 1e-7);
+}
+
+TEST(PointCovariance, MakesNoHeapAllocation) {
+  const Network net(kViews, kPoint, 1.2, kNormal);
+  const long before = allocations.load();
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < 100; ++i) sum += sp::point_covariance(net.observations.data(), net.observations.size(), kPoint);
+  EXPECT_EQ(allocations.load(), before);
+  EXPECT_TRUE(sum.allFinite());
 }
 
 TEST(PointCovariance, InsufficientViewsAreReportedNotNumbers) {

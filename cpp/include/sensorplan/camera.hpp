@@ -36,6 +36,9 @@ class Camera {
   Eigen::Vector2d project(const Eigen::Vector3d& p_world) const;
   // d(u, v) / d(p_world): the 2x3 Jacobian of the projection at the point (used by Eq. 1).
   Eigen::Matrix<double, 2, 3> projection_jacobian(const Eigen::Vector3d& p_world) const;
+  // The same Jacobian given the point already in the camera frame (to_camera), for hot loops that
+  // also need its depth.
+  Eigen::Matrix<double, 2, 3> projection_jacobian_at(const Eigen::Vector3d& p_camera) const;
   // Inside the image with `margin` pixels to spare on every side.
   bool in_image(const Eigen::Vector2d& uv, double margin = 0.0) const;
 
