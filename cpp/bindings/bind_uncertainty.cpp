@@ -74,10 +74,15 @@ py::array_t<double> triangulate_py(const std::vector<const Camera*>& cameras, co
   std::vector<Eigen::Vector2d> uv(array.size() / 2);
   for (std::size_t i = 0; i < uv.size(); ++i) uv[i] = Eigen::Vector2d(data[2 * i], data[2 * i + 1]);
   const std::vector<double> var = variances.value_or(std::vector<double>{});
+  // Copies, so that no other Python thread can free a camera while the GIL is released.
+  std::vector<Camera> owned;
+  for (const Camera* camera : views) owned.push_back(*camera);
+  std::vector<const Camera*> network;
+  for (const Camera& camera : owned) network.push_back(&camera);
   std::vector<Eigen::Vector3d> points;
   {
     py::gil_scoped_release release;
-    points = triangulate_batch(views, uv, var, threads);
+    points = triangulate_batch(network, uv, var, threads);
   }
   std::vector<py::ssize_t> shape{3};
   if (!single) shape.insert(shape.begin(), static_cast<py::ssize_t>(points.size()));

@@ -26,10 +26,12 @@ def camera():
 
 def test_projection_matches_hand_computation(camera):
     r, t = camera.pose[:3, :3], camera.pose[:3, 3]
-    points = np.array([[0.0, 0.0, 0.0], [0.1, 0.4, -0.3], [1.0, -0.5, 0.2]])
+    local = np.array([[0.1, -0.2, 1.0], [-0.4, 0.3, 2.5], [0.0, 0.0, 0.7], [0.2, 0.1, -1.0]])
+    points = t + local @ r.T + np.array([1e-3, -2e-3, 5e-4])  # three in front, one behind
     pc = (points - t) @ r  # R^T (p - t), row by row
     expected = np.column_stack([700 * pc[:, 0] / pc[:, 2] + 310, 650 * pc[:, 1] / pc[:, 2] + 250])
     in_front = pc[:, 2] > 0
+    assert in_front.any() and not in_front.all()
     np.testing.assert_allclose(camera.project(points)[in_front], expected[in_front], rtol=1e-12)
     assert np.all(np.isnan(camera.project(points)[~in_front]))
     np.testing.assert_allclose(camera.depth(points), pc[:, 2], rtol=1e-12)
