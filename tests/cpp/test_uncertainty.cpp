@@ -144,6 +144,18 @@ TEST(Triangulation, MinimisesTheWeightedReprojectionError) {
   }
 }
 
+TEST(Triangulation, ParallelRaysGiveAFinitePointOnTheRay) {
+  const Eigen::Vector3d p(0.0, 0.0, 0.0);
+  const sp::Camera near(sp::Intrinsics{}, sp::look_at_pose(30.0, 40.0, p, 1.0));
+  const sp::Camera far(sp::Intrinsics{}, sp::look_at_pose(30.0, 40.0, p, 2.0));
+  const Eigen::Vector2d centre(320.0, 240.0);
+  const sp::Triangulation t = sp::triangulate({&near, &far}, {centre, centre});
+  ASSERT_TRUE(t.point.allFinite());
+  // Any point of the common ray explains both pixels exactly.
+  EXPECT_LT(t.cost, 1e-12);
+  EXPECT_NEAR(near.optical_axis().cross(t.point - near.position()).norm(), 0.0, 1e-9);
+}
+
 TEST(Triangulation, RejectsBadInput) {
   const Network net(kViews, kPoint, 1.2, kNormal);
   const std::vector<const sp::Camera*> cams = net.pointers();
