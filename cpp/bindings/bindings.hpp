@@ -20,5 +20,7 @@ struct PyRobot {
 void register_errors(pybind11::module_& m);
 void register_kinematics(pybind11::module_& m);
 void register_motion(pybind11::module_& m);
+void register_camera(pybind11::module_& m);
+void register_uncertainty(pybind11::module_& m);
 
 }  // namespace sensorplan::bindings

@@ -12,4 +12,6 @@ PYBIND11_MODULE(_core, m) {
   register_errors(m);
   register_kinematics(m);
   register_motion(m);
+  register_camera(m);
+  register_uncertainty(m);
 }
