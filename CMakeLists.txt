@@ -27,6 +27,8 @@ include(CompilerWarnings)
 # The one library that does all numeric work; the extension, the tests and the bench link it.
 add_library(sensorplan_core STATIC
   cpp/src/camera.cpp
+  cpp/src/nsga2.cpp
+  cpp/src/problems.cpp
 )
 target_include_directories(sensorplan_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
 set_target_properties(sensorplan_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -49,6 +51,8 @@ if(SENSORPLAN_BUILD_PYTHON)
   pybind11_add_module(_core MODULE
     cpp/bindings/module.cpp
     cpp/bindings/errors.cpp
+    cpp/bindings/bind_nsga2.cpp
+    cpp/bindings/bind_problems.cpp
   )
   target_link_libraries(_core PRIVATE sensorplan_core)
   sensorplan_set_warnings(_core)
@@ -57,7 +61,7 @@ endif()
 
 if(SENSORPLAN_BUILD_TESTS)
   enable_testing()
-  set(SENSORPLAN_TEST_AREAS )
+  set(SENSORPLAN_TEST_AREAS nsga2 problems)
   include(GoogleTest)
   foreach(area ${SENSORPLAN_TEST_AREAS})
     add_executable(test_${area} tests/cpp/test_${area}.cpp)
