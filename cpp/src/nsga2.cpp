@@ -39,7 +39,9 @@ Problem::Problem(int n_obj, Eigen::VectorXd lower, Eigen::VectorXd upper,
 
 void ParallelProblem::evaluate(const Eigen::Ref<const RowMatrixXd>& X, Eigen::Ref<RowMatrixXd> F,
                                Eigen::Ref<Eigen::VectorXd> violation, int threads) {
-  parallel_for(X.rows(), threads, [&](long i, int thread) {
+  const long n = X.rows();
+  const int useful = static_cast<int>(std::max(1L, n / parallel_grain_));
+  parallel_for(n, std::min(resolve_threads(threads), useful), [&](long i, int thread) {
     violation[i] = evaluate_one(X.row(i).data(), F.row(i).data(), thread);
   });
 }

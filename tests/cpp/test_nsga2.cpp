@@ -324,17 +324,18 @@ TEST(Nsga2, TnkEndsAllFeasibleOnItsFront) {
 }
 
 TEST(Nsga2, BitIdenticalForAnyThreadCountAndRepeatable) {
-  auto zdt1 = make_zdt(3, 30);
-  Nsga2Settings s = zdt_settings(40);
+  auto zdt3 = make_zdt(3, 30);
+  zdt3->set_parallel_grain(1);  // split even a batch of 100 over the threads
+  Nsga2Settings s = zdt_settings(15);
   s.threads = 1;
-  const RunResult one = run(*zdt1, s);
+  const RunResult one = run(*zdt3, s);
   s.threads = 2;
-  const RunResult two = run(*zdt1, s);
-  const RunResult again = run(*zdt1, s);
+  const RunResult two = run(*zdt3, s);
+  const RunResult again = run(*zdt3, s);
   EXPECT_TRUE(one.X == two.X && one.F == two.F);
   EXPECT_TRUE(two.X == again.X);
   s.seed = 43;
-  EXPECT_FALSE(run(*zdt1, s).X == one.X);
+  EXPECT_FALSE(run(*zdt3, s).X == one.X);
 }
 
 TEST(Nsga2, OddPopulationAndManyObjectives) {

@@ -58,9 +58,17 @@ class ParallelProblem : public Problem {
   void evaluate(const Eigen::Ref<const RowMatrixXd>& X, Eigen::Ref<RowMatrixXd> F,
                 Eigen::Ref<Eigen::VectorXd> violation, int threads) override;
 
+  // Fewest individuals per thread worth a parallel region. Waking threads costs microseconds (and
+  // milliseconds on a busy machine), so a problem that evaluates in nanoseconds sets this high.
+  long parallel_grain() const { return parallel_grain_; }
+  void set_parallel_grain(long grain) { parallel_grain_ = grain < 1 ? 1 : grain; }
+
  protected:
   // Writes the n_obj objectives of x (n_var values) to f and returns the constraint violation.
   virtual double evaluate_one(const double* x, double* f, int thread) = 0;
+
+ private:
+  long parallel_grain_ = 1;
 };
 
 // xoshiro256** (Blackman & Vigna 2018), seeded through splitmix64. Written out instead of <random>

@@ -8,14 +8,19 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "sensorplan/nsga2.hpp"
 
 namespace sensorplan {
 
+// Their evaluations take nanoseconds: by default only batches of thousands are split over threads.
 class TestProblem : public ParallelProblem {
  public:
-  using ParallelProblem::ParallelProblem;
+  template <typename... Args>
+  explicit TestProblem(Args&&... args) : ParallelProblem(std::forward<Args>(args)...) {
+    set_parallel_grain(2048);
+  }
   virtual std::string name() const = 0;
   // Points of the true Pareto front, one per row: exactly k for two objectives (ordered by the
   // first objective), for more the smallest Das-Dennis simplex lattice with at least k points.
