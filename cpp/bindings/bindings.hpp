@@ -6,5 +6,7 @@
 namespace sensorplan::bindings {
 
 void register_errors(pybind11::module_& m);
+void register_problems(pybind11::module_& m);
+void register_nsga2(pybind11::module_& m);
 
 }  // namespace sensorplan::bindings

@@ -10,4 +10,6 @@ PYBIND11_MODULE(_core, m) {
 #endif
   using namespace sensorplan::bindings;
   register_errors(m);
+  register_problems(m);
+  register_nsga2(m);
 }

@@ -12,3 +12,25 @@ from . import _core
 __version__: str = _core.__version__
 
 __all__ = ["__version__"]
+
+from . import problems
+from .evolution import (
+    GenerationRecord,
+    Nsga2Result,
+    Problem,
+    crowding_distance,
+    hypervolume,
+    non_dominated_sort,
+    nsga2,
+)
+
+__all__ += [
+    "GenerationRecord",
+    "Nsga2Result",
+    "Problem",
+    "crowding_distance",
+    "hypervolume",
+    "non_dominated_sort",
+    "nsga2",
+    "problems",
+]
