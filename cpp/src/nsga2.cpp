@@ -206,8 +206,8 @@ void crowding_distance(const Eigen::Ref<const RowMatrixXd>& F, const std::vector
       return fa != fb ? fa < fb : members[a] < members[b];
     });
     const double lo = F(members[order.front()], m), hi = F(members[order.back()], m);
+    if (!(hi > lo)) continue;  // a flat objective has no extremes and says nothing about crowding
     distance[order.front()] = distance[order.back()] = std::numeric_limits<double>::infinity();
-    if (!(hi > lo)) continue;  // a flat objective says nothing about crowding
     for (size_t k = 1; k + 1 < n; ++k)
       distance[order[k]] += (F(members[order[k + 1]], m) - F(members[order[k - 1]], m)) / (hi - lo);
   }

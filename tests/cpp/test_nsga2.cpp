@@ -71,8 +71,9 @@ std::vector<double> brute_force_crowding(const RowMatrixXd& F, const std::vector
         if (before(m, j, i) && (prev < 0 || before(m, static_cast<size_t>(prev), j))) prev = long(j);
         if (before(m, i, j) && (next < 0 || before(m, j, static_cast<size_t>(next)))) next = long(j);
       }
+      if (!(hi > lo)) continue;
       if (prev < 0 || next < 0) d[i] = inf;
-      else if (hi > lo) d[i] += (F(members[next], m) - F(members[prev], m)) / (hi - lo);
+      else d[i] += (F(members[next], m) - F(members[prev], m)) / (hi - lo);
     }
   }
   return d;
@@ -167,14 +168,17 @@ TEST(CrowdingDistance, MatchesBruteForceIncludingFlatObjectivesAndDuplicates) {
   }
 }
 
-TEST(CrowdingDistance, AllFlatGivesZeroInsideInfiniteAtTheEnds) {
+TEST(CrowdingDistance, FlatObjectivesContributeNothing) {
   RowMatrixXd F = RowMatrixXd::Constant(5, 2, 1.5);
   std::vector<double> d;
   crowding_distance(F, {0, 1, 2, 3, 4}, d);
+  EXPECT_EQ(d, std::vector<double>(5, 0.0));
+  F.col(0) << 0.0, 1.0, 3.0, 4.0, 8.0;  // gaps / range: (3-0)/8, (4-1)/8, (8-3)/8
+  crowding_distance(F, {0, 1, 2, 3, 4}, d);
   EXPECT_TRUE(std::isinf(d[0]) && std::isinf(d[4]));
-  EXPECT_EQ(d[1], 0.0);
-  EXPECT_EQ(d[2], 0.0);
-  EXPECT_EQ(d[3], 0.0);
+  EXPECT_DOUBLE_EQ(d[1], 3.0 / 8);
+  EXPECT_DOUBLE_EQ(d[2], 3.0 / 8);
+  EXPECT_DOUBLE_EQ(d[3], 5.0 / 8);
 }
 
 // -------------------------------------------------------------------------------------- operators

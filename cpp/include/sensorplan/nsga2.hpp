@@ -103,7 +103,7 @@ void non_dominated_sort(const Eigen::Ref<const RowMatrixXd>& F,
 // Crowding distance (Deb 2002, §III-B) of the rows `members` of F, taken as one front, written to
 // distance[k] for members[k]. Per objective the members are ordered by (value, index); the two
 // boundary ones get +inf, the others the normalised gap between their neighbours. An objective
-// whose range over the front is zero adds 0.
+// whose range over the front is zero adds 0 to all (it has no extremes). Fronts of one or two: inf.
 void crowding_distance(const Eigen::Ref<const RowMatrixXd>& F, const std::vector<int>& members,
                        std::vector<double>& distance);
 
