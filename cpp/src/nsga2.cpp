@@ -41,7 +41,9 @@ void ParallelProblem::evaluate(const Eigen::Ref<const RowMatrixXd>& X, Eigen::Re
                                Eigen::Ref<Eigen::VectorXd> violation, int threads) {
   const long n = X.rows();
   const int useful = static_cast<int>(std::max(1L, n / parallel_grain_));
-  parallel_for(n, std::min(resolve_threads(threads), useful), [&](long i, int thread) {
+  const int used = std::min(resolve_threads(threads), useful);
+  reserve_threads(used);
+  parallel_for(n, used, [&](long i, int thread) {
     violation[i] = evaluate_one(X.row(i).data(), F.row(i).data(), thread);
   });
 }
@@ -307,7 +309,7 @@ double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-void check_settings(const Problem& problem, const Nsga2Settings& s) {
+void check_settings(const Nsga2Settings& s) {
   if (s.pop_size < 2) SENSORPLAN_THROW(InvalidArgument, "pop_size must be >= 2, got ", s.pop_size);
   if (s.generations < 0)
     SENSORPLAN_THROW(InvalidArgument, "generations must be >= 0, got ", s.generations);
@@ -323,14 +325,13 @@ void check_settings(const Problem& problem, const Nsga2Settings& s) {
     SENSORPLAN_THROW(InvalidArgument, "checkpoint_every must be >= 0, got ", s.checkpoint_every);
   if (s.resume && s.checkpoint_path.empty())
     SENSORPLAN_THROW(InvalidArgument, "resume needs a checkpoint_path");
-  (void)problem;
 }
 
 }  // namespace
 
 Nsga2::Nsga2(Problem& problem, const Nsga2Settings& settings)
     : problem_(problem), settings_(settings), random_(settings.seed) {
-  check_settings(problem, settings);
+  check_settings(settings);
   mutation_prob_ = settings.mutation_prob < 0 ? 1.0 / problem.n_var() : settings.mutation_prob;
   const Eigen::Index n = settings.pop_size;
   pool_X_.resize(2 * n, problem.n_var());

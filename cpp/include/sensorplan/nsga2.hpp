@@ -64,6 +64,9 @@ class ParallelProblem : public Problem {
   void set_parallel_grain(long grain) { parallel_grain_ = grain < 1 ? 1 : grain; }
 
  protected:
+  // Called before each parallel batch with the number of threads it will use, so a problem can
+  // size its per-thread state (solvers, scratch) before evaluate_one(..., thread) indexes it.
+  virtual void reserve_threads(int threads) { (void)threads; }
   // Writes the n_obj objectives of x (n_var values) to f and returns the constraint violation.
   virtual double evaluate_one(const double* x, double* f, int thread) = 0;
 
