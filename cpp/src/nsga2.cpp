@@ -641,7 +641,7 @@ void Nsga2::load_checkpoint(const std::string& path) {
   for (auto& rank : parents_.rank) rank = r.get<std::int32_t>();
   parents_.crowding.resize(static_cast<size_t>(n));
   r.bytes(parents_.crowding.data(), sizeof(double) * parents_.crowding.size());
-  history_.resize(r.size(std::uint64_t{1} << 31));
+  history_.resize(r.size(static_cast<std::uint64_t>(generation_) + 1));
   for (auto& h : history_) {
     h.generation = static_cast<int>(r.get<std::int64_t>());
     h.evaluations = static_cast<long>(r.get<std::int64_t>());

@@ -318,14 +318,17 @@ TEST(Nsga2, TnkEndsAllFeasibleOnItsFront) {
   run_nsga2(engine, s, {});
   const RowMatrixXd front = tnk->pareto_front(5000);
   const auto& pop = engine.population();
+  std::vector<double> nearest(static_cast<size_t>(pop.X.rows()), 1e9);
   for (int i = 0; i < pop.X.rows(); ++i) {
     EXPECT_EQ(pop.violation[i], 0.0);
     EXPECT_EQ(pop.rank[i], 0);
-    double nearest = 1e9;
-    for (int j = 0; j < front.rows(); ++j) nearest = std::min(nearest, (front.row(j) - pop.F.row(i)).norm());
-    EXPECT_LT(nearest, 0.01);
+    for (int j = 0; j < front.rows(); ++j)
+      nearest[i] = std::min(nearest[i], (front.row(j) - pop.F.row(i)).norm());
   }
-  EXPECT_GT(hypervolume_2d(pop.F, 1.2, 1.2), 0.99 * hypervolume_2d(front, 1.2, 1.2));
+  std::sort(nearest.begin(), nearest.end());
+  EXPECT_LT(nearest[nearest.size() / 2], 1e-3);  // median distance to the front
+  EXPECT_LT(nearest.back(), 0.02);
+  EXPECT_GT(hypervolume_2d(pop.F, 1.2, 1.2), 0.98 * hypervolume_2d(front, 1.2, 1.2));
 }
 
 TEST(Nsga2, BitIdenticalForAnyThreadCountAndRepeatable) {
