@@ -301,12 +301,14 @@ RunResult run(Problem& p, const Nsga2Settings& s, const GenerationCallback& cb =
 }
 }  // namespace
 
-// The analytic hypervolume of ZDT1's front f2 = 1 - sqrt(f1) for the reference point (1.1, 1.1):
-// int_0^1 (1.1 - 1 + sqrt(f1)) df1 + 0.1 * 1.1 = 0.1 + 2/3 + 0.11.
+// The true front is represented by as many points as the population, evenly spaced in f1 (100
+// points cannot dominate all that the continuous front does). The analytic hypervolume of the
+// continuous front f2 = 1 - sqrt(f1) to (1.1, 1.1) is int_0^1 (0.1 + sqrt(f1)) df1 + 0.11.
 TEST(Nsga2, Zdt1ReachesTheTrueFrontsHypervolume) {
   auto zdt1 = make_zdt(1, 30);
+  EXPECT_NEAR(hypervolume_2d(zdt1->pareto_front(20000), 1.1, 1.1), 0.1 + 2.0 / 3.0 + 0.11, 1e-4);
   const RunResult r = run(*zdt1, zdt_settings(250));
-  const double true_hv = 0.1 + 2.0 / 3.0 + 0.11;
+  const double true_hv = hypervolume_2d(zdt1->pareto_front(100), 1.1, 1.1);
   EXPECT_GT(hypervolume_2d(r.F, 1.1, 1.1), 0.99 * true_hv);
   EXPECT_EQ(r.evaluations, 100L * 251);
 }
