@@ -67,7 +67,7 @@ class Problem(_core.CallableProblem):
         return f"<sensorplan Problem: n_var={self.n_var}, n_obj={self.n_obj}>"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class GenerationRecord:
     """The parent population after one generation (generation 0: the initial population)."""
 
@@ -78,7 +78,7 @@ class GenerationRecord:
     violations: NDArray[np.float64]
 
 
-@dataclass(frozen=True, repr=False)
+@dataclass(frozen=True, repr=False, eq=False)
 class Nsga2Result:
     """The final population of an NSGA-II run.
 
@@ -184,7 +184,8 @@ def nsga2(
     threads
         Threads evaluating each batch (0: all available). Python problems always run serially.
     record_history
-        Keep every generation's parents in ``result.history``.
+        Keep every generation's parents in ``result.history`` (a resumed run continues the
+        history stored in its checkpoint).
     checkpoint_path, checkpoint_every
         Write the whole state of the run to this file every ``checkpoint_every`` generations (0:
         only at the end) and at the end of the run, atomically (temporary file, then rename).
