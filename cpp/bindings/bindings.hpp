@@ -22,5 +22,7 @@ void register_kinematics(pybind11::module_& m);
 void register_motion(pybind11::module_& m);
 void register_camera(pybind11::module_& m);
 void register_uncertainty(pybind11::module_& m);
+void register_problems(pybind11::module_& m);
+void register_nsga2(pybind11::module_& m);
 
 }  // namespace sensorplan::bindings

@@ -14,4 +14,6 @@ PYBIND11_MODULE(_core, m) {
   register_motion(m);
   register_camera(m);
   register_uncertainty(m);
+  register_problems(m);
+  register_nsga2(m);
 }

@@ -7,19 +7,57 @@ sensing plans.
 
 from __future__ import annotations
 
-from . import _core
+from . import _core, problems
+from ._core import (
+    Camera,
+    Intrinsics,
+    NoiseModel,
+    accuracy,
+    image_noise,
+    incidence_angle,
+    look_at_pose,
+    point_covariance,
+    triangulate,
+    viewing_sphere_point,
+)
+from .evolution import (
+    GenerationRecord,
+    Nsga2Result,
+    Problem,
+    crowding_distance,
+    hypervolume,
+    non_dominated_sort,
+    nsga2,
+)
 from .kinematics import Robot, bundled_robots
 from .motion import motion_cost
 from .scenario import Scenario, ScenarioError
 
 __version__: str = _core.__version__
 
-__all__ = ["Robot", "Scenario", "ScenarioError", "__version__", "bundled_robots", "motion_cost"]
-
-
-# Camera model and reconstruction uncertainty (camera.hpp, uncertainty.hpp).
-from ._core import Camera, Intrinsics, NoiseModel, look_at_pose, viewing_sphere_point  # noqa: E402
-from ._core import accuracy, image_noise, incidence_angle, point_covariance, triangulate  # noqa: E402
-
-__all__ += ["Camera", "Intrinsics", "NoiseModel", "look_at_pose", "viewing_sphere_point"]
-__all__ += ["accuracy", "image_noise", "incidence_angle", "point_covariance", "triangulate"]
+__all__ = [
+    "Camera",
+    "GenerationRecord",
+    "Intrinsics",
+    "NoiseModel",
+    "Nsga2Result",
+    "Problem",
+    "Robot",
+    "Scenario",
+    "ScenarioError",
+    "__version__",
+    "accuracy",
+    "bundled_robots",
+    "crowding_distance",
+    "hypervolume",
+    "image_noise",
+    "incidence_angle",
+    "look_at_pose",
+    "motion_cost",
+    "non_dominated_sort",
+    "nsga2",
+    "point_covariance",
+    "problems",
+    "triangulate",
+    "viewing_sphere_point",
+]
