@@ -30,6 +30,9 @@ add_library(sensorplan_core STATIC
   cpp/src/scene.cpp
   cpp/src/kinematics.cpp
   cpp/src/motion.cpp
+  cpp/src/uncertainty.cpp
+  cpp/src/nsga2.cpp
+  cpp/src/problems.cpp
 )
 target_include_directories(sensorplan_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
 set_target_properties(sensorplan_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -55,6 +58,10 @@ if(SENSORPLAN_BUILD_PYTHON)
     cpp/bindings/bind_scene.cpp
     cpp/bindings/bind_kinematics.cpp
     cpp/bindings/bind_motion.cpp
+    cpp/bindings/bind_camera.cpp
+    cpp/bindings/bind_uncertainty.cpp
+    cpp/bindings/bind_nsga2.cpp
+    cpp/bindings/bind_problems.cpp
   )
   target_link_libraries(_core PRIVATE sensorplan_core)
   sensorplan_set_warnings(_core)
@@ -63,7 +70,7 @@ endif()
 
 if(SENSORPLAN_BUILD_TESTS)
   enable_testing()
-  set(SENSORPLAN_TEST_AREAS kinematics motion scene)
+  set(SENSORPLAN_TEST_AREAS kinematics motion camera uncertainty nsga2 problems scene)
   include(GoogleTest)
   foreach(area ${SENSORPLAN_TEST_AREAS})
     add_executable(test_${area} tests/cpp/test_${area}.cpp)

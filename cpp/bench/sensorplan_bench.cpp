@@ -10,8 +10,13 @@
 #include <string>
 #include <vector>
 
+#include "sensorplan/camera.hpp"
 #include "sensorplan/kinematics.hpp"
 #include "sensorplan/scene.hpp"
+#include "sensorplan/nsga2.hpp"
+#include "sensorplan/parallel.hpp"
+#include "sensorplan/problems.hpp"
+#include "sensorplan/uncertainty.hpp"
 
 using namespace sensorplan;
 
@@ -90,6 +95,64 @@ std::string bench_kinematics(const std::string& data_dir) {
 }
 // ---- end kinematics -----------------------------------------------------------------------------
 
+
+// Median over `repeats` runs of `per_run` calls of f, in calls per second (single thread).
+template <typename F>
+double calls_per_second(long per_run, int repeats, F&& f) {
+  std::vector<double> rates;
+  for (int r = 0; r < repeats; ++r) {
+    const auto start = std::chrono::steady_clock::now();
+    for (long i = 0; i < per_run; ++i) f(i);
+    const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start;
+    rates.push_back(static_cast<double>(per_run) / elapsed.count());
+  }
+  std::nth_element(rates.begin(), rates.begin() + repeats / 2, rates.end());
+  return rates[repeats / 2];
+}
+
+// ===== begin section: uncertainty =====
+std::string bench_uncertainty() {
+  namespace sp = sensorplan;
+  const Eigen::Vector3d centre(0.0, 0.0, 0.0), normal(0.0, 0.0, 1.0);
+  std::vector<sp::Camera> cameras;
+  for (double alpha : {0.0, 90.0, 180.0, 270.0}) {
+    cameras.emplace_back(sp::Intrinsics{}, sp::look_at_pose(alpha, 45.0, centre, 1.0));
+  }
+  // Features spread over a small patch, so no evaluation repeats the previous one.
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 1024; ++i) points.emplace_back(1e-3 * (i % 32), 1e-3 * (i / 32), 0.0);
+  std::vector<std::vector<sp::Observation>> observations;
+  for (const Eigen::Vector3d& p : points) {
+    std::vector<sp::Observation> obs;
+    for (const sp::Camera& c : cameras) obs.push_back({&c, sp::incidence_angle(c.position(), p, normal)});
+    observations.push_back(obs);
+  }
+  volatile double sink = 0.0;
+  const double covariance_rate = calls_per_second(2'000'000, 5, [&](long i) {
+    const std::size_t k = static_cast<std::size_t>(i) & 1023;
+    sink = sink + sp::point_covariance(observations[k].data(), 4, points[k])(2, 2);
+  });
+  const double noise_rate = calls_per_second(5'000'000, 5, [&](long i) {
+    sink = sink + sp::image_noise(static_cast<double>(i & 1023) * (80.0 / 1024.0));
+  });
+  std::vector<const sp::Camera*> pointers;
+  std::vector<std::vector<Eigen::Vector2d>> pixels;
+  for (const sp::Camera& c : cameras) pointers.push_back(&c);
+  for (const Eigen::Vector3d& p : points) {
+    std::vector<Eigen::Vector2d> uv;
+    for (const sp::Camera& c : cameras) uv.push_back(c.project(p) + Eigen::Vector2d(0.1, -0.1));
+    pixels.push_back(uv);
+  }
+  const double triangulation_rate = calls_per_second(200'000, 5, [&](long i) {
+    sink = sink + sp::triangulate(pointers, pixels[static_cast<std::size_t>(i) & 1023]).point.z();
+  });
+  std::ostringstream out;
+  out << "\"uncertainty\": {\"point_covariance_4_views_per_second\": " << covariance_rate
+      << ", \"image_noise_per_second\": " << noise_rate
+      << ", \"triangulate_4_views_per_second\": " << triangulation_rate << ", \"threads\": 1}";
+  return out.str();
+}
+// ===== end section: uncertainty =====
 // ---- scene --------------------------------------------------------------------------------------
 // Mean microseconds per call of body(i), over repeated batches of `calls` lasting at least ~0.3 s.
 template <typename Body>
@@ -188,11 +251,56 @@ std::string bench_scene(const std::string& data_dir) {
 
 }  // namespace
 
+// ============================================================================== bench: nsga2 ====
+
+namespace {
+
+// NSGA-II on ZDT1 (30 variables, SBX 0.9 / 20, PM 1/n / 20): generations per second and where the
+// time goes, for a small and a large population, on one thread (ZDT1's evaluation is too cheap to
+// gain from threads; a problem whose evaluation costs microseconds is what they are for).
+std::string bench_nsga2() {
+  using namespace sensorplan;
+  auto zdt1 = make_zdt(1, 30);
+  std::ostringstream out;
+  out.precision(4);
+  out << "\"nsga2\": {\"problem\": \"zdt1\", \"n_var\": 30, \"runs\": [";
+  bool first = true;
+  for (int pop_size : {100, 1000}) {
+    {
+      const int threads = 1;
+      Nsga2Settings s;
+      s.pop_size = pop_size;
+      s.generations = pop_size == 100 ? 1000 : 100;
+      s.threads = threads;
+      Nsga2 engine(*zdt1, s);
+      const auto t0 = std::chrono::steady_clock::now();
+      run_nsga2(engine, s, {});
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const Nsga2Timings& t = engine.timings();
+      out << (first ? "" : ", ") << "{\"pop_size\": " << pop_size
+          << ", \"threads\": " << resolve_threads(threads) << ", \"generations\": " << s.generations
+          << ", \"generations_per_second\": " << s.generations / wall
+          << ", \"seconds\": {\"total\": " << wall << ", \"evaluation\": " << t.evaluation
+          << ", \"sorting\": " << t.sorting << ", \"crowding\": " << t.crowding
+          << ", \"variation\": " << t.variation << "}}";
+      first = false;
+    }
+  }
+  out << "]}";
+  return out.str();
+}
+
+}  // namespace
+// ========================================================================== end bench: nsga2 ====
+
 int main(int argc, char** argv) {
   const std::string data_dir = argc > 1 ? argv[1] : SENSORPLAN_DATA_DIR;
-  std::vector<std::string> sections;
-  sections.push_back(bench_kinematics(data_dir));
-  sections.push_back(bench_scene(data_dir));
+  const std::vector<std::string> sections = {
+      bench_kinematics(data_dir),
+      bench_uncertainty(),
+      bench_nsga2(),
+      bench_scene(data_dir),
+  };
   std::cout << "{\n  ";
   for (std::size_t i = 0; i < sections.size(); ++i) std::cout << (i ? ",\n  " : "") << sections[i];
   std::cout << "\n}\n";

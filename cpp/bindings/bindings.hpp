@@ -21,5 +21,9 @@ void register_errors(pybind11::module_& m);
 void register_scene(pybind11::module_& m);
 void register_kinematics(pybind11::module_& m);
 void register_motion(pybind11::module_& m);
+void register_camera(pybind11::module_& m);
+void register_uncertainty(pybind11::module_& m);
+void register_problems(pybind11::module_& m);
+void register_nsga2(pybind11::module_& m);
 
 }  // namespace sensorplan::bindings

@@ -13,4 +13,8 @@ PYBIND11_MODULE(_core, m) {
   register_scene(m);
   register_kinematics(m);
   register_motion(m);
+  register_camera(m);
+  register_uncertainty(m);
+  register_problems(m);
+  register_nsga2(m);
 }

@@ -1,0 +1,146 @@
+// The sensor-planning problem of the paper (§2-§4): a plan of n viewpoints on the viewing sphere,
+// encoded as x = (alpha_1, beta_1, ..., alpha_n, beta_n) in degrees (Eq. 6), scored by the
+// reconstruction accuracy f1 (Eq. 1-3) and the robot motion f2 (Eq. 5).
+//
+// Decoding one viewpoint (local restrictions, §4.2): the look-at camera pose on the sphere; the
+// camera must not be inside the object or the environment; IK (free roll, warm-started from the
+// previous viewpoint's configuration, the first from home) within the joint limits; no collision of
+// the robot with the object or the environment; at least one feature visible from the camera as
+// the robot holds it (the IK's roll decides what falls inside the image).
+//
+// Repair (§4.2): an invalid viewpoint is replaced, for evaluation only, by (alpha, beta) drawn from a
+// generator seeded by a fixed linear combination of its own alpha and beta, until a valid one turns
+// up or repair_tries draws are spent (then the viewpoint is lost and the plan infeasible). The same
+// invalid viewpoint (and the same IK seed) always gets the same repair.
+//
+// Data sufficiency (global restriction): every feature must be seen by at least min_views valid
+// cameras. Its violation is the total number of missing views, plus one per lost viewpoint.
+//   Dominance: the engine gets that violation (Deb's constrained domination).
+//   Penalty (the paper): a violating plan gets f1 = f2 = penalty and is reported feasible to the
+//   engine, so it still takes part in the evolution (§4.2: "f2(x) = 2.0").
+// Either way a violating plan's objectives are the penalty values, and it is never on the final front.
+//
+// Determinism and speed: the evaluation of a plan depends on its genes only. The viewpoint decode
+// (IK, collision, visibility: nearly all the cost) is a pure function of (alpha, beta, IK seed), so
+// its results are kept in a bounded, sharded, thread-safe cache keyed by those exact bits; a hit
+// returns exactly what a recomputation would, so results do not depend on the cache or the threads.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <unordered_map>
+#include <vector>
+
+#include "sensorplan/camera.hpp"
+#include "sensorplan/kinematics.hpp"
+#include "sensorplan/motion.hpp"
+#include "sensorplan/nsga2.hpp"
+#include "sensorplan/scene.hpp"
+#include "sensorplan/uncertainty.hpp"
+
+namespace sensorplan {
+
+enum class ConstraintHandling { Dominance, Penalty };
+ConstraintHandling parse_constraint_handling(const std::string& name);  // "dominance", "penalty"
+
+struct PlanningSettings {
+  int cameras = 4;
+  Intrinsics intrinsics;
+  Eigen::Vector3d sphere_center = Eigen::Vector3d::Zero();  // world frame, m
+  double sphere_radius = 0.45;                              // m
+  double azimuth_lower = -180.0, azimuth_upper = 180.0;     // deg, periodic
+  double elevation_lower = 0.0, elevation_upper = 90.0;     // deg
+  int min_views = 2;
+  NoiseModel noise;
+  AccuracyMetric accuracy = AccuracyMetric::MaxDiagonal;
+  MotionMetric motion = MotionMetric::Joint;
+  Eigen::VectorXd joint_weights;  // MotionMetric::Weighted
+  VisitingOrder order = VisitingOrder::Genome;
+  ConstraintHandling handling = ConstraintHandling::Dominance;
+  double penalty = 2.0;
+  int repair_tries = 100;
+  Eigen::VectorXd home;                                     // first IK seed; empty: zeros
+  Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  // robot base in the world
+  std::size_t cache_entries = 1 << 16;                      // viewpoint cache bound (0: no cache)
+
+  void validate(const Robot& robot) const;  // throws InvalidArgument naming the setting
+};
+
+// One decoded viewpoint.
+struct Viewpoint {
+  double alpha = 0.0, beta = 0.0;  // deg, as evaluated (after repair)
+  bool valid = false;
+  bool repaired = false;
+  int repair_draws = 0;
+  Eigen::VectorXd joints;                                   // valid only
+  Eigen::Isometry3d camera_pose = Eigen::Isometry3d::Identity();  // world, as the robot holds it
+  std::vector<std::uint8_t> visible;                        // per feature
+  std::vector<double> incidence;                            // deg, per feature
+};
+
+// Everything about one plan, for results and checks.
+struct PlanEvaluation {
+  std::vector<Viewpoint> viewpoints;   // in genome order
+  std::vector<int> order;              // visiting order (indices of valid viewpoints)
+  std::vector<int> view_counts;        // per feature
+  std::vector<Eigen::Matrix3d> covariances;  // per feature; NaN where views < max(2, min_views)
+  double f1 = 0.0, f2 = 0.0;           // as given to the engine
+  double violation = 0.0;              // missing views + lost viewpoints
+  bool feasible = false;               // violation == 0
+  int repairs = 0;                     // viewpoints that were repaired
+  int lost = 0;                        // viewpoints that could not be repaired
+};
+
+// Wall time per part of the evaluation (seconds, summed over threads) and counts, when profiling.
+struct PlanningProfile {
+  double ik = 0, collision = 0, visibility = 0, covariance = 0, motion = 0;
+  long viewpoint_decodes = 0, cache_hits = 0, evaluations = 0;
+};
+
+class PlanningProblem : public ParallelProblem {
+ public:
+  PlanningProblem(const Robot& robot, const Scene& scene, const PlanningSettings& settings);
+  ~PlanningProblem() override;
+
+  const PlanningSettings& settings() const { return settings_; }
+  const Robot& robot() const { return robot_; }
+  const Scene& scene() const { return scene_; }
+
+  void evaluate(const Eigen::Ref<const RowMatrixXd>& X, Eigen::Ref<RowMatrixXd> F,
+                Eigen::Ref<Eigen::VectorXd> violation, int threads) override;
+  // The full evaluation of one plan (2n genes), on the calling thread.
+  PlanEvaluation evaluate_plan(const Eigen::VectorXd& x);
+  // One viewpoint on its own, with its repair, from `seed` joints (empty: home).
+  Viewpoint decode_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed);
+
+  void set_profiling(bool on) { profiling_ = on; }
+  PlanningProfile profile() const;
+
+ protected:
+  double evaluate_one(const double* x, double* f, int thread) override;
+
+ private:
+  struct ThreadState;
+  struct Cache;
+  ThreadState& state(int thread);
+  void ensure_threads(int threads);
+  PlanEvaluation evaluate_genes(const double* x, ThreadState& st, bool detail);
+  void decode(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out);
+  bool try_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out);
+
+  Robot robot_;
+  Scene scene_;
+  PlanningSettings settings_;
+  RobotCollision collision_;
+  MotionModel motion_;
+  Eigen::Isometry3d base_inverse_;
+  std::vector<std::unique_ptr<ThreadState>> states_;
+  std::unique_ptr<Cache> cache_;
+  bool profiling_ = false;
+};
+
+}  // namespace sensorplan

@@ -1,0 +1,391 @@
+#include "sensorplan/planning.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "sensorplan/errors.hpp"
+#include "sensorplan/parallel.hpp"
+
+namespace sensorplan {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::uint64_t bits_of(double v) {
+  std::uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+// §4.2 step 1: the repair generator's seed is a fixed linear combination of the invalid viewpoint's
+// alpha and beta (its bits, so nearby viewpoints get unrelated repairs).
+std::uint64_t repair_seed(double alpha, double beta) { return bits_of(alpha + 1000.0 * beta) ^ 0x9e3779b97f4a7c15ULL; }
+
+// A stopwatch that only reads the clock when profiling.
+class Lap {
+ public:
+  explicit Lap(bool on) : on_(on), t_(on ? Clock::now() : Clock::time_point{}) {}
+  void add_to(double& total) {
+    if (!on_) return;
+    const auto now = Clock::now();
+    total += std::chrono::duration<double>(now - t_).count();
+    t_ = now;
+  }
+
+ private:
+  bool on_;
+  Clock::time_point t_;
+};
+
+constexpr int kMaxCachedDof = 12;
+constexpr int kCacheShards = 16;
+
+}  // namespace
+
+ConstraintHandling parse_constraint_handling(const std::string& name) {
+  if (name == "dominance") return ConstraintHandling::Dominance;
+  if (name == "penalty") return ConstraintHandling::Penalty;
+  SENSORPLAN_THROW(InvalidArgument, "constraint handling must be dominance or penalty; got '", name, "'");
+}
+
+void PlanningSettings::validate(const Robot& robot) const {
+  if (cameras < 2) SENSORPLAN_THROW(InvalidArgument, "planning: cameras must be >= 2, got ", cameras);
+  if (min_views < 2 || min_views > cameras) {
+    SENSORPLAN_THROW(InvalidArgument, "planning: min_views must be in [2, cameras=", cameras, "], got ", min_views);
+  }
+  intrinsics.validate();
+  noise.validate();
+  if (!sphere_center.allFinite()) SENSORPLAN_THROW(InvalidArgument, "planning: sphere center must be finite");
+  if (!(std::isfinite(sphere_radius) && sphere_radius > 0)) {
+    SENSORPLAN_THROW(InvalidArgument, "planning: sphere radius must be > 0, got ", sphere_radius);
+  }
+  if (!(azimuth_lower < azimuth_upper && azimuth_upper - azimuth_lower <= 360.0)) {
+    SENSORPLAN_THROW(InvalidArgument, "planning: azimuth bounds must satisfy low < high <= low + 360");
+  }
+  if (!(-90.0 <= elevation_lower && elevation_lower < elevation_upper && elevation_upper <= 90.0)) {
+    SENSORPLAN_THROW(InvalidArgument, "planning: elevation bounds must satisfy -90 <= low < high <= 90");
+  }
+  if (!(std::isfinite(penalty) && penalty > 0)) SENSORPLAN_THROW(InvalidArgument, "planning: penalty must be > 0");
+  if (repair_tries < 0) SENSORPLAN_THROW(InvalidArgument, "planning: repair_tries must be >= 0");
+  if (home.size() != 0) {
+    robot.check_configuration(home);
+    if (!robot.within_limits(home)) SENSORPLAN_THROW(InvalidArgument, "planning: the home configuration is outside the joint limits");
+  }
+  if (!base_pose.matrix().allFinite()) SENSORPLAN_THROW(InvalidArgument, "planning: robot base pose must be finite");
+}
+
+// ---------------------------------------------------------------------------------------------------
+// The viewpoint cache
+
+struct PlanningProblem::Cache {
+  struct Key {
+    std::array<std::uint64_t, 2 + kMaxCachedDof> bits{};
+    bool operator==(const Key& o) const { return bits == o.bits; }
+  };
+  struct Hash {
+    std::size_t operator()(const Key& k) const {
+      std::uint64_t h = 1469598103934665603ULL;
+      for (std::uint64_t b : k.bits) h = (h ^ b) * 1099511628211ULL;
+      return static_cast<std::size_t>(h ^ (h >> 29));
+    }
+  };
+  struct Shard {
+    std::mutex mutex;
+    std::unordered_map<Key, Viewpoint, Hash> map;
+  };
+  explicit Cache(std::size_t entries) : per_shard(std::max<std::size_t>(1, entries / kCacheShards)) {}
+
+  static Key key(double alpha, double beta, const Eigen::VectorXd& seed) {
+    Key k;
+    k.bits[0] = bits_of(alpha);
+    k.bits[1] = bits_of(beta);
+    for (Eigen::Index j = 0; j < seed.size(); ++j) k.bits[2 + j] = bits_of(seed[j]);
+    return k;
+  }
+  bool find(const Key& k, Viewpoint& out) {
+    Shard& s = shards[Hash{}(k) % kCacheShards];
+    std::lock_guard<std::mutex> lock(s.mutex);
+    const auto it = s.map.find(k);
+    if (it == s.map.end()) return false;
+    out = it->second;
+    return true;
+  }
+  void insert(const Key& k, const Viewpoint& v) {
+    Shard& s = shards[Hash{}(k) % kCacheShards];
+    std::lock_guard<std::mutex> lock(s.mutex);
+    if (s.map.size() >= per_shard) s.map.clear();  // bounded; any entry is as good as a recomputation
+    s.map.emplace(k, v);
+  }
+
+  std::size_t per_shard;
+  std::array<Shard, kCacheShards> shards;
+  std::atomic<long> hits{0};
+};
+
+// ---------------------------------------------------------------------------------------------------
+// Per-thread state: KDL solvers must not be shared (kinematics.hpp).
+
+struct PlanningProblem::ThreadState {
+  explicit ThreadState(const Robot& robot) : solver(robot) {}
+  KinematicsSolver solver;
+  std::vector<Eigen::Isometry3d> frames;
+  std::vector<Camera> cameras;
+  std::vector<Observation> observations;
+  PlanningProfile profile;
+};
+
+namespace {
+
+const PlanningSettings& validated(const PlanningSettings& settings, const Robot& robot) {
+  settings.validate(robot);
+  return settings;
+}
+
+// Eq. 6: x = (alpha_1, beta_1, ..., alpha_n, beta_n); `upper` picks the upper bounds.
+Eigen::VectorXd gene_bounds(const PlanningSettings& s, bool upper) {
+  Eigen::VectorXd b(2 * s.cameras);
+  for (int i = 0; i < s.cameras; ++i) {
+    b[2 * i] = upper ? s.azimuth_upper : s.azimuth_lower;
+    b[2 * i + 1] = upper ? s.elevation_upper : s.elevation_lower;
+  }
+  return b;
+}
+
+std::vector<bool> periodic_genes(const PlanningSettings& s) {
+  std::vector<bool> periodic(2 * s.cameras, false);
+  // The azimuth wraps only when its bounds span the full circle.
+  for (int i = 0; i < s.cameras; ++i) periodic[2 * i] = s.azimuth_upper - s.azimuth_lower >= 360.0;
+  return periodic;
+}
+
+}  // namespace
+
+PlanningProblem::PlanningProblem(const Robot& robot, const Scene& scene, const PlanningSettings& settings)
+    // (argument evaluation order is unspecified, so each validates before it sizes anything)
+    : ParallelProblem(2, gene_bounds(validated(settings, robot), false), gene_bounds(validated(settings, robot), true),
+                      periodic_genes(validated(settings, robot))),
+      robot_(robot),
+      scene_(scene),
+      settings_(settings),
+      collision_(robot_, scene_, settings.base_pose),
+      motion_(MotionModel::for_robot(robot_, settings.motion, settings.joint_weights)),
+      base_inverse_(settings.base_pose.inverse(Eigen::Isometry)) {
+  if (settings_.home.size() == 0) settings_.home = Eigen::VectorXd::Zero(robot_.dof());
+  if (settings_.cache_entries > 0 && robot_.dof() <= kMaxCachedDof) cache_ = std::make_unique<Cache>(settings_.cache_entries);
+  ensure_threads(1);
+}
+
+PlanningProblem::~PlanningProblem() = default;
+
+void PlanningProblem::ensure_threads(int threads) {
+  while (static_cast<int>(states_.size()) < threads) states_.push_back(std::make_unique<ThreadState>(robot_));
+}
+
+PlanningProblem::ThreadState& PlanningProblem::state(int thread) { return *states_.at(thread); }
+
+void PlanningProblem::evaluate(const Eigen::Ref<const RowMatrixXd>& X, Eigen::Ref<RowMatrixXd> F,
+                               Eigen::Ref<Eigen::VectorXd> violation, int threads) {
+  ensure_threads(resolve_threads(threads));
+  ParallelProblem::evaluate(X, F, violation, threads);
+}
+
+double PlanningProblem::evaluate_one(const double* x, double* f, int thread) {
+  ThreadState& st = state(thread);
+  const PlanEvaluation e = evaluate_genes(x, st, false);
+  f[0] = e.f1;
+  f[1] = e.f2;
+  ++st.profile.evaluations;
+  return settings_.handling == ConstraintHandling::Dominance ? e.violation : 0.0;
+}
+
+PlanEvaluation PlanningProblem::evaluate_plan(const Eigen::VectorXd& x) {
+  if (x.size() != n_var()) SENSORPLAN_THROW(InvalidArgument, "a plan has ", n_var(), " genes, got ", x.size());
+  if (!x.allFinite()) SENSORPLAN_THROW(InvalidArgument, "plan genes must be finite");
+  return evaluate_genes(x.data(), state(0), true);
+}
+
+Viewpoint PlanningProblem::decode_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed) {
+  Viewpoint v;
+  decode(alpha, beta, seed.size() ? seed : settings_.home, state(0), v);
+  return v;
+}
+
+PlanningProfile PlanningProblem::profile() const {
+  PlanningProfile total;
+  for (const auto& s : states_) {
+    total.ik += s->profile.ik;
+    total.collision += s->profile.collision;
+    total.visibility += s->profile.visibility;
+    total.covariance += s->profile.covariance;
+    total.motion += s->profile.motion;
+    total.viewpoint_decodes += s->profile.viewpoint_decodes;
+    total.evaluations += s->profile.evaluations;
+  }
+  total.cache_hits = cache_ ? cache_->hits.load() : 0;
+  return total;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Viewpoints
+
+bool PlanningProblem::try_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st,
+                                    Viewpoint& out) {
+  out.alpha = alpha;
+  out.beta = beta;
+  out.valid = false;
+  const Eigen::Isometry3d look = look_at_pose(alpha, beta, settings_.sphere_center, settings_.sphere_radius);
+  if (scene_.position_blocked(look.translation())) return false;  // inside the object, below the table
+  Lap lap(profiling_);
+  const auto q = st.solver.ik(base_inverse_ * look, seed);
+  lap.add_to(st.profile.ik);
+  if (!q) return false;
+  st.solver.link_frames(*q, st.frames);
+  const bool hit = collision_.in_collision(st.frames);
+  lap.add_to(st.profile.collision);
+  if (hit) return false;
+  out.camera_pose = settings_.base_pose * st.frames.back();
+  const int m = scene_.features().size();
+  out.visible.assign(m, 0);
+  out.incidence.assign(m, 0.0);
+  scene_.visibility(Camera(settings_.intrinsics, out.camera_pose), out.visible.data(), out.incidence.data());
+  lap.add_to(st.profile.visibility);
+  bool sees = false;
+  for (std::uint8_t v : out.visible) sees = sees || v;
+  if (!sees) return false;
+  out.joints = *q;
+  out.valid = true;
+  return true;
+}
+
+void PlanningProblem::decode(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out) {
+  Cache::Key key;
+  if (cache_) {
+    key = Cache::key(alpha, beta, seed);
+    if (cache_->find(key, out)) {
+      cache_->hits.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+  }
+  ++st.profile.viewpoint_decodes;
+  out = Viewpoint();
+  if (!try_viewpoint(alpha, beta, seed, st, out)) {
+    Random random(repair_seed(alpha, beta));  // §4.2 steps 1-2
+    const double da = settings_.azimuth_upper - settings_.azimuth_lower;
+    const double db = settings_.elevation_upper - settings_.elevation_lower;
+    bool repaired = false;
+    int draws = 0;
+    while (!repaired && draws < settings_.repair_tries) {
+      ++draws;
+      const double a = settings_.azimuth_lower + da * random.uniform();
+      const double b = settings_.elevation_lower + db * random.uniform();
+      repaired = try_viewpoint(a, b, seed, st, out);
+    }
+    out.repaired = repaired;
+    out.repair_draws = draws;
+    if (!repaired) {  // lost: keep the genes' values for the record
+      out = Viewpoint();
+      out.alpha = alpha;
+      out.beta = beta;
+      out.repair_draws = draws;
+    }
+  }
+  if (cache_) cache_->insert(key, out);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Plans
+
+PlanEvaluation PlanningProblem::evaluate_genes(const double* x, ThreadState& st, bool detail) {
+  const int n = settings_.cameras;
+  const int m = scene_.features().size();
+  PlanEvaluation e;
+  e.viewpoints.resize(n);
+  Eigen::VectorXd seed = settings_.home;
+  for (int i = 0; i < n; ++i) {
+    Viewpoint& v = e.viewpoints[i];
+    decode(x[2 * i], x[2 * i + 1], seed, st, v);
+    if (v.valid) {
+      seed = v.joints;  // continuity: the next viewpoint starts from this configuration
+      e.repairs += v.repaired;
+    } else {
+      ++e.lost;
+    }
+  }
+
+  e.view_counts.assign(m, 0);
+  for (const Viewpoint& v : e.viewpoints) {
+    if (!v.valid) continue;
+    for (int j = 0; j < m; ++j) e.view_counts[j] += v.visible[j];
+  }
+  double missing = 0.0;
+  for (int c : e.view_counts) missing += std::max(0, settings_.min_views - c);
+  e.violation = missing + e.lost;
+  e.feasible = e.violation == 0.0;
+  if (!e.feasible && !detail) {
+    e.f1 = e.f2 = settings_.penalty;
+    return e;
+  }
+
+  // f1 (Eq. 1, 3): the covariance of every feature from the cameras that see it.
+  Lap lap(profiling_);
+  st.cameras.clear();
+  std::vector<int> camera_of(n, -1);
+  for (int i = 0; i < n; ++i) {
+    if (!e.viewpoints[i].valid) continue;
+    camera_of[i] = static_cast<int>(st.cameras.size());
+    st.cameras.emplace_back(settings_.intrinsics, e.viewpoints[i].camera_pose);
+  }
+  const Eigen::Vector3d nan3 = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  if (detail) e.covariances.assign(m, nan3.asDiagonal());
+  double f1 = 0.0;
+  for (int j = 0; j < m; ++j) {
+    if (e.view_counts[j] < 2) continue;
+    st.observations.clear();
+    for (int i = 0; i < n; ++i) {
+      const Viewpoint& v = e.viewpoints[i];
+      if (v.valid && v.visible[j]) st.observations.push_back({&st.cameras[camera_of[i]], v.incidence[j]});
+    }
+    const Eigen::Matrix3d cov = point_covariance(st.observations, scene_.features().points[j], settings_.noise);
+    f1 = std::max(f1, accuracy_metric(cov, settings_.accuracy));  // Eq. 3: the worst feature
+    if (detail) e.covariances[j] = cov;
+  }
+  lap.add_to(st.profile.covariance);
+
+  // f2 (Eq. 5) over the valid viewpoints.
+  std::vector<Eigen::VectorXd> configurations;
+  for (const Viewpoint& v : e.viewpoints) {
+    if (v.valid) configurations.push_back(v.joints);
+  }
+  e.order.resize(configurations.size());
+  for (std::size_t i = 0; i < e.order.size(); ++i) e.order[i] = static_cast<int>(i);
+  double f2 = 0.0;
+  if (settings_.order == VisitingOrder::Shortest) {
+    const Eigen::MatrixXd psi = motion_matrix(motion_, configurations, &st.solver);
+    e.order = shortest_order(psi);
+    f2 = path_cost(psi, e.order);
+  } else {
+    for (std::size_t t = 1; t < configurations.size(); ++t) {
+      f2 += motion_step(motion_, configurations[t - 1], configurations[t], &st.solver);  // Eq. 5
+    }
+  }
+  // Report the order as genome indices of the viewpoints.
+  std::vector<int> genome_index;
+  for (int i = 0; i < n; ++i) {
+    if (e.viewpoints[i].valid) genome_index.push_back(i);
+  }
+  for (int& k : e.order) k = genome_index[k];
+  lap.add_to(st.profile.motion);
+
+  if (e.feasible) {
+    e.f1 = f1;
+    e.f2 = f2;
+  } else {
+    e.f1 = e.f2 = settings_.penalty;
+  }
+  return e;
+}
+
+}  // namespace sensorplan
