@@ -89,6 +89,19 @@ std::vector<Camera> cameras_from(const DoubleArray& poses, const Intrinsics& int
   return cameras;
 }
 
+// The (n, m) visibility matrix and incidence angles, computed without the GIL.
+py::tuple visibility_arrays(const Scene& scene, const std::vector<Camera>& cameras, int threads) {
+  VisibilityMatrix v;
+  {
+    py::gil_scoped_release release;
+    v = scene.visibility(cameras, threads);
+  }
+  const std::vector<py::ssize_t> shape = {v.cameras, v.features};
+  py::array_t<double> incidence(shape);
+  std::copy(v.incidence.begin(), v.incidence.end(), incidence.mutable_data());
+  return py::make_tuple(bool_array(v.visible, shape), incidence);
+}
+
 // One boolean per segment origin_i -> target_i, in parallel without the GIL.
 template <typename Test>
 py::array_t<bool> per_segment(const DoubleArray& origins, const DoubleArray& targets, int threads, Test&& test) {
@@ -269,18 +282,20 @@ void register_scene(py::module_& m) {
       .def(
           "visibility",
           [](const Scene& s, const DoubleArray& poses, const Eigen::Matrix3d& K, int width, int height, int threads) {
-            const auto cameras = cameras_from(poses, intrinsics_from(K, width, height));
-            VisibilityMatrix v;
-            {
-              py::gil_scoped_release release;
-              v = s.visibility(cameras, threads);
-            }
-            const std::vector<py::ssize_t> shape = {v.cameras, v.features};
-            py::array_t<double> incidence(shape);
-            std::copy(v.incidence.begin(), v.incidence.end(), incidence.mutable_data());
-            return py::make_tuple(bool_array(v.visible, shape), incidence);
+            return visibility_arrays(s, cameras_from(poses, intrinsics_from(K, width, height)), threads);
           },
           "poses"_a, "K"_a, "width"_a, "height"_a, "threads"_a = 0)
+      .def(
+          "visibility",
+          [](const Scene& s, const std::vector<const Camera*>& cameras, int threads) {
+            std::vector<Camera> owned;
+            for (const Camera* camera : cameras) {
+              if (camera == nullptr) SENSORPLAN_THROW(InvalidArgument, "cameras must be sensorplan.Camera objects, got None");
+              owned.push_back(*camera);
+            }
+            return visibility_arrays(s, owned, threads);
+          },
+          "cameras"_a, "threads"_a = 0)
       .def(
           "occluded",
           [](const Scene& s, const DoubleArray& origins, const DoubleArray& targets, int threads) {

@@ -434,3 +434,13 @@ def test_robot_collision_batch_and_errors(bracket):
         collision.in_collision(np.zeros(5))
     with pytest.raises(ValueError, match="link frames"):
         collision.in_collision_frames(np.zeros((3, 4)))
+
+
+def test_visibility_takes_camera_objects(bracket_scene):
+    poses = sphere_poses([300.0, 120.0, 45.0], [45.0, 30.0, 70.0], 0.45)
+    cameras = [sp.Camera(K, pose, WIDTH, HEIGHT) for pose in poses]
+    from_cameras = bracket_scene.visibility(cameras)
+    from_arrays = bracket_scene.visibility(poses, K, WIDTH, HEIGHT)
+    np.testing.assert_array_equal(from_cameras[0], from_arrays[0])
+    np.testing.assert_array_equal(from_cameras[1], from_arrays[1])
+    assert from_cameras[0][0].all()  # azimuth 300, elevation 45: inside the common region
