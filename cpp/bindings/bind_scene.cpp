@@ -169,7 +169,9 @@ void register_scene(py::module_& m) {
            "vertices"_a, "faces"_a, "source"_a = "<arrays>")
       .def_static(
           "load", [](const std::filesystem::path& path, const Eigen::Vector3d& scale) { return Mesh::load(path.string(), scale); },
-          "path"_a, "scale"_a = Eigen::Vector3d(Eigen::Vector3d::Ones()))
+          "path"_a, "scale"_a = Eigen::Vector3d(Eigen::Vector3d::Ones()),
+          "Read a mesh file (STL, OBJ, PLY, DAE, ... via assimp), in metres; `scale` multiplies the coordinates.\n"
+          "Raises FileNotFoundError, or ValueError naming the file.")
       .def_property_readonly("vertices", [](const Mesh& s) { return points_array(s.vertices()); })
       .def_property_readonly("faces",
                              [](const Mesh& s) {
@@ -204,12 +206,14 @@ void register_scene(py::module_& m) {
               return s.occluded(o, t, end_epsilon);
             });
           },
-          "origins"_a, "targets"_a, "end_epsilon"_a = 1e-4, "threads"_a = 0)
+          "origins"_a, "targets"_a, "end_epsilon"_a = 1e-4, "threads"_a = 0,
+          "(N,) bool: the segment origins[i] -> targets[i] crosses the mesh, its last `end_epsilon` metres at\n"
+          "the target excluded (a target on the surface does not block itself). In parallel, without the GIL.")
       .def(
           "contains", [](const Mesh& s, const DoubleArray& points) {
             return per_point(points, [&](const Eigen::Vector3d& p) { return s.contains(p); });
           },
-          "points"_a)
+          "points"_a, "(N,) bool: the point is inside the closed surface (ray parity).")
       .def("__repr__", [](const Mesh& s) {
         std::ostringstream out;
         out << "Mesh('" << s.source() << "', " << s.vertices().size() << " vertices, " << s.num_triangles()
@@ -224,7 +228,9 @@ void register_scene(py::module_& m) {
            "points"_a, "normals"_a)
       .def_static(
           "load", [](const std::filesystem::path& path) { return Features::load_csv(path.string()); }, "path"_a)
-      .def_static("sample", &Features::sample, "mesh"_a, "count"_a, "min_spacing"_a, "seed"_a)
+      .def_static("sample", &Features::sample, "mesh"_a, "count"_a, "min_spacing"_a, "seed"_a,
+                  "`count` points area-weighted on the mesh, at least `min_spacing` m apart, with their faces'\n"
+                  "normals; the same for the same seed. ValueError if the spacing cannot be met.")
       .def_property_readonly("points", [](const Features& f) { return points_array(f.points); })
       .def_property_readonly("normals", [](const Features& f) { return points_array(f.normals); })
       .def("transformed",
@@ -284,7 +290,12 @@ void register_scene(py::module_& m) {
           [](const Scene& s, const DoubleArray& poses, const Eigen::Matrix3d& K, int width, int height, int threads) {
             return visibility_arrays(s, cameras_from(poses, intrinsics_from(K, width, height)), threads);
           },
-          "poses"_a, "K"_a, "width"_a, "height"_a, "threads"_a = 0)
+          "poses"_a, "K"_a, "width"_a, "height"_a, "threads"_a = 0,
+          "Visibility of every feature from n cameras given by their (n, 4, 4) camera-to-world poses (OpenCV\n"
+          "axes), camera matrix K (3, 3) and image size: a tuple of the (n, m) bool visibility matrix and\n"
+          "the (n, m) incidence angles in degrees. Visible: incidence <= max_incidence, in front of the\n"
+          "camera, inside the image with image_margin pixels to spare, line of sight clear of the object and\n"
+          "the environment. In parallel, without the GIL.")
       .def(
           "visibility",
           [](const Scene& s, const std::vector<const Camera*>& cameras, int threads) {
@@ -295,19 +306,20 @@ void register_scene(py::module_& m) {
             }
             return visibility_arrays(s, owned, threads);
           },
-          "cameras"_a, "threads"_a = 0)
+          "cameras"_a, "threads"_a = 0, "The same for a list of sensorplan.Camera.")
       .def(
           "occluded",
           [](const Scene& s, const DoubleArray& origins, const DoubleArray& targets, int threads) {
             return per_segment(origins, targets, threads,
                                [&](const Eigen::Vector3d& o, const Eigen::Vector3d& t) { return s.occluded(o, t); });
           },
-          "origins"_a, "targets"_a, "threads"_a = 0)
+          "origins"_a, "targets"_a, "threads"_a = 0,
+          "(N,) bool: the segment is blocked by the object or the environment (target end excluded).")
       .def(
           "position_blocked", [](const Scene& s, const DoubleArray& points) {
             return per_point(points, [&](const Eigen::Vector3d& p) { return s.position_blocked(p); });
           },
-          "points"_a);
+          "points"_a, "(N,) bool: a camera cannot be there (inside the object, below the table, in an obstacle).");
 
   py::class_<PyRobotCollision>(m, "_RobotCollision")
       .def(py::init([](const PyRobot& robot, const Scene& scene, const Eigen::Matrix4d& base_pose,

@@ -10,10 +10,10 @@ PYBIND11_MODULE(_core, m) {
 #endif
   using namespace sensorplan::bindings;
   register_errors(m);
-  register_scene(m);
   register_kinematics(m);
   register_motion(m);
   register_camera(m);
+  register_scene(m);  // after camera and kinematics: its signatures name their types
   register_uncertainty(m);
   register_problems(m);
   register_nsga2(m);
