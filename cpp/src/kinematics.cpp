@@ -3,11 +3,11 @@
 #include <console_bridge/console.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <kdl/chainfksolverpos_recursive.hpp>
-#include <kdl/chainiksolverpos_lma.hpp>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -160,10 +160,6 @@ bool wrap_into_limits(double& q, double lo, double hi, double near) {
   return found;
 }
 
-Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& z) {
-  Eigen::Vector3d x = z.cross(std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY());
-  return x.normalized();
-}
 
 }  // namespace
 
@@ -363,36 +359,108 @@ Eigen::Isometry3d Robot::fk(const Eigen::VectorXd& q) const {
 // -----------------------------------------------------------------------------------------------------
 // KinematicsSolver
 
-struct KinematicsSolver::Impl {
-  KDL::Chain chain;     // private copy: KDL joints cache their last pose
-  KDL::Chain aligned;   // [fixed alignment segment] + chain, for the free-roll IK
-  KDL::ChainFkSolverPos_recursive fk;
-  KDL::ChainIkSolverPos_LMA ik_free_roll;
-  KDL::ChainIkSolverPos_LMA ik_full;
-  KDL::JntArray q_in, q_out;
-  std::mt19937_64 rng;
-
-  static KDL::Chain make_aligned(const KDL::Chain& c) {
-    KDL::Chain a;
-    a.addSegment(KDL::Segment("alignment", KDL::Joint("alignment", KDL::Joint::None), KDL::Frame::Identity()));
-    a.addChain(c);
-    return a;
-  }
-
-  Impl(const Robot& robot, const IkOptions& o)
-      : chain(robot.chain_),
-        aligned(make_aligned(robot.chain_)),
-        fk(chain),
-        // Free roll: the task frame's z is the goal's optical axis, so weight 0 on the rotation about
-        // z leaves the roll to the solver (a 5-DOF task). Position in m, rotation in rad, weighted 1:1.
-        ik_free_roll(aligned, (Eigen::Matrix<double, 6, 1>() << 1, 1, 1, 1, 1, 0).finished(), 1e-10, o.max_iterations),
-        ik_full(aligned, (Eigen::Matrix<double, 6, 1>() << 1, 1, 1, 1, 1, 1).finished(), 1e-10, o.max_iterations),
-        q_in(robot.dof()),
-        q_out(robot.dof()) {}
+// The chain in a form for the IK's inner loop: fixed-size Eigen, no allocation, no KDL joint caches.
+// KDL's own LMA solver costs ~8 us per iteration on this chain (dynamic-size SVD, KDL frames); this
+// evaluation with Levenberg-Marquardt on 6x6 normal equations costs well under 1 us. KDL stays the
+// model and the final, independent check of every solution (KinematicsSolver::fk).
+struct IkLink {
+  int motion = 0;  // 0 fixed, 1 revolute, 2 prismatic
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero(), origin = Eigen::Vector3d::Zero();  // parent frame
+  Eigen::Isometry3d tip = Eigen::Isometry3d::Identity();  // segment frame at q = 0
 };
 
+constexpr int kMaxIkDof = 16;
+using IkJacobian = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxIkDof>;
+using IkVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxIkDof, 1>;
+using IkMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxIkDof, kMaxIkDof>;
+
+struct KinematicsSolver::Impl {
+  KDL::Chain chain;  // private copy: KDL joints cache their last pose
+  KDL::ChainFkSolverPos_recursive fk;
+  KDL::JntArray q_in;
+  std::vector<IkLink> links;
+  std::mt19937_64 rng;
+
+  explicit Impl(const Robot& robot) : chain(robot.chain_), fk(chain), q_in(robot.dof()) {
+    for (const auto& seg : chain.segments) {
+      IkLink link;
+      const KDL::Joint& j = seg.getJoint();
+      const KDL::Frame tip = seg.getFrameToTip();  // the segment's frame at q = 0
+      link.tip = to_eigen(tip);
+      if (j.getType() != KDL::Joint::None) {
+        const KDL::Vector a = j.JointAxis(), o = j.JointOrigin();
+        link.axis = Eigen::Vector3d(a.x(), a.y(), a.z()).normalized();
+        link.origin = Eigen::Vector3d(o.x(), o.y(), o.z());
+        const bool prismatic = j.getType() == KDL::Joint::TransAxis || j.getType() == KDL::Joint::TransX ||
+                               j.getType() == KDL::Joint::TransY || j.getType() == KDL::Joint::TransZ;
+        link.motion = prismatic ? 2 : 1;
+      }
+      links.push_back(link);
+    }
+  }
+
+  // Tip pose and the geometric Jacobian (rows: linear velocity, angular velocity) in the base frame.
+  void forward(const IkVector& q, Eigen::Isometry3d& T, IkJacobian& J) const {
+    T.setIdentity();
+    J.setZero(6, q.size());
+    Eigen::Matrix<double, 3, kMaxIkDof> axes, points;
+    std::array<int, kMaxIkDof> motions{};
+    int k = 0;
+    for (const IkLink& link : links) {
+      if (link.motion != 0) {
+        const Eigen::Vector3d axis_w = T.linear() * link.axis;
+        axes.col(k) = axis_w;
+        motions[k] = link.motion;
+        points.col(k) = T * link.origin;
+        Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+        if (link.motion == 1) {
+          motion.linear() = Eigen::AngleAxisd(q[k], link.axis).toRotationMatrix();
+          motion.translation() = link.origin - motion.linear() * link.origin;  // about the axis through origin
+        } else {
+          motion.translation() = q[k] * link.axis;
+        }
+        T = T * motion;
+        ++k;
+      }
+      T = T * link.tip;
+    }
+    const Eigen::Vector3d p = T.translation();
+    for (int i = 0; i < k; ++i) {
+      if (motions[i] == 1) {
+        J.block<3, 1>(0, i) = axes.col(i).cross(p - points.col(i));
+        J.block<3, 1>(3, i) = axes.col(i);
+      } else {
+        J.block<3, 1>(0, i) = axes.col(i);
+      }
+    }
+  }
+
+};
+
+namespace {
+
+// Residual of the IK task and its Jacobian. Free roll: position and optical axis, r = (p - p_goal,
+// z - z_goal), whose derivative in z is the angular velocity crossed with z: roll costs nothing.
+// Full: position and the rotation vector of R_goal^T R.
+double ik_residual(const Eigen::Isometry3d& T, const IkJacobian& J, const Eigen::Isometry3d& goal, bool free_roll,
+                   Eigen::Matrix<double, 6, 1>& r, IkJacobian& Jr) {
+  r.head<3>() = T.translation() - goal.translation();
+  Jr = J;
+  if (free_roll) {
+    const Eigen::Vector3d z = T.linear().col(2);
+    r.tail<3>() = z - goal.linear().col(2);
+    for (int i = 0; i < J.cols(); ++i) Jr.block<3, 1>(3, i) = J.block<3, 1>(3, i).cross(z);
+  } else {
+    const Eigen::AngleAxisd err(T.linear() * goal.linear().transpose());
+    r.tail<3>() = err.angle() * err.axis();
+  }
+  return r.squaredNorm();
+}
+
+}  // namespace
+
 KinematicsSolver::KinematicsSolver(const Robot& robot, const IkOptions& options)
-    : robot_(&robot), options_(options), impl_(std::make_unique<Impl>(robot, options)) {}
+    : robot_(&robot), options_(options), impl_(std::make_unique<Impl>(robot)) {}
 
 KinematicsSolver::~KinematicsSolver() = default;
 
@@ -419,50 +487,66 @@ void KinematicsSolver::link_frames(const Eigen::VectorXd& q, std::vector<Eigen::
   }
 }
 
+bool KinematicsSolver::converge(const Eigen::Isometry3d& goal, bool free_roll, Eigen::VectorXd& q) {
+  // Levenberg-Marquardt with Marquardt's diagonal scaling.
+  const int n = static_cast<int>(q.size());
+  IkVector x = q, x_new(n);
+  Eigen::Isometry3d T;
+  IkJacobian J(6, n), Jr(6, n), J_new(6, n), Jr_new(6, n);
+  Eigen::Matrix<double, 6, 1> r, r_new;
+  impl_->forward(x, T, J);
+  double cost = ik_residual(T, J, goal, free_roll, r, Jr);
+  double lambda = 1e-3;
+  constexpr double kConverged = 1e-22;  // |r| < 1e-11: far below the acceptance tolerances
+  for (int it = 0; it < options_.max_iterations && cost > kConverged; ++it) {
+    const IkMatrix A = Jr.transpose() * Jr;
+    const IkVector g = Jr.transpose() * r;
+    IkMatrix damped = A;
+    damped.diagonal() += lambda * A.diagonal().cwiseMax(1e-9);
+    const IkVector step = -damped.ldlt().solve(g);
+    x_new = x + step;
+    impl_->forward(x_new, T, J_new);
+    const double cost_new = ik_residual(T, J_new, goal, free_roll, r_new, Jr_new);
+    if (cost_new < cost) {
+      x = x_new;
+      cost = cost_new;
+      r = r_new;
+      Jr = Jr_new;
+      lambda = std::max(lambda * 0.2, 1e-12);
+      if (step.squaredNorm() < 1e-30) break;
+    } else {
+      lambda *= 8.0;
+      if (lambda > 1e10) break;  // a local minimum away from the goal: give up this attempt
+    }
+  }
+  q = x;
+  return cost <= kConverged * 1e6;
+}
+
 std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goal, const Eigen::VectorXd& seed,
                                                     bool free_roll) {
   last_attempts_ = 0;
   robot_->check_configuration(seed);
   if (!goal.matrix().allFinite()) SENSORPLAN_THROW(InvalidArgument, "IK goal pose must be finite");
-  const Eigen::Vector3d goal_z = goal.linear().col(2).normalized();
+  Eigen::Isometry3d target = goal;
+  target.linear().col(2).normalize();
+  const Eigen::Vector3d goal_z = target.linear().col(2);
   const Eigen::VectorXd& lo = robot_->lower();
   const Eigen::VectorXd& hi = robot_->upper();
   const auto& types = robot_->joint_types();
   const int n = robot_->dof();
-
-  // The task frame B': z along the goal's optical axis. Rotations about it are free.
-  Eigen::Matrix3d R_base_task;
-  if (free_roll) {
-    const Eigen::Vector3d x = any_perpendicular(goal_z);
-    R_base_task << x, goal_z.cross(x), goal_z;
-  } else {
-    R_base_task.setIdentity();
-  }
-  Eigen::Isometry3d T_task_base = Eigen::Isometry3d::Identity();
-  T_task_base.linear() = R_base_task.transpose();
-  impl_->aligned.segments[0] = KDL::Segment("alignment", KDL::Joint("alignment", KDL::Joint::None), to_kdl(T_task_base));
-  KDL::ChainIkSolverPos_LMA& solver = free_roll ? impl_->ik_free_roll : impl_->ik_full;
+  if (n > kMaxIkDof) SENSORPLAN_THROW(InvalidArgument, "IK supports up to ", kMaxIkDof, " joints, the robot has ", n);
 
   impl_->rng.seed(options_.restart_seed);  // each call is a pure function of its arguments
-  Eigen::VectorXd start = seed;
+  Eigen::VectorXd q = seed;
   for (int attempt = 0; attempt <= options_.restarts; ++attempt) {
     ++last_attempts_;
     if (attempt > 0) {
-      for (int j = 0; j < n; ++j) start[j] = std::uniform_real_distribution<double>(lo[j], hi[j])(impl_->rng);
+      for (int j = 0; j < n; ++j) q[j] = std::uniform_real_distribution<double>(lo[j], hi[j])(impl_->rng);
+    } else {
+      q = seed;
     }
-    // Give the goal the roll of the start pose, so the rotation error seen by the solver is small and
-    // lies off the free axis; weight 0 then makes the roll genuinely free.
-    Eigen::Isometry3d target = goal;
-    if (free_roll) {
-      const Eigen::Vector3d start_x = fk(start).linear().col(0);
-      Eigen::Vector3d x = start_x - start_x.dot(goal_z) * goal_z;
-      x = x.norm() > 1e-9 ? x.normalized() : any_perpendicular(goal_z);
-      target.linear() << x, goal_z.cross(x), goal_z;
-    }
-    impl_->q_in.data = start;
-    // The solver's return code is not trusted either way: the result is checked below.
-    solver.CartToJnt(impl_->q_in, to_kdl(T_task_base * target), impl_->q_out);
-    Eigen::VectorXd q = impl_->q_out.data;
+    converge(target, free_roll, q);
     bool inside = q.allFinite();
     for (int j = 0; inside && j < n; ++j) {
       if (types[j] == JointType::Prismatic) {
@@ -472,7 +556,7 @@ std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goa
       }
     }
     if (!inside) continue;
-    // Accept on the task's own terms, measured independently of the solver's stopping rule.
+    // Accept on the task's own terms, with KDL's forward kinematics: independent of the solver.
     const Eigen::Isometry3d reached = fk(q);
     const double position_error = (reached.translation() - goal.translation()).norm();
     const Eigen::Vector3d reached_z = reached.linear().col(2);

@@ -46,7 +46,7 @@ struct DhRow {
 };
 
 struct IkOptions {
-  int max_iterations = 200;        // LMA iterations per attempt
+  int max_iterations = 100;        // Levenberg-Marquardt iterations per attempt
   int restarts = 64;               // deterministic random restarts after the warm attempt
   double position_tolerance = 1e-7;  // m, accepted solution
   double axis_tolerance = 1e-7;      // rad, accepted solution (angle between optical axes)
@@ -134,6 +134,8 @@ class KinematicsSolver {
 
  private:
   struct Impl;
+  // Levenberg-Marquardt from q towards the goal; q is overwritten with where it ended.
+  bool converge(const Eigen::Isometry3d& goal, bool free_roll, Eigen::VectorXd& q);
   const Robot* robot_;
   IkOptions options_;
   std::unique_ptr<Impl> impl_;
