@@ -253,7 +253,18 @@ bool Mesh::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& target
   // Cheap rejection: a segment whose box misses the mesh's box cannot cross it.
   Eigen::AlignedBox3d segment_box(origin.cwiseMin(target), origin.cwiseMax(target));
   if (!segment_box.intersects(data_->bounds)) return false;
-  const auto sight = sight_capsule(origin, target, end_epsilon);
+  // Only the part of the segment inside the mesh's box can cross it: start the capsule where the
+  // segment enters the box (slab clipping), so the BVH traversal meets fewer bounding volumes.
+  const Eigen::Vector3d d = target - origin;
+  double enter = 0.0;
+  const Eigen::AlignedBox3d box(data_->bounds.min().array() - 1e-6, data_->bounds.max().array() + 1e-6);
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(d[a]) < 1e-300) continue;
+    const double t0 = (box.min()[a] - origin[a]) / d[a], t1 = (box.max()[a] - origin[a]) / d[a];
+    enter = std::max(enter, std::min(t0, t1));
+  }
+  if (enter >= 1.0) return false;
+  const auto sight = sight_capsule(origin + enter * d, target, end_epsilon);
   return sight && collide(sight->capsule, sight->pose, *data_->bvh, Eigen::Isometry3d::Identity());
 }
 
@@ -473,8 +484,15 @@ bool Scene::sees(const Camera& camera, std::size_t k, double cos_incidence) cons
   const Eigen::Vector3d& p = features_.points[k];
   // Cheap tests first; the line of sight (FCL) only for what survives them. An incidence within
   // max_incidence < 90 degrees also means the feature faces the camera.
-  return cos_incidence >= cos_max_incidence_ && camera.depth(p) > 0.0 &&
-         camera.in_image(camera.project(p), options_.image_margin) && !occluded(camera.position(), p);
+  return cos_incidence >= cos_max_incidence_ && in_view(camera, static_cast<int>(k)) && !occluded(camera.position(), p);
+}
+
+void Scene::sight(const Eigen::Vector3d& eye, std::uint8_t* clear, double* incidence) const {
+  for (std::size_t k = 0; k < features_.points.size(); ++k) {
+    const double c = cos_incidence(eye, k);
+    incidence[k] = std::acos(c) * kRadToDeg;
+    clear[k] = c >= cos_max_incidence_ && !occluded(eye, features_.points[k]);
+  }
 }
 
 double Scene::incidence_angle(const Eigen::Vector3d& eye, int feature) const {

@@ -33,7 +33,7 @@ def bundled_objects() -> list[str]:
 def bundled_object(name: str = "bracket") -> tuple[Mesh, Features]:
     """The mesh and the target features of a bundled object.
 
-    ``"bracket"`` is the reference object: a machined L-bracket (0.24 x 0.16 x 0.20 m, bottom on
+    ``"bracket"`` is the reference object: a machined L-bracket (0.192 x 0.128 x 0.16 m, bottom on
     z = 0, footprint centred on the origin) with 41 features, made by
     ``scripts/make_reference_object.py``.
     """

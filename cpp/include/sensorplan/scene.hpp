@@ -162,6 +162,15 @@ class Scene {
   // that order (cheap first). Writes features().size() entries to each output.
   void visibility(const Camera& camera, std::uint8_t* visible, double* incidence) const;
   bool visible(const Camera& camera, int feature) const;
+  // The two halves of visibility, for callers that see the same position under several camera
+  // rolls: what depends on the camera position only (incidence <= max_incidence and a clear line
+  // of sight; `clear` and `incidence` get features().size() entries), and what depends on the
+  // camera's orientation too (in front, inside the image with the margin). visible = both.
+  void sight(const Eigen::Vector3d& eye, std::uint8_t* clear, double* incidence) const;
+  bool in_view(const Camera& camera, int feature) const {
+    const Eigen::Vector3d& p = features_.points[static_cast<std::size_t>(feature)];
+    return camera.depth(p) > 0.0 && camera.in_image(camera.project(p), options_.image_margin);
+  }
   // All cameras at once, in parallel (threads <= 0: all available).
   VisibilityMatrix visibility(const std::vector<Camera>& cameras, int threads = 0) const;
 
