@@ -30,6 +30,7 @@ add_library(sensorplan_core STATIC
   cpp/src/scene.cpp
   cpp/src/kinematics.cpp
   cpp/src/motion.cpp
+  cpp/src/planning.cpp
   cpp/src/uncertainty.cpp
   cpp/src/nsga2.cpp
   cpp/src/problems.cpp
@@ -62,6 +63,7 @@ if(SENSORPLAN_BUILD_PYTHON)
     cpp/bindings/bind_uncertainty.cpp
     cpp/bindings/bind_nsga2.cpp
     cpp/bindings/bind_problems.cpp
+    cpp/bindings/bind_planning.cpp
   )
   target_link_libraries(_core PRIVATE sensorplan_core)
   sensorplan_set_warnings(_core)

@@ -25,5 +25,6 @@ void register_camera(pybind11::module_& m);
 void register_uncertainty(pybind11::module_& m);
 void register_problems(pybind11::module_& m);
 void register_nsga2(pybind11::module_& m);
+void register_planning(pybind11::module_& m);
 
 }  // namespace sensorplan::bindings

@@ -17,4 +17,5 @@ PYBIND11_MODULE(_core, m) {
   register_uncertainty(m);
   register_problems(m);
   register_nsga2(m);
+  register_planning(m);
 }

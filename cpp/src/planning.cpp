@@ -1,9 +1,12 @@
 #include "sensorplan/planning.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <mutex>
+#include <unordered_map>
 
 #include "sensorplan/errors.hpp"
 #include "sensorplan/parallel.hpp"
@@ -78,63 +81,90 @@ void PlanningSettings::validate(const Robot& robot) const {
 }
 
 // ---------------------------------------------------------------------------------------------------
-// The viewpoint cache
+// The caches: bounded, sharded, thread-safe maps from exact bit patterns to results. A hit returns
+// what a recomputation would, so they change the time a run takes, never its result.
 
-struct PlanningProblem::Cache {
-  struct Key {
-    std::array<std::uint64_t, 2 + kMaxCachedDof> bits{};
-    bool operator==(const Key& o) const { return bits == o.bits; }
-  };
-  struct Hash {
-    std::size_t operator()(const Key& k) const {
-      std::uint64_t h = 1469598103934665603ULL;
-      for (std::uint64_t b : k.bits) h = (h ^ b) * 1099511628211ULL;
-      return static_cast<std::size_t>(h ^ (h >> 29));
-    }
-  };
-  struct Shard {
-    std::mutex mutex;
-    std::unordered_map<Key, Viewpoint, Hash> map;
-  };
-  explicit Cache(std::size_t entries) : per_shard(std::max<std::size_t>(1, entries / kCacheShards)) {}
+namespace {
 
-  static Key key(double alpha, double beta, const Eigen::VectorXd& seed) {
-    Key k;
-    k.bits[0] = bits_of(alpha);
-    k.bits[1] = bits_of(beta);
-    for (Eigen::Index j = 0; j < seed.size(); ++j) k.bits[2 + j] = bits_of(seed[j]);
-    return k;
+template <std::size_t Words>
+using CacheKey = std::array<std::uint64_t, Words>;
+
+template <std::size_t Words>
+struct CacheKeyHash {
+  std::size_t operator()(const CacheKey<Words>& k) const {
+    std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the words
+    for (std::uint64_t b : k) h = (h ^ b) * 1099511628211ULL;
+    return static_cast<std::size_t>(h ^ (h >> 29));
   }
-  bool find(const Key& k, Viewpoint& out) {
-    Shard& s = shards[Hash{}(k) % kCacheShards];
+};
+
+template <std::size_t Words, typename Value>
+class ShardedCache {
+ public:
+  using Key = CacheKey<Words>;
+  explicit ShardedCache(std::size_t entries) : per_shard_(std::max<std::size_t>(1, entries / kCacheShards)) {}
+
+  bool find(const Key& k, Value& out) {
+    Shard& s = shard(k);
     std::lock_guard<std::mutex> lock(s.mutex);
     const auto it = s.map.find(k);
     if (it == s.map.end()) return false;
     out = it->second;
+    hits_.fetch_add(1, std::memory_order_relaxed);
     return true;
   }
-  void insert(const Key& k, const Viewpoint& v) {
-    Shard& s = shards[Hash{}(k) % kCacheShards];
+  void insert(const Key& k, const Value& v) {
+    Shard& s = shard(k);
     std::lock_guard<std::mutex> lock(s.mutex);
-    if (s.map.size() >= per_shard) s.map.clear();  // bounded; any entry is as good as a recomputation
+    if (s.map.size() >= per_shard_) s.map.clear();  // bounded; an entry is only ever a shortcut
     s.map.emplace(k, v);
   }
+  long hits() const { return hits_.load(); }
 
-  std::size_t per_shard;
-  std::array<Shard, kCacheShards> shards;
-  std::atomic<long> hits{0};
+ private:
+  struct Shard {
+    std::mutex mutex;
+    std::unordered_map<Key, Value, CacheKeyHash<Words>> map;
+  };
+  Shard& shard(const Key& k) { return shards_[CacheKeyHash<Words>{}(k) % kCacheShards]; }
+  std::size_t per_shard_;
+  std::array<Shard, kCacheShards> shards_;
+  std::atomic<long> hits_{0};
+};
+
+// What a camera position sees whatever the camera's roll (Scene::sight).
+struct Sight {
+  std::vector<std::uint8_t> clear;
+  std::vector<double> incidence;
+};
+
+}  // namespace
+
+struct PlanningProblem::Cache {
+  explicit Cache(std::size_t entries) : viewpoints(entries), sights(entries) {}
+  // Key of a viewpoint decode: (alpha, beta) and the IK seed; of a sight: the position's (alpha, beta).
+  ShardedCache<2 + kMaxCachedDof, Viewpoint> viewpoints;
+  ShardedCache<2, Sight> sights;
+
+  static CacheKey<2 + kMaxCachedDof> viewpoint_key(double alpha, double beta, const Eigen::VectorXd& seed) {
+    CacheKey<2 + kMaxCachedDof> k{};
+    k[0] = bits_of(alpha);
+    k[1] = bits_of(beta);
+    for (Eigen::Index j = 0; j < seed.size(); ++j) k[2 + j] = bits_of(seed[j]);
+    return k;
+  }
 };
 
 // ---------------------------------------------------------------------------------------------------
 // Per-thread state: KDL solvers must not be shared (kinematics.hpp).
 
 struct PlanningProblem::ThreadState {
-  explicit ThreadState(const Robot& robot) : solver(robot) {}
+  ThreadState(const Robot& robot, const IkOptions& ik) : solver(robot, ik) {}
   KinematicsSolver solver;
   std::vector<Eigen::Isometry3d> frames;
   std::vector<Camera> cameras;
   std::vector<Observation> observations;
-  PlanningProfile profile;
+  PlanningStatistics stats;
 };
 
 namespace {
@@ -175,29 +205,26 @@ PlanningProblem::PlanningProblem(const Robot& robot, const Scene& scene, const P
       base_inverse_(settings.base_pose.inverse(Eigen::Isometry)) {
   if (settings_.home.size() == 0) settings_.home = Eigen::VectorXd::Zero(robot_.dof());
   if (settings_.cache_entries > 0 && robot_.dof() <= kMaxCachedDof) cache_ = std::make_unique<Cache>(settings_.cache_entries);
-  ensure_threads(1);
+  reserve_threads(1);
 }
 
 PlanningProblem::~PlanningProblem() = default;
 
-void PlanningProblem::ensure_threads(int threads) {
-  while (static_cast<int>(states_.size()) < threads) states_.push_back(std::make_unique<ThreadState>(robot_));
+void PlanningProblem::reserve_threads(int threads) {
+  while (static_cast<int>(states_.size()) < threads) states_.push_back(std::make_unique<ThreadState>(robot_, settings_.ik));
 }
 
 PlanningProblem::ThreadState& PlanningProblem::state(int thread) { return *states_.at(thread); }
-
-void PlanningProblem::evaluate(const Eigen::Ref<const RowMatrixXd>& X, Eigen::Ref<RowMatrixXd> F,
-                               Eigen::Ref<Eigen::VectorXd> violation, int threads) {
-  ensure_threads(resolve_threads(threads));
-  ParallelProblem::evaluate(X, F, violation, threads);
-}
 
 double PlanningProblem::evaluate_one(const double* x, double* f, int thread) {
   ThreadState& st = state(thread);
   const PlanEvaluation e = evaluate_genes(x, st, false);
   f[0] = e.f1;
   f[1] = e.f2;
-  ++st.profile.evaluations;
+  ++st.stats.evaluations;
+  st.stats.infeasible += !e.feasible;
+  st.stats.repaired_viewpoints += e.repairs;
+  st.stats.lost_viewpoints += e.lost;
   return settings_.handling == ConstraintHandling::Dominance ? e.violation : 0.0;
 }
 
@@ -213,18 +240,21 @@ Viewpoint PlanningProblem::decode_viewpoint(double alpha, double beta, const Eig
   return v;
 }
 
-PlanningProfile PlanningProblem::profile() const {
-  PlanningProfile total;
+PlanningStatistics PlanningProblem::statistics() const {
+  PlanningStatistics total;
   for (const auto& s : states_) {
-    total.ik += s->profile.ik;
-    total.collision += s->profile.collision;
-    total.visibility += s->profile.visibility;
-    total.covariance += s->profile.covariance;
-    total.motion += s->profile.motion;
-    total.viewpoint_decodes += s->profile.viewpoint_decodes;
-    total.evaluations += s->profile.evaluations;
+    total.ik += s->stats.ik;
+    total.collision += s->stats.collision;
+    total.visibility += s->stats.visibility;
+    total.covariance += s->stats.covariance;
+    total.motion += s->stats.motion;
+    total.viewpoint_decodes += s->stats.viewpoint_decodes;
+    total.evaluations += s->stats.evaluations;
+    total.infeasible += s->stats.infeasible;
+    total.repaired_viewpoints += s->stats.repaired_viewpoints;
+    total.lost_viewpoints += s->stats.lost_viewpoints;
   }
-  total.cache_hits = cache_ ? cache_->hits.load() : 0;
+  total.cache_hits = cache_ ? cache_->viewpoints.hits() + cache_->sights.hits() : 0;
   return total;
 }
 
@@ -240,18 +270,28 @@ bool PlanningProblem::try_viewpoint(double alpha, double beta, const Eigen::Vect
   if (scene_.position_blocked(look.translation())) return false;  // inside the object, below the table
   Lap lap(profiling_);
   const auto q = st.solver.ik(base_inverse_ * look, seed);
-  lap.add_to(st.profile.ik);
+  lap.add_to(st.stats.ik);
   if (!q) return false;
   st.solver.link_frames(*q, st.frames);
   const bool hit = collision_.in_collision(st.frames);
-  lap.add_to(st.profile.collision);
+  lap.add_to(st.stats.collision);
   if (hit) return false;
   out.camera_pose = settings_.base_pose * st.frames.back();
   const int m = scene_.features().size();
+  // The position's sight lines (the costly part) are shared by every roll the IK may give it.
+  Sight sight;
+  const CacheKey<2> sight_key{bits_of(alpha), bits_of(beta)};
+  if (!cache_ || !cache_->sights.find(sight_key, sight)) {
+    sight.clear.resize(m);
+    sight.incidence.resize(m);
+    scene_.sight(look.translation(), sight.clear.data(), sight.incidence.data());
+    if (cache_) cache_->sights.insert(sight_key, sight);
+  }
+  const Camera camera(settings_.intrinsics, out.camera_pose);
   out.visible.assign(m, 0);
-  out.incidence.assign(m, 0.0);
-  scene_.visibility(Camera(settings_.intrinsics, out.camera_pose), out.visible.data(), out.incidence.data());
-  lap.add_to(st.profile.visibility);
+  for (int j = 0; j < m; ++j) out.visible[j] = sight.clear[j] && scene_.in_view(camera, j);
+  out.incidence = std::move(sight.incidence);
+  lap.add_to(st.stats.visibility);
   bool sees = false;
   for (std::uint8_t v : out.visible) sees = sees || v;
   if (!sees) return false;
@@ -261,15 +301,12 @@ bool PlanningProblem::try_viewpoint(double alpha, double beta, const Eigen::Vect
 }
 
 void PlanningProblem::decode(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out) {
-  Cache::Key key;
+  CacheKey<2 + kMaxCachedDof> key{};
   if (cache_) {
-    key = Cache::key(alpha, beta, seed);
-    if (cache_->find(key, out)) {
-      cache_->hits.fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
+    key = Cache::viewpoint_key(alpha, beta, seed);
+    if (cache_->viewpoints.find(key, out)) return;
   }
-  ++st.profile.viewpoint_decodes;
+  ++st.stats.viewpoint_decodes;
   out = Viewpoint();
   if (!try_viewpoint(alpha, beta, seed, st, out)) {
     Random random(repair_seed(alpha, beta));  // §4.2 steps 1-2
@@ -292,7 +329,7 @@ void PlanningProblem::decode(double alpha, double beta, const Eigen::VectorXd& s
       out.repair_draws = draws;
     }
   }
-  if (cache_) cache_->insert(key, out);
+  if (cache_) cache_->viewpoints.insert(key, out);
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -352,7 +389,7 @@ PlanEvaluation PlanningProblem::evaluate_genes(const double* x, ThreadState& st,
     f1 = std::max(f1, accuracy_metric(cov, settings_.accuracy));  // Eq. 3: the worst feature
     if (detail) e.covariances[j] = cov;
   }
-  lap.add_to(st.profile.covariance);
+  lap.add_to(st.stats.covariance);
 
   // f2 (Eq. 5) over the valid viewpoints.
   std::vector<Eigen::VectorXd> configurations;
@@ -377,7 +414,7 @@ PlanEvaluation PlanningProblem::evaluate_genes(const double* x, ThreadState& st,
     if (e.viewpoints[i].valid) genome_index.push_back(i);
   }
   for (int& k : e.order) k = genome_index[k];
-  lap.add_to(st.profile.motion);
+  lap.add_to(st.stats.motion);
 
   if (e.feasible) {
     e.f1 = f1;

@@ -32,21 +32,30 @@ from .evolution import (
 from .kinematics import Robot, bundled_robots
 from .motion import motion_cost
 from .scenario import Scenario, ScenarioError
+from .scene import Box, Environment, Features, Mesh, RobotCollision, Scene, bundled_object, bundled_objects
 
 __version__: str = _core.__version__
 
 __all__ = [
+    "Box",
     "Camera",
+    "Environment",
+    "Features",
     "GenerationRecord",
     "Intrinsics",
+    "Mesh",
     "NoiseModel",
     "Nsga2Result",
     "Problem",
     "Robot",
+    "RobotCollision",
     "Scenario",
     "ScenarioError",
+    "Scene",
     "__version__",
     "accuracy",
+    "bundled_object",
+    "bundled_objects",
     "bundled_robots",
     "crowding_distance",
     "hypervolume",
@@ -61,7 +70,3 @@ __all__ = [
     "triangulate",
     "viewing_sphere_point",
 ]
-
-from .scene import Box, Environment, Features, Mesh, RobotCollision, Scene, bundled_object, bundled_objects
-
-__all__ += ["Box", "Environment", "Features", "Mesh", "RobotCollision", "Scene", "bundled_object", "bundled_objects"]

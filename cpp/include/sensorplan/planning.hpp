@@ -28,11 +28,8 @@
 
 #include <Eigen/Geometry>
 #include <array>
-#include <atomic>
 #include <cstdint>
 #include <memory>
-#include <mutex>
-#include <unordered_map>
 #include <vector>
 
 #include "sensorplan/camera.hpp"
@@ -66,6 +63,17 @@ struct PlanningSettings {
   Eigen::VectorXd home;                                     // first IK seed; empty: zeros
   Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  // robot base in the world
   std::size_t cache_entries = 1 << 16;                      // viewpoint cache bound (0: no cache)
+  // IK budget per viewpoint: 40 iterations from the seed and one restart. Less than a one-off solve
+  // (kinematics.hpp), because an unreachable viewpoint is repaired anyway and a failing attempt costs
+  // its whole budget; measured on the paper scenario, more restarts cost time without a better front.
+  IkOptions ik = planning_ik_options();
+
+  static IkOptions planning_ik_options() {
+    IkOptions o;
+    o.max_iterations = 40;
+    o.restarts = 1;
+    return o;
+  }
 
   void validate(const Robot& robot) const;  // throws InvalidArgument naming the setting
 };
@@ -95,10 +103,13 @@ struct PlanEvaluation {
   int lost = 0;                        // viewpoints that could not be repaired
 };
 
-// Wall time per part of the evaluation (seconds, summed over threads) and counts, when profiling.
-struct PlanningProfile {
+// Counts over all evaluations so far, and (when profiling) wall time per part of the evaluation in
+// seconds, summed over threads. The plan counts depend on the genes evaluated only; decodes and
+// cache hits also on the schedule.
+struct PlanningStatistics {
+  long evaluations = 0, infeasible = 0, repaired_viewpoints = 0, lost_viewpoints = 0;
+  long viewpoint_decodes = 0, cache_hits = 0;
   double ik = 0, collision = 0, visibility = 0, covariance = 0, motion = 0;
-  long viewpoint_decodes = 0, cache_hits = 0, evaluations = 0;
 };
 
 class PlanningProblem : public ParallelProblem {
@@ -110,24 +121,22 @@ class PlanningProblem : public ParallelProblem {
   const Robot& robot() const { return robot_; }
   const Scene& scene() const { return scene_; }
 
-  void evaluate(const Eigen::Ref<const RowMatrixXd>& X, Eigen::Ref<RowMatrixXd> F,
-                Eigen::Ref<Eigen::VectorXd> violation, int threads) override;
   // The full evaluation of one plan (2n genes), on the calling thread.
   PlanEvaluation evaluate_plan(const Eigen::VectorXd& x);
   // One viewpoint on its own, with its repair, from `seed` joints (empty: home).
   Viewpoint decode_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed);
 
   void set_profiling(bool on) { profiling_ = on; }
-  PlanningProfile profile() const;
+  PlanningStatistics statistics() const;
 
  protected:
   double evaluate_one(const double* x, double* f, int thread) override;
+  void reserve_threads(int threads) override;
 
  private:
   struct ThreadState;
   struct Cache;
   ThreadState& state(int thread);
-  void ensure_threads(int threads);
   PlanEvaluation evaluate_genes(const double* x, ThreadState& st, bool detail);
   void decode(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out);
   bool try_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out);

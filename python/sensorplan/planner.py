@@ -1,0 +1,305 @@
+"""Planning: a Scenario in, a Pareto front of sensing plans out (the paper's experiment, §5).
+
+``plan(scenario)`` builds the C++ problem (robot, scene, viewing sphere, objectives, constraint
+handling) from the scenario, runs NSGA-II on it in C++ (parallel, GIL released), and re-evaluates
+the final population in detail to return the feasible non-dominated plans as a :class:`PlanResult`.
+Python does no per-evaluation work.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import _core
+from .evolution import hypervolume, non_dominated_sort, nsga2
+from .kinematics import BUNDLED_BASE_LINK, BUNDLED_TIP_LINK, Robot
+from .scenario import Scenario, ScenarioError, _is_path
+from .scene import Box, Environment, Features, Mesh, Scene, bundled_object
+
+__all__ = ["PlanResult", "PlanningContext", "build_problem", "plan", "pose_matrix"]
+
+#: Called after every generation: (generation, evaluations, feasible fraction, front F) -> stop?
+ProgressCallback = Callable[[int, int, float, NDArray[np.float64]], Any]
+
+
+def pose_matrix(xyz: Any, rpy: Any) -> NDArray[np.float64]:
+    """4x4 transform from a translation and URDF roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll))."""
+    r, p, y = (float(v) for v in rpy)
+    cr, sr, cp, sp_, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    T = np.eye(4)
+    T[:3, :3] = [[cy * cp, cy * sp_ * sr - sy * cr, cy * sp_ * cr + sy * sr],
+                 [sy * cp, sy * sp_ * sr + cy * cr, sy * sp_ * cr - cy * sr],
+                 [-sp_, cp * sr, cp * cr]]
+    T[:3, 3] = [float(v) for v in xyz]
+    return T
+
+
+@dataclass
+class PlanningContext:
+    """What the problem was built from, in the world frame."""
+
+    scenario: Scenario
+    robot: Robot
+    scene: Scene
+    settings: _core.PlanningSettings
+    object_mesh: Mesh  # posed in the world
+    features: Features  # posed in the world
+    sphere_center: NDArray[np.float64]
+    base_pose: NDArray[np.float64]
+
+
+def _robot(scn: Scenario) -> Robot:
+    r = scn.robot
+    if r.urdf:
+        return Robot.from_urdf(r.urdf, r.base_link, r.tip_link)
+    return Robot.bundled(r.model) if not (r.base_link or r.tip_link) else Robot.from_urdf(
+        Robot.bundled(r.model).urdf_path, r.base_link or BUNDLED_BASE_LINK, r.tip_link or BUNDLED_TIP_LINK)
+
+
+def _object(scn: Scenario) -> tuple[Mesh, Features]:
+    o = scn.object
+    if _is_path(o.mesh):
+        mesh = Mesh.load(o.mesh)
+        features = None
+    else:
+        try:
+            mesh, features = bundled_object(o.mesh)
+        except ValueError as e:
+            raise ScenarioError(f"{scn.source}: object.mesh: {e}") from None
+    if o.sample_features > 0:
+        features = Features.sample(mesh, o.sample_features, o.feature_spacing, scn.nsga2.seed)
+    elif o.features:
+        features = Features.load(o.features)
+    if features is None:
+        raise ScenarioError(f"{scn.source}: object.features: a mesh file needs a features CSV or sample_features > 0")
+    pose = pose_matrix(o.pose.xyz, o.pose.rpy)
+    return mesh.transformed(pose), features.transformed(pose)
+
+
+def _environment(scn: Scenario) -> Environment:
+    t = scn.environment.table
+    table = None
+    if t.enabled:
+        table = Box([t.center[0], t.center[1], t.height - t.thickness / 2], [t.size[0], t.size[1], t.thickness])
+    obstacles = [Box(o.center, o.size, pose_matrix([0, 0, 0], o.rpy)[:3, :3]) for o in scn.environment.obstacles]
+    return Environment(table_box=table, obstacles=obstacles)
+
+
+def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext]:
+    """The C++ planning problem of a scenario, and what it was built from."""
+    robot = _robot(scn)
+    if len(scn.robot.home) != robot.dof:
+        raise ScenarioError(f"{scn.source}: robot.home: {len(scn.robot.home)} values for a robot with {robot.dof} joints")
+    home = np.asarray(scn.robot.home, dtype=float)
+    if not robot.within_limits(home):
+        raise ScenarioError(f"{scn.source}: robot.home: outside the joint limits of {robot}")
+    mesh, features = _object(scn)
+    scene = Scene(mesh, features, _environment(scn), scn.network.max_incidence, scn.network.image_margin)
+    lo, hi = np.asarray(mesh.bounds)
+    center = np.asarray(scn.sphere.center if scn.sphere.center else (np.asarray(lo) + np.asarray(hi)) / 2, float)
+    base_pose = pose_matrix(scn.robot.base_pose.xyz, scn.robot.base_pose.rpy)
+
+    s = _core.PlanningSettings()
+    c = scn.camera
+    s.cameras = scn.network.cameras
+    s.intrinsics = _core.Intrinsics(c.fx, c.fy, c.cx, c.cy, c.width, c.height)
+    s.sphere_center = center
+    s.sphere_radius = scn.sphere.radius
+    s.azimuth_lower, s.azimuth_upper = scn.sphere.azimuth
+    s.elevation_lower, s.elevation_upper = scn.sphere.elevation
+    s.min_views = scn.network.min_views
+    s.accuracy = scn.objectives.accuracy
+    s.motion = scn.objectives.motion
+    s.joint_weights = np.asarray(scn.objectives.joint_weights, dtype=float)
+    s.order = scn.objectives.order
+    s.handling = scn.constraints.handling
+    s.penalty = scn.constraints.penalty
+    s.repair_tries = scn.constraints.repair_tries
+    s.home = home
+    s.base_pose = base_pose
+    try:
+        problem = _core.PlanningProblem(robot._core, scene, s)
+    except ValueError as e:
+        raise ScenarioError(f"{scn.source}: {e}") from None
+    ctx = PlanningContext(scn, robot, scene, s, mesh, features, center, base_pose)
+    return problem, ctx
+
+
+@dataclass
+class PlanResult:
+    """The feasible non-dominated sensing plans of a run, sorted by f1 (most accurate first).
+
+    k plans of n viewpoints: ``F`` (k, 2) = (f1 [m^2], f2 [the motion metric's unit]), ``X`` (k, 2n)
+    the genes, ``viewpoints`` (k, n, 2) the evaluated (repaired) (alpha, beta) in degrees,
+    ``joints`` (k, n, dof), ``camera_poses`` (k, n, 4, 4) in the world, ``order`` (k, n) the visiting
+    order, ``view_counts`` (k, m) per feature, ``covariances`` (k, m, 3, 3) per feature [m^2],
+    ``repaired`` (k, n). ``history`` holds per generation the evaluations, the feasible fraction and
+    the hypervolume of the feasible front (normalised by the final front, reference 1.1, 1.1).
+    """
+
+    scenario: Scenario
+    context: PlanningContext
+    F: NDArray[np.float64]
+    X: NDArray[np.float64]
+    viewpoints: NDArray[np.float64]
+    joints: NDArray[np.float64]
+    camera_poses: NDArray[np.float64]
+    order: NDArray[np.int64]
+    view_counts: NDArray[np.int64]
+    covariances: NDArray[np.float64]
+    repaired: NDArray[np.bool_]
+    statistics: dict[str, Any]
+    history: list[dict[str, float]]
+    population: dict[str, NDArray[np.float64]] = field(repr=False)
+
+    def __len__(self) -> int:
+        return len(self.F)
+
+    def __repr__(self) -> str:
+        s = self.statistics
+        return (f"PlanResult({len(self)} plans, f1 {self.F[:, 0].min():.3g}..{self.F[:, 0].max():.3g}, "
+                f"f2 {self.F[:, 1].min():.3g}..{self.F[:, 1].max():.3g}, {s['evaluations']} evaluations, "
+                f"{s['seconds']:.2f} s)") if len(self) else "PlanResult(no feasible plan)"
+
+    def pick(self, count: int = 6) -> list[int]:
+        """Indices of ``count`` plans along the front like the paper's A-F (Fig. 2, 3): the two
+        extremes and plans evenly spaced between them by arc length on the normalised front."""
+        k = len(self)
+        if k <= count:
+            return list(range(k))
+        lo, hi = self.F.min(axis=0), self.F.max(axis=0)
+        G = (self.F - lo) / np.where(hi > lo, hi - lo, 1.0)
+        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(G, axis=0), axis=1))])
+        chosen: list[int] = []
+        for target in np.linspace(0.0, arc[-1], count):
+            for i in np.argsort(np.abs(arc - target), kind="stable"):
+                if int(i) not in chosen:
+                    chosen.append(int(i))
+                    break
+        return sorted(chosen)
+
+
+def _scenario_tag(scn: Scenario) -> str:
+    """A fingerprint of everything that defines the problem (not the run's length or seed)."""
+    d = scn.to_dict()
+    d.pop("nsga2", None)
+    d.pop("name", None)
+    return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _feasible(F: NDArray[np.float64], violations: NDArray[np.float64], scn: Scenario) -> NDArray[np.bool_]:
+    """Plans meeting data sufficiency. Under the paper's penalty handling the engine sees no
+    violation, and a violating plan is recognised by its penalty objective values."""
+    if scn.constraints.handling == "penalty":
+        return ~np.all(np.asarray(F) == scn.constraints.penalty, axis=1)
+    return np.asarray(violations) == 0
+
+
+def _normalised_hypervolume(F: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
+    if len(F) == 0:
+        return 0.0
+    G = (F - lo) / np.where(hi > lo, hi - lo, 1.0)
+    G = G[np.all(G < 1.1, axis=1)]
+    return hypervolume(G, [1.1, 1.1]) if len(G) else 0.0
+
+
+def plan(
+    scenario: Scenario | None = None,
+    seed: int | None = None,
+    callback: ProgressCallback | None = None,
+    *,
+    threads: int = 0,
+    generations: int | None = None,
+    population: int | None = None,
+    checkpoint_path: str | Path | None = None,
+    checkpoint_every: int = 0,
+    resume: bool = False,
+) -> PlanResult:
+    """Plan the scenario (default: the paper's experiment) and return its Pareto front.
+
+    ``seed``, ``generations`` and ``population`` override the scenario's ``[nsga2]`` values.
+    ``callback(generation, evaluations, feasible_fraction, front_F)`` runs after every generation;
+    a truthy return stops the run. The result is the same for any ``threads``.
+    """
+    scn = scenario if scenario is not None else Scenario.default()
+    overrides = {k: v for k, v in (("seed", seed), ("generations", generations), ("population", population))
+                 if v is not None}
+    if overrides:
+        scn = scn.with_overrides(nsga2=overrides)
+    problem, ctx = build_problem(scn)
+    n = scn.network.cameras
+    started = time.perf_counter()
+
+    def on_generation(generation: int, X: Any, F: Any, violations: Any, evaluations: int) -> bool:
+        if callback is None:
+            return False
+        feasible = _feasible(F, violations, scn)
+        return bool(callback(generation, evaluations, float(feasible.mean()), np.asarray(F)[feasible]))
+
+    g = scn.nsga2
+    run = nsga2(problem, pop_size=g.population, generations=g.generations, seed=g.seed,
+                crossover_prob=g.crossover_prob, crossover_eta=g.crossover_eta, mutation_prob=g.mutation_prob,
+                mutation_eta=g.mutation_eta, callback=on_generation, threads=threads, record_history=True,
+                checkpoint_path=checkpoint_path, checkpoint_every=checkpoint_every, resume=resume,
+                checkpoint_tag=_scenario_tag(scn))
+    seconds = time.perf_counter() - started
+
+    # The final front: the feasible (by data sufficiency, whatever the handling) non-dominated plans,
+    # one per distinct objective vector, evaluated in detail.
+    details = [problem.evaluate_plan(x) for x in run.X]
+    feasible = np.array([d["feasible"] for d in details], dtype=bool)
+    candidates = np.flatnonzero(feasible)
+    rank = non_dominated_sort(run.F[candidates]) if len(candidates) else np.zeros(0, int)
+    front = candidates[rank == 0]
+    _, first = np.unique(run.F[front], axis=0, return_index=True)
+    front = front[np.sort(first)]
+    front = front[np.lexsort((run.F[front, 1], run.F[front, 0]))]
+    chosen = [details[i] for i in front]
+
+    dof = ctx.robot.dof
+    m = len(ctx.features)
+    k = len(front)
+
+    def stack(key: str, shape: tuple[int, ...], dtype: Any = float) -> NDArray[Any]:
+        out = np.zeros((k, n, *shape), dtype=dtype)
+        for a, d in enumerate(chosen):
+            for b, v in enumerate(d["viewpoints"]):
+                out[a, b] = v[key]
+        return out
+
+    viewpoints = np.zeros((k, n, 2))
+    for a, d in enumerate(chosen):
+        viewpoints[a] = [[v["alpha"], v["beta"]] for v in d["viewpoints"]]
+
+    F_front = run.F[front]
+    lo, hi = (F_front.min(axis=0), F_front.max(axis=0)) if k else (np.zeros(2), np.ones(2))
+    history = []
+    for h in run.history:
+        ok = _feasible(h.F, h.violations, scn)
+        hv = _normalised_hypervolume(h.F[ok], lo, hi)
+        history.append({"generation": h.generation, "evaluations": h.evaluations,
+                        "feasible_fraction": float(ok.mean()), "hypervolume": hv})
+
+    stats = dict(problem.statistics())
+    stats.update({"seconds": seconds, "generations": run.generations, "threads": threads,
+                  "front_size": k, "population": g.population, "seed": g.seed,
+                  "engine_seconds": run.timings})
+    return PlanResult(
+        scenario=scn, context=ctx, F=F_front, X=run.X[front], viewpoints=viewpoints,
+        joints=stack("joints", (dof,)), camera_poses=stack("camera_pose", (4, 4)),
+        order=np.array([d["order"] for d in chosen], dtype=np.int64).reshape(k, -1),
+        view_counts=np.array([d["view_counts"] for d in chosen], dtype=np.int64).reshape(k, m),
+        covariances=np.array([d["covariances"] for d in chosen]).reshape(k, m, 3, 3),
+        repaired=stack("repaired", (), bool), statistics=stats, history=history,
+        population={"X": run.X, "F": run.F, "violations": run.violations},
+    )
