@@ -9,6 +9,7 @@ Paths in a file are relative to that file. Unknown keys and bad values raise :cl
 from __future__ import annotations
 
 import copy
+import os
 import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -177,7 +178,27 @@ class Scenario(_Section):
     def _consistent(self) -> Scenario:
         if self.objectives.motion == "weighted" and not self.objectives.joint_weights:
             raise ValueError("objectives.joint_weights must be given for motion = 'weighted'")
+        need, have = self.memory_estimate(), _physical_memory()
+        if have and need > have / 2:
+            raise ValueError(
+                f"nsga2: a run of population {self.nsga2.population} x {self.nsga2.generations} generations with "
+                f"{self.network.cameras} cameras needs about {need / 2**30:.1f} GiB, more than half of this "
+                f"machine's {have / 2**30:.1f} GiB; lower population, generations or cameras")
         return self
+
+    def memory_estimate(self) -> int:
+        """Bytes a run needs, roughly: every generation's population kept for the convergence history
+        (genes, objectives, violation as float64), two populations in the engine, the planner's two
+        bounded caches (65,536 entries each, a visibility row of every feature per entry) and the
+        final detailed evaluation of the population (a covariance per feature per plan)."""
+        n, pop, gens = self.network.cameras, self.nsga2.population, self.nsga2.generations
+        features = self.object.sample_features or 64
+        per_individual = 8 * (2 * n + 2 + 1)
+        history = per_individual * pop * (gens + 1)
+        engine = 4 * per_individual * pop
+        caches = 2 * 65_536 * (9 * features + 8 * (2 * n + 40) + 64)
+        final = pop * (features * (9 * 8 + 16) + n * 300)
+        return history + engine + caches + final
 
     # -- construction ------------------------------------------------------------------------------
     @classmethod
@@ -229,6 +250,14 @@ class Scenario(_Section):
     def to_dict(self) -> dict[str, Any]:
         """The resolved scenario as plain data (every key, paths absolute)."""
         return self.model_dump(mode="json")
+
+
+def _physical_memory() -> int:
+    """This machine's memory in bytes (0 if unknown)."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return 0
 
 
 def _is_path(value: str) -> bool:

@@ -97,3 +97,13 @@ def test_overrides_are_validated():
         Scenario.default().with_overrides(nsga2={"generations": 0})
     assert isinstance(ScenarioError("x"), ValueError)
     assert sp.Robot.bundled(s.robot.model).dof == len(s.robot.home)
+
+
+def test_memory_estimate_grows_with_the_run_and_refuses_the_impossible():
+    small = Scenario.default()
+    big = small.with_overrides(nsga2={"population": 1000, "generations": 200}, network={"cameras": 8})
+    # the history alone: 1000 x 201 generations x (16 genes + 2 objectives + 1 violation) doubles
+    assert big.memory_estimate() > small.memory_estimate()
+    assert big.memory_estimate() - small.memory_estimate() >= 1000 * 201 * 19 * 8 - 100 * 101 * 11 * 8
+    with pytest.raises(ScenarioError, match=r"nsga2: a run of population 100000 x 1000000 generations.*GiB"):
+        small.with_overrides(nsga2={"population": 100_000, "generations": 1_000_000})
