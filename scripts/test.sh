@@ -1,8 +1,18 @@
 #!/usr/bin/env bash
-# Runs every test: the C++ GoogleTest suites (ctest) and the Python suite (pytest), after installing
-# what is missing (scripts/setup.sh --dev). Extra arguments go to pytest.
+# Runs every test, after installing what is missing (scripts/setup.sh --dev):
+#   1. the C++ GoogleTest suites (ctest) of the optimised build,
+#   2. the same suites built with AddressSanitizer and UndefinedBehaviorSanitizer (build/asan;
+#      set SENSORPLAN_SANITIZERS=0 to skip them in a quick local run),
+#   3. the Python suite (pytest), slow tests included. Extra arguments go to pytest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh --dev
 ctest --test-dir build/dev --output-on-failure -j2
+if [ "${SENSORPLAN_SANITIZERS:-1}" != "0" ]; then
+  cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSENSORPLAN_SANITIZE=ON \
+        -DSENSORPLAN_BUILD_PYTHON=OFF -DSENSORPLAN_BUILD_BENCH=OFF > build/asan-configure.log
+  cmake --build build/asan -j2
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir build/asan --output-on-failure -j2
+fi
 .venv/bin/python -m pytest "$@"
