@@ -374,6 +374,7 @@ void Nsga2::evaluate(long first, long count) {
   const auto t = Clock::now();
   auto F = pool_F_.middleRows(first, count);
   auto V = pool_violation_.segment(first, count);
+  problem_.repair(pool_X_.middleRows(first, count), settings_.threads);
   problem_.evaluate(pool_X_.middleRows(first, count), F, V, settings_.threads);
   evaluations_ += count;
   for (long i = 0; i < count; ++i) {

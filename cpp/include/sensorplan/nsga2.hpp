@@ -44,6 +44,15 @@ class Problem {
   virtual void evaluate(const Eigen::Ref<const RowMatrixXd>& X, Eigen::Ref<RowMatrixXd> F,
                         Eigen::Ref<Eigen::VectorXd> violation, int threads) = 0;
 
+  // Lamarckian repair: the engine calls this on every new batch (initial population, offspring)
+  // just before evaluate(), and a problem may move each row to the genes it actually evaluates (the
+  // planner's write-back of repaired viewpoints). As with evaluate(), each row's result must depend
+  // on that row alone. Default: the genes stay as they are.
+  virtual void repair(Eigen::Ref<RowMatrixXd> X, int threads) {
+    (void)X;
+    (void)threads;
+  }
+
  private:
   int n_obj_;
   Eigen::VectorXd lower_, upper_;
