@@ -88,6 +88,7 @@ void register_planning(py::module_& m) {
           [](PlanningSettings& s, const std::string& v) { s.handling = parse_constraint_handling(v); })
       .def_readwrite("penalty", &PlanningSettings::penalty)
       .def_readwrite("repair_tries", &PlanningSettings::repair_tries)
+      .def_readwrite("write_back", &PlanningSettings::write_back)
       .def_readwrite("home", &PlanningSettings::home)
       .def_property(
           "base_pose", [](const PlanningSettings& s) { return Eigen::Matrix4d(s.base_pose.matrix()); },
@@ -131,6 +132,24 @@ void register_planning(py::module_& m) {
             return viewpoint_dict(v, p.robot().dof());
           },
           py::arg("alpha"), py::arg("beta"), py::arg("seed") = Eigen::VectorXd())
+      .def(
+          "survey",
+          [](PlanningProblem& p, double step, int threads) {
+            SphereSurvey s;
+            {
+              py::gil_scoped_release release;
+              s = p.survey(step, threads);
+            }
+            py::dict d;
+            d["step"] = s.step;
+            d["viewpoints"] = s.viewpoints;
+            d["valid"] = s.valid;
+            d["seen_from"] = py::array_t<int>(static_cast<py::ssize_t>(s.seen_from.size()), s.seen_from.data());
+            return d;
+          },
+          py::arg("step") = 5.0, py::arg("threads") = 0,
+          "Decodes a grid of the viewing sphere (step in degrees) from home without repair: how many grid "
+          "viewpoints are valid and, per feature, how many valid ones see it.")
       .def("set_profiling", &PlanningProblem::set_profiling, py::arg("on"),
            "Measure the time spent in IK, collision, visibility, covariance and motion.")
       .def("statistics", [](const PlanningProblem& p) {

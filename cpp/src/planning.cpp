@@ -322,6 +322,14 @@ void PlanningProblem::decode(double alpha, double beta, const Eigen::VectorXd& s
     }
     out.repaired = repaired;
     out.repair_draws = draws;
+    if (repaired && cache_ && settings_.write_back) {
+      // The genome will hold the repair, and decoding it from the same seed succeeds at once with
+      // this very result: keep that too, so the evaluation after the write-back costs nothing.
+      Viewpoint direct = out;
+      direct.repaired = false;
+      direct.repair_draws = 0;
+      cache_->viewpoints.insert(Cache::viewpoint_key(out.alpha, out.beta, seed), direct);
+    }
     if (!repaired) {  // lost: keep the genes' values for the record
       out = Viewpoint();
       out.alpha = alpha;
@@ -335,10 +343,8 @@ void PlanningProblem::decode(double alpha, double beta, const Eigen::VectorXd& s
 // ---------------------------------------------------------------------------------------------------
 // Plans
 
-PlanEvaluation PlanningProblem::evaluate_genes(const double* x, ThreadState& st, bool detail) {
+void PlanningProblem::decode_plan(const double* x, ThreadState& st, PlanEvaluation& e) {
   const int n = settings_.cameras;
-  const int m = scene_.features().size();
-  PlanEvaluation e;
   e.viewpoints.resize(n);
   Eigen::VectorXd seed = settings_.home;
   for (int i = 0; i < n; ++i) {
@@ -351,6 +357,65 @@ PlanEvaluation PlanningProblem::evaluate_genes(const double* x, ThreadState& st,
       ++e.lost;
     }
   }
+}
+
+int PlanningProblem::threads_for(long rows, int threads) const {
+  return std::min(resolve_threads(threads), static_cast<int>(std::max(1L, rows / parallel_grain())));
+}
+
+void PlanningProblem::repair(Eigen::Ref<RowMatrixXd> X, int threads) {
+  if (!settings_.write_back) return;
+  const int used = threads_for(X.rows(), threads);
+  reserve_threads(used);
+  parallel_for(X.rows(), used, [&](long r, int thread) {
+    ThreadState& st = state(thread);
+    PlanEvaluation e;
+    double* x = X.row(r).data();
+    decode_plan(x, st, e);
+    // Counted here: the evaluation that follows sees the repaired genes and repairs nothing.
+    st.stats.repaired_viewpoints += e.repairs;
+    for (int i = 0; i < settings_.cameras; ++i) {
+      if (!e.viewpoints[i].repaired) continue;
+      x[2 * i] = e.viewpoints[i].alpha;
+      x[2 * i + 1] = e.viewpoints[i].beta;
+    }
+  });
+}
+
+SphereSurvey PlanningProblem::survey(double step_deg, int threads) {
+  if (!(std::isfinite(step_deg) && step_deg > 0)) SENSORPLAN_THROW(InvalidArgument, "survey: step must be > 0, got ", step_deg);
+  const bool periodic = settings_.azimuth_upper - settings_.azimuth_lower >= 360.0;
+  const double span_a = settings_.azimuth_upper - settings_.azimuth_lower;
+  const double span_b = settings_.elevation_upper - settings_.elevation_lower;
+  // A full circle's upper bound is its lower one again; a bounded range keeps both ends.
+  const int na = static_cast<int>(std::floor(span_a / step_deg + 1e-9)) + (periodic ? 0 : 1);
+  const int nb = static_cast<int>(std::floor(span_b / step_deg + 1e-9)) + 1;
+  const int m = scene_.features().size();
+  SphereSurvey out;
+  out.step = step_deg;
+  out.viewpoints = na * nb;
+  std::vector<Viewpoint> decoded(static_cast<std::size_t>(out.viewpoints));
+  const int used = threads_for(out.viewpoints, threads);
+  reserve_threads(used);
+  parallel_for(out.viewpoints, used, [&](long k, int thread) {
+    const double alpha = settings_.azimuth_lower + step_deg * static_cast<double>(k % na);
+    const double beta = settings_.elevation_lower + step_deg * static_cast<double>(k / na);
+    try_viewpoint(alpha, beta, settings_.home, state(thread), decoded[k]);
+  });
+  out.seen_from.assign(m, 0);
+  for (const Viewpoint& v : decoded) {
+    if (!v.valid) continue;
+    ++out.valid;
+    for (int j = 0; j < m; ++j) out.seen_from[j] += v.visible[j];
+  }
+  return out;
+}
+
+PlanEvaluation PlanningProblem::evaluate_genes(const double* x, ThreadState& st, bool detail) {
+  const int n = settings_.cameras;
+  const int m = scene_.features().size();
+  PlanEvaluation e;
+  decode_plan(x, st, e);
 
   e.view_counts.assign(m, 0);
   for (const Viewpoint& v : e.viewpoints) {

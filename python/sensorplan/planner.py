@@ -26,7 +26,10 @@ from .kinematics import BUNDLED_BASE_LINK, BUNDLED_TIP_LINK, Robot
 from .scenario import Scenario, ScenarioError, _is_path
 from .scene import Box, Environment, Features, Mesh, Scene, bundled_object
 
-__all__ = ["PlanResult", "PlanningContext", "build_problem", "plan", "pose_matrix"]
+__all__ = ["PlanResult", "PlanningContext", "build_problem", "check_reachable", "plan", "pose_matrix"]
+
+#: Grid step (deg) of the pre-flight check of the viewing sphere.
+PREFLIGHT_STEP = 5.0
 
 #: Called after every generation: (generation, evaluations, feasible fraction, front F) -> stop?
 ProgressCallback = Callable[[int, int, float, NDArray[np.float64]], Any]
@@ -125,6 +128,7 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
     s.handling = scn.constraints.handling
     s.penalty = scn.constraints.penalty
     s.repair_tries = scn.constraints.repair_tries
+    s.write_back = scn.constraints.write_back
     s.home = home
     s.base_pose = base_pose
     try:
@@ -133,6 +137,26 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
         raise ScenarioError(f"{scn.source}: {e}") from None
     ctx = PlanningContext(scn, robot, scene, s, mesh, features, center, base_pose)
     return problem, ctx
+
+
+def check_reachable(problem: _core.PlanningProblem, ctx: PlanningContext, step: float = PREFLIGHT_STEP,
+                    threads: int = 0) -> dict[str, Any]:
+    """Fail early when the scenario cannot have a feasible plan: decodes a ``step``-degree grid of the
+    viewing sphere from home (no repair) and raises :class:`ScenarioError` when no grid viewpoint is
+    valid, or when some feature is seen from none of them. Returns the survey."""
+    survey = problem.survey(step, threads)
+    source = ctx.scenario.source
+    if survey["valid"] == 0:
+        raise ScenarioError(f"{source}: no viewpoint on the viewing sphere is reachable, collision-free and sees a "
+                            f"feature (checked on a {step:g}-degree grid of {survey['viewpoints']} viewpoints)")
+    unseen = np.flatnonzero(np.asarray(survey["seen_from"]) == 0)
+    if len(unseen):
+        j = int(unseen[0])
+        x, y, z = np.asarray(ctx.features.points)[j]
+        more = f" (and {len(unseen) - 1} more)" if len(unseen) > 1 else ""
+        raise ScenarioError(f"{source}: feature {j} ({x:.4g}, {y:.4g}, {z:.4g}) is seen from no viewpoint of the sphere "
+                            f"(checked on a {step:g}-degree grid){more}")
+    return dict(survey)
 
 
 @dataclass
@@ -239,6 +263,7 @@ def plan(
     problem, ctx = build_problem(scn)
     n = scn.network.cameras
     started = time.perf_counter()
+    check_reachable(problem, ctx, threads=threads)
 
     def on_generation(generation: int, X: Any, F: Any, violations: Any, evaluations: int) -> bool:
         if callback is None:

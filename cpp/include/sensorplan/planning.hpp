@@ -11,7 +11,8 @@
 // Repair (§4.2): an invalid viewpoint is replaced, for evaluation only, by (alpha, beta) drawn from a
 // generator seeded by a fixed linear combination of its own alpha and beta, until a valid one turns
 // up or repair_tries draws are spent (then the viewpoint is lost and the plan infeasible). The same
-// invalid viewpoint (and the same IK seed) always gets the same repair.
+// invalid viewpoint (and the same IK seed) always gets the same repair. With write_back the engine's
+// genome takes the repaired values (Problem::repair, before each batch is evaluated).
 //
 // Data sufficiency (global restriction): every feature must be seen by at least min_views valid
 // cameras. Its violation is the total number of missing views, plus one per lost viewpoint.
@@ -60,6 +61,7 @@ struct PlanningSettings {
   ConstraintHandling handling = ConstraintHandling::Dominance;
   double penalty = 2.0;
   int repair_tries = 100;
+  bool write_back = false;  // the genome takes the repaired (alpha, beta) (Lamarckian repair)
   Eigen::VectorXd home;                                     // first IK seed; empty: zeros
   Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  // robot base in the world
   std::size_t cache_entries = 1 << 16;                      // viewpoint cache bound (0: no cache)
@@ -103,6 +105,15 @@ struct PlanEvaluation {
   int lost = 0;                        // viewpoints that could not be repaired
 };
 
+// What a grid over the viewing sphere can do, each grid viewpoint decoded from home without repair:
+// the pre-flight check that a scenario can have a feasible plan at all.
+struct SphereSurvey {
+  double step = 0.0;               // deg between grid lines
+  int viewpoints = 0;              // grid viewpoints decoded
+  int valid = 0;                   // of which valid
+  std::vector<int> seen_from;      // per feature: valid grid viewpoints that see it
+};
+
 // Counts over all evaluations so far, and (when profiling) wall time per part of the evaluation in
 // seconds, summed over threads. The plan counts depend on the genes evaluated only; decodes and
 // cache hits also on the schedule.
@@ -125,6 +136,12 @@ class PlanningProblem : public ParallelProblem {
   PlanEvaluation evaluate_plan(const Eigen::VectorXd& x);
   // One viewpoint on its own, with its repair, from `seed` joints (empty: home).
   Viewpoint decode_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed);
+  // Decodes the grid alpha = azimuth_lower + k step (periodic: below azimuth_upper), beta =
+  // elevation_lower + l step (up to elevation_upper), from home, in parallel.
+  SphereSurvey survey(double step_deg, int threads);
+
+  // With settings().write_back, replaces every repaired viewpoint's genes in X by its repair.
+  void repair(Eigen::Ref<RowMatrixXd> X, int threads) override;
 
   void set_profiling(bool on) { profiling_ = on; }
   PlanningStatistics statistics() const;
@@ -138,6 +155,9 @@ class PlanningProblem : public ParallelProblem {
   struct Cache;
   ThreadState& state(int thread);
   PlanEvaluation evaluate_genes(const double* x, ThreadState& st, bool detail);
+  // The viewpoints of a plan in genome order, each warm-started from the last valid one before it.
+  void decode_plan(const double* x, ThreadState& st, PlanEvaluation& e);
+  int threads_for(long rows, int threads) const;
   void decode(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out);
   bool try_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out);
 
