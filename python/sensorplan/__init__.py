@@ -31,6 +31,7 @@ from .evolution import (
 )
 from .kinematics import Robot, bundled_robots
 from .motion import motion_cost
+from .planner import PlanResult, plan
 from .scenario import Scenario, ScenarioError
 from .scene import Box, Environment, Features, Mesh, RobotCollision, Scene, bundled_object, bundled_objects
 
@@ -46,6 +47,7 @@ __all__ = [
     "Mesh",
     "NoiseModel",
     "Nsga2Result",
+    "PlanResult",
     "Problem",
     "Robot",
     "RobotCollision",
@@ -65,6 +67,7 @@ __all__ = [
     "motion_cost",
     "non_dominated_sort",
     "nsga2",
+    "plan",
     "point_covariance",
     "problems",
     "triangulate",
