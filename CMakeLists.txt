@@ -72,7 +72,7 @@ endif()
 
 if(SENSORPLAN_BUILD_TESTS)
   enable_testing()
-  set(SENSORPLAN_TEST_AREAS kinematics motion camera uncertainty nsga2 problems scene)
+  set(SENSORPLAN_TEST_AREAS kinematics motion camera uncertainty nsga2 problems scene planning)
   include(GoogleTest)
   foreach(area ${SENSORPLAN_TEST_AREAS})
     add_executable(test_${area} tests/cpp/test_${area}.cpp)

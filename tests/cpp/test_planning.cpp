@@ -1,0 +1,182 @@
+// PlanningProblem on the paper's scenario (python/sensorplan/data/scenarios/paper.toml, values copied
+// by hand below): repair determinism, the write-back hook, thread independence, penalty handling and
+// the sphere survey behind the planner's pre-flight check.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+
+#include "sensorplan/errors.hpp"
+#include "sensorplan/planning.hpp"
+
+namespace sensorplan {
+namespace {
+
+const std::string kData = SENSORPLAN_DATA_DIR;
+
+Eigen::Isometry3d object_pose() {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();  // rpy (0, 0, pi)
+  t.translation() = Eigen::Vector3d(0.6, 0.0, 0.35);
+  return t;
+}
+
+struct Paper {
+  Robot robot = Robot::from_urdf_file(kData + "/robots/puma560.urdf", "base_link", "camera_optical_frame");
+  Scene scene = make_scene();
+  PlanningSettings settings = make_settings();
+
+  static Scene make_scene() {
+    Box table;  // [environment] table: top at 0.35, centre (0.6, 0), 1.0 x 1.2, 0.05 thick
+    table.center = Eigen::Vector3d(0.6, 0.0, 0.325);
+    table.size = Eigen::Vector3d(1.0, 1.2, 0.05);
+    VisibilityOptions vis;
+    vis.max_incidence = 80.0;
+    vis.image_margin = 10.0;
+    return Scene(Mesh::load(kData + "/objects/bracket.obj").transformed(object_pose()),
+                 Features::load_csv(kData + "/objects/bracket_features.csv").transformed(object_pose()),
+                 Environment(std::nullopt, table, {}), vis);
+  }
+  PlanningSettings make_settings() const {
+    PlanningSettings s;
+    s.home.resize(6);
+    s.home << 0.0, M_PI / 4, -M_PI, 0.0, M_PI / 4, 0.0;
+    s.sphere_center = scene.object().bounds().center();
+    return s;
+  }
+};
+
+RowMatrixXd random_plans(const PlanningProblem& p, int rows, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  RowMatrixXd X(rows, p.n_var());
+  for (int i = 0; i < rows; ++i)
+    for (int j = 0; j < p.n_var(); ++j)
+      X(i, j) = std::uniform_real_distribution<double>(p.lower()[j], p.upper()[j])(rng);
+  return X;
+}
+
+// A viewpoint of the paper's sphere that is invalid from home (the first one on a 10-degree grid).
+std::pair<double, double> invalid_viewpoint(PlanningProblem& p) {
+  for (double b = 0; b <= 90; b += 10)
+    for (double a = -180; a < 180; a += 10)
+      if (p.decode_viewpoint(a, b, {}).repaired) return {a, b};
+  ADD_FAILURE() << "every grid viewpoint is valid";
+  return {0, 0};
+}
+
+TEST(Planning, RepairIsDeterministicAndGivesAValidViewpoint) {
+  Paper paper;
+  PlanningProblem cached(paper.robot, paper.scene, paper.settings);
+  PlanningSettings uncached_settings = paper.settings;
+  uncached_settings.cache_entries = 0;
+  PlanningProblem uncached(paper.robot, paper.scene, uncached_settings);
+  const auto [a, b] = invalid_viewpoint(cached);
+  const Viewpoint r1 = cached.decode_viewpoint(a, b, {});
+  const Viewpoint r2 = uncached.decode_viewpoint(a, b, {});
+  ASSERT_TRUE(r1.valid && r1.repaired);
+  EXPECT_TRUE(r1.alpha != a || r1.beta != b);
+  EXPECT_EQ(r1.alpha, r2.alpha);
+  EXPECT_EQ(r1.beta, r2.beta);
+  EXPECT_EQ(r1.repair_draws, r2.repair_draws);
+  EXPECT_EQ(r1.joints, r2.joints);
+  // The repair, decoded as a gene from the same seed, is valid as it stands and gives the same robot.
+  const Viewpoint direct = uncached.decode_viewpoint(r1.alpha, r1.beta, {});
+  EXPECT_TRUE(direct.valid);
+  EXPECT_FALSE(direct.repaired);
+  EXPECT_EQ(direct.joints, r1.joints);
+}
+
+TEST(Planning, WriteBackMovesRepairedGenesAndKeepsTheObjectives) {
+  Paper paper;
+  PlanningProblem plain(paper.robot, paper.scene, paper.settings);
+  PlanningSettings wb = paper.settings;
+  wb.write_back = true;
+  PlanningProblem lamarck(paper.robot, paper.scene, wb);
+  const RowMatrixXd X0 = random_plans(plain, 40, 7);
+  RowMatrixXd X = X0;
+  plain.repair(X, 2);
+  EXPECT_EQ(X, X0) << "without write_back the genes stay";
+  lamarck.repair(X, 2);
+  int moved = 0;
+  for (int r = 0; r < X.rows(); ++r) {
+    const PlanEvaluation e = plain.evaluate_plan(X0.row(r).transpose());
+    for (int i = 0; i < wb.cameras; ++i) {
+      const Viewpoint& v = e.viewpoints[i];
+      const bool gene_moved = X(r, 2 * i) != X0(r, 2 * i) || X(r, 2 * i + 1) != X0(r, 2 * i + 1);
+      EXPECT_EQ(gene_moved, v.repaired) << "plan " << r << " viewpoint " << i;
+      if (v.repaired) {
+        EXPECT_EQ(X(r, 2 * i), v.alpha);
+        EXPECT_EQ(X(r, 2 * i + 1), v.beta);
+      }
+      moved += gene_moved;
+    }
+  }
+  EXPECT_GT(moved, 0);
+  RowMatrixXd F0(X.rows(), 2), F1(X.rows(), 2);
+  Eigen::VectorXd V0(X.rows()), V1(X.rows());
+  plain.evaluate(X0, F0, V0, 1);
+  PlanningProblem fresh(paper.robot, paper.scene, paper.settings);
+  fresh.evaluate(X, F1, V1, 1);  // the repaired genes, evaluated afresh: the same plans
+  EXPECT_EQ(F0, F1);
+  EXPECT_EQ(V0, V1);
+}
+
+TEST(Planning, EvaluationIsBitIdenticalForOneAndTwoThreads) {
+  Paper paper;
+  PlanningProblem one(paper.robot, paper.scene, paper.settings);
+  PlanningProblem two(paper.robot, paper.scene, paper.settings);
+  const RowMatrixXd X = random_plans(one, 64, 3);
+  RowMatrixXd F1(64, 2), F2(64, 2);
+  Eigen::VectorXd V1(64), V2(64);
+  one.evaluate(X, F1, V1, 1);
+  two.evaluate(X, F2, V2, 2);
+  EXPECT_EQ(0, std::memcmp(F1.data(), F2.data(), sizeof(double) * 128));
+  EXPECT_EQ(V1, V2);
+  EXPECT_GT((V1.array() == 0).count(), 0) << "some random plans are feasible";
+}
+
+TEST(Planning, PenaltyGivesViolatingPlansThePenaltyAndNoViolation) {
+  Paper paper;
+  PlanningSettings s = paper.settings;
+  s.handling = ConstraintHandling::Penalty;
+  s.penalty = 2.0;
+  PlanningProblem penalty(paper.robot, paper.scene, s);
+  PlanningProblem dominance(paper.robot, paper.scene, paper.settings);
+  const RowMatrixXd X = random_plans(penalty, 64, 5);
+  RowMatrixXd Fp(64, 2), Fd(64, 2);
+  Eigen::VectorXd Vp(64), Vd(64);
+  penalty.evaluate(X, Fp, Vp, 1);
+  dominance.evaluate(X, Fd, Vd, 1);
+  EXPECT_TRUE((Vp.array() == 0).all());
+  int violating = 0;
+  for (int i = 0; i < 64; ++i) {
+    if (Vd[i] > 0) {
+      ++violating;
+      EXPECT_EQ(Fp(i, 0), 2.0);
+      EXPECT_EQ(Fp(i, 1), 2.0);
+    } else {
+      EXPECT_EQ(Fp.row(i), Fd.row(i));
+    }
+  }
+  EXPECT_GT(violating, 0);
+}
+
+TEST(Planning, SurveyFindsThePaperSphereUsableAndAFarSphereUnreachable) {
+  Paper paper;
+  PlanningProblem p(paper.robot, paper.scene, paper.settings);
+  const SphereSurvey s = p.survey(5.0, 2);
+  EXPECT_EQ(s.viewpoints, 72 * 19);  // azimuth periodic: -180..175; elevation 0..90
+  EXPECT_GT(s.valid, 0);
+  ASSERT_EQ(s.seen_from.size(), paper.scene.features().size());
+  for (int c : s.seen_from) EXPECT_GT(c, 0);
+  PlanningSettings far = paper.settings;
+  far.sphere_radius = 3.0;  // beyond the PUMA 560's reach (~0.9 m)
+  PlanningProblem unreachable(paper.robot, paper.scene, far);
+  EXPECT_EQ(unreachable.survey(5.0, 2).valid, 0);
+  EXPECT_THROW(p.survey(0.0, 1), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace sensorplan
