@@ -14,6 +14,7 @@
 #include "sensorplan/kinematics.hpp"
 #include "sensorplan/scene.hpp"
 #include "sensorplan/nsga2.hpp"
+#include "sensorplan/planning.hpp"
 #include "sensorplan/parallel.hpp"
 #include "sensorplan/problems.hpp"
 #include "sensorplan/uncertainty.hpp"
@@ -293,6 +294,80 @@ std::string bench_nsga2() {
 }  // namespace
 // ========================================================================== end bench: nsga2 ====
 
+// ============================================================================ bench: planning ====
+
+namespace {
+
+// The default scenario's evaluation in C++: the paper's experiment, built here with the values of
+// python/sensorplan/data/scenarios/paper.toml copied by hand (the C++ core reads no TOML):
+//   [robot] puma560, base_link -> camera_optical_frame, base at the origin,
+//           home = [0, pi/4, -pi, 0, pi/4, 0]
+//   [camera] fx = fy = 800, cx = 320, cy = 240, 640 x 480 (the Intrinsics defaults)
+//   [object] the bracket with its features, pose xyz (0.6, 0, 0.35), rpy (0, 0, pi)
+//   [environment] table top at 0.35, centre (0.6, 0), 1.0 x 1.2, 0.05 thick
+//   [sphere] centre = the posed mesh's bounding-box centre, radius 0.45, azimuth -180..180, elevation 0..90
+//   [network] 4 cameras, min_views 2, max_incidence 80, image_margin 10
+//   [objectives] max_diagonal, joint, genome order; [constraints] dominance, repair_tries 100
+//   [nsga2] N = 100, 100 generations, SBX 0.8 / 2, PM 0.012 / 2, seed 1
+// Runs the whole engine with 1 thread (profiled: the time per part) and with all threads.
+std::string bench_planning(const std::string& data_dir) {
+  const Eigen::Isometry3d object_pose = pose_xyz_yaw(Eigen::Vector3d(0.6, 0.0, 0.35), M_PI);
+  Box table;
+  table.center = Eigen::Vector3d(0.6, 0.0, 0.325);
+  table.size = Eigen::Vector3d(1.0, 1.2, 0.05);
+  VisibilityOptions vis;
+  vis.max_incidence = 80.0;
+  vis.image_margin = 10.0;
+  const Scene scene(Mesh::load(data_dir + "/objects/bracket.obj").transformed(object_pose),
+                    Features::load_csv(data_dir + "/objects/bracket_features.csv").transformed(object_pose),
+                    Environment(std::nullopt, table, {}), vis);
+  const Robot robot = Robot::from_urdf_file(data_dir + "/robots/puma560.urdf", "base_link", "camera_optical_frame");
+  PlanningSettings settings;
+  settings.home.resize(6);
+  settings.home << 0.0, M_PI / 4, -M_PI, 0.0, M_PI / 4, 0.0;
+  settings.sphere_center = scene.object().bounds().center();
+  Nsga2Settings engine_settings;
+  engine_settings.pop_size = 100;
+  engine_settings.generations = 100;
+  engine_settings.crossover_prob = 0.8;
+  engine_settings.crossover_eta = 2.0;
+  engine_settings.mutation_prob = 0.012;
+  engine_settings.mutation_eta = 2.0;
+  engine_settings.seed = 1;
+
+  std::ostringstream out;
+  out.precision(4);
+  out << "\"planning\": {\"scenario\": \"paper\", \"runs\": [";
+  for (int threads : {1, 0}) {
+    PlanningProblem problem(robot, scene, settings);  // fresh: no cache carried over
+    problem.set_profiling(threads == 1);
+    engine_settings.threads = threads;
+    const auto t0 = Clock::now();
+    Nsga2 engine(problem, engine_settings);
+    run_nsga2(engine, engine_settings, {});
+    const double wall = seconds_since(t0);
+    const PlanningStatistics st = problem.statistics();
+    const Nsga2Timings& t = engine.timings();
+    out << (threads == 1 ? "" : ", ") << "{\"threads\": " << resolve_threads(threads) << ", \"wall_s\": " << wall
+        << ", \"evaluations\": " << engine.evaluations()
+        << ", \"evaluations_per_s\": " << static_cast<double>(engine.evaluations()) / t.evaluation
+        << ", \"viewpoint_decodes\": " << st.viewpoint_decodes << ", \"cache_hits\": " << st.cache_hits
+        << ", \"repaired_viewpoints\": " << st.repaired_viewpoints
+        << ", \"seconds\": {\"evaluation\": " << t.evaluation << ", \"sorting\": " << t.sorting
+        << ", \"crowding\": " << t.crowding << ", \"variation\": " << t.variation;
+    if (threads == 1) {
+      out << ", \"ik\": " << st.ik << ", \"collision\": " << st.collision << ", \"visibility\": " << st.visibility
+          << ", \"covariance\": " << st.covariance << ", \"motion\": " << st.motion;
+    }
+    out << "}}";
+  }
+  out << "]}";
+  return out.str();
+}
+
+}  // namespace
+// ======================================================================== end bench: planning ====
+
 int main(int argc, char** argv) {
   const std::string data_dir = argc > 1 ? argv[1] : SENSORPLAN_DATA_DIR;
   const std::vector<std::string> sections = {
@@ -300,6 +375,7 @@ int main(int argc, char** argv) {
       bench_uncertainty(),
       bench_nsga2(),
       bench_scene(data_dir),
+      bench_planning(data_dir),
   };
   std::cout << "{\n  ";
   for (std::size_t i = 0; i < sections.size(); ++i) std::cout << (i ? ",\n  " : "") << sections[i];
