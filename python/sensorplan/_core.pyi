@@ -286,3 +286,38 @@ class _RobotCollision:
     def first_contact(self, q: npt.ArrayLike) -> dict[str, int | str] | None: ...
     def in_collision_batch(self, configurations: npt.ArrayLike, threads: int = 0) -> npt.NDArray[np.bool_]: ...
     def in_collision_frames(self, frames: npt.ArrayLike) -> bool: ...
+
+# --- planning (cpp/bindings/bind_planning.cpp) ---
+class PlanningSettings:
+    cameras: int
+    intrinsics: Intrinsics
+    sphere_center: npt.NDArray[np.float64]
+    sphere_radius: float
+    azimuth_lower: float
+    azimuth_upper: float
+    elevation_lower: float
+    elevation_upper: float
+    min_views: int
+    noise: NoiseModel
+    accuracy: str
+    motion: str
+    joint_weights: npt.NDArray[np.float64]
+    order: str
+    handling: str
+    penalty: float
+    repair_tries: int
+    write_back: bool
+    home: npt.NDArray[np.float64]
+    base_pose: npt.NDArray[np.float64]
+    cache_entries: int
+    ik_restarts: int
+    ik_iterations: int
+    def __init__(self) -> None: ...
+
+class PlanningProblem(ParallelProblem):
+    def __init__(self, robot: _Robot, scene: Scene, settings: PlanningSettings) -> None: ...
+    def evaluate_plan(self, x: npt.ArrayLike) -> dict[str, Any]: ...
+    def decode_viewpoint(self, alpha: float, beta: float, seed: npt.ArrayLike = ...) -> dict[str, Any]: ...
+    def survey(self, step: float = 5.0, threads: int = 0) -> dict[str, Any]: ...
+    def set_profiling(self, on: bool) -> None: ...
+    def statistics(self) -> dict[str, Any]: ...
