@@ -498,6 +498,7 @@ bool KinematicsSolver::converge(const Eigen::Isometry3d& goal, bool free_roll, E
   double cost = ik_residual(T, J, goal, free_roll, r, Jr);
   double lambda = 1e-3;
   constexpr double kConverged = 1e-22;  // |r| < 1e-11: far below the acceptance tolerances
+  constexpr double kStalledAbove = 1e-6;
   for (int it = 0; it < options_.max_iterations && cost > kConverged; ++it) {
     const IkMatrix A = Jr.transpose() * Jr;
     const IkVector g = Jr.transpose() * r;
@@ -508,12 +509,15 @@ bool KinematicsSolver::converge(const Eigen::Isometry3d& goal, bool free_roll, E
     impl_->forward(x_new, T, J_new);
     const double cost_new = ik_residual(T, J_new, goal, free_roll, r_new, Jr_new);
     if (cost_new < cost) {
+      // Stalled far from the goal (the residual no longer shrinks by even 1% per accepted step while
+      // the position is still off by more than ~1 mm): a local minimum of an unreachable pose.
+      const bool stalled = cost_new > kStalledAbove && cost_new > 0.99 * cost;
       x = x_new;
       cost = cost_new;
       r = r_new;
       Jr = Jr_new;
       lambda = std::max(lambda * 0.2, 1e-12);
-      if (step.squaredNorm() < 1e-30) break;
+      if (step.squaredNorm() < 1e-30 || stalled) break;
     } else {
       lambda *= 8.0;
       if (lambda > 1e10) break;  // a local minimum away from the goal: give up this attempt
