@@ -1,28 +1,186 @@
 """The sensorplan command line.
 
-    sensorplan run        the main job (for now: the bundled robots and how well they reach)
-    sensorplan robots     list the bundled robots
+    sensorplan run [SCENARIO.toml]   plan a scenario (default: the paper's experiment), write its files
+    sensorplan plot OUTDIR           redraw the figures of a run from its plans.json
+    sensorplan validate SCENARIO     check a scenario file and print it as resolved
+    sensorplan robots                list the bundled robots
+    sensorplan objects               list the bundled objects
+
+A bad scenario prints one line naming the file, the key and the reason, and exits with status 2
+(--debug shows the traceback instead).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import sys
+import time
+from pathlib import Path
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
+
+EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+#: Plain progress: one line every this many generations when stdout is not a terminal.
+PLAIN_EVERY = 10
 
 
-def reachability(name: str, samples: int, seed: int) -> dict[str, float]:
-    """Reach and cold-start IK success of a bundled robot over random reachable camera poses."""
-    from .kinematics import Robot
+class Progress:
+    """Per-generation progress: a rich bar on a terminal, plain lines every PLAIN_EVERY generations
+    otherwise. Shows the generation, evaluations per second, the feasible fraction of the population,
+    the hypervolume of its feasible plans and the time left.
 
-    robot = Robot.bundled(name)
-    rng = np.random.default_rng(seed)
-    qs = rng.uniform(robot.lower, robot.upper, size=(samples, robot.dof))
-    poses = [robot.fk(q) for q in qs]
-    reach = max(float(np.linalg.norm(p[:3, 3])) for p in poses)
-    solved = sum(robot.ik(p) is not None for p in poses)
-    return {"dof": robot.dof, "reach_m": reach, "ik_success": solved / samples}
+    The hypervolume is that of the population's feasible plans with both objectives normalised by
+    the range seen so far in the run (f1 on a log scale, since it spans orders of magnitude), to the
+    reference point (1.1, 1.1): it rises as the front spreads and advances, but the final front's
+    figure (convergence.png) is normalised by the final front and differs.
+    """
+
+    def __init__(self, generations: int, terminal: bool, out: Any = None) -> None:
+        self.generations = generations
+        self.terminal = terminal
+        self.out = out if out is not None else sys.stdout
+        self.started = time.perf_counter()
+        self.lo = np.full(2, np.inf)
+        self.hi = np.full(2, -np.inf)
+        self.bar: Any = None
+        self.task: Any = None
+
+    def __enter__(self) -> Progress:
+        if self.terminal:
+            from rich.console import Console
+            from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeRemainingColumn
+            from rich.progress import Progress as RichProgress
+
+            self.bar = RichProgress(TextColumn("generation"), MofNCompleteColumn(), BarColumn(),
+                                    TextColumn("{task.fields[status]}"), TextColumn("left"),
+                                    TimeRemainingColumn(), console=Console(file=self.out), transient=False)
+            self.bar.__enter__()
+            self.task = self.bar.add_task("plan", total=self.generations, status="")
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.bar is not None:
+            self.bar.__exit__(*exc)
+
+    def hypervolume(self, front: NDArray[np.float64]) -> float:
+        from .evolution import hypervolume
+
+        if len(front) == 0:
+            return 0.0
+        G = np.c_[np.log10(np.maximum(front[:, 0], 1e-300)), front[:, 1]]
+        self.lo = np.minimum(self.lo, G.min(axis=0))
+        self.hi = np.maximum(self.hi, G.max(axis=0))
+        G = (G - self.lo) / np.where(self.hi > self.lo, self.hi - self.lo, 1.0)
+        return float(hypervolume(G, [1.1, 1.1]))
+
+    def __call__(self, generation: int, evaluations: int, feasible: float, front: NDArray[np.float64]) -> bool:
+        hv = self.hypervolume(np.asarray(front, dtype=float).reshape(-1, 2))
+        elapsed = time.perf_counter() - self.started
+        rate = evaluations / elapsed if elapsed > 0 else 0.0
+        status = f"{rate:8,.0f} eval/s  feasible {100 * feasible:5.1f}%  HV {hv:.3f}"
+        if self.bar is not None:
+            self.bar.update(self.task, completed=generation, status=status)
+        elif generation % PLAIN_EVERY == 0 or generation == self.generations:
+            left = elapsed / generation * (self.generations - generation) if generation else math.nan
+            print(f"generation {generation:4d}/{self.generations}  {status}  {left:6.1f} s left",
+                  file=self.out, flush=True)
+        return False
+
+
+def _format_cameras(viewpoints: NDArray[np.float64], order: NDArray[np.int64]) -> str:
+    return " ".join(f"({viewpoints[b, 0]:.0f},{viewpoints[b, 1]:.0f})" for b in order)
+
+
+def summary_table(data: Any) -> str:
+    """The chosen plans A-F: f1, f2 and the cameras (azimuth, elevation in degrees, visiting order)."""
+    from .results import LABELS
+
+    unit = data.motion_unit
+    head = f"{'plan':4s}  {'f1 [m^2]':>10s}  {'f2 [' + unit + ']':>10s}  cameras (azimuth, elevation) [deg] in visiting order"
+    rows = [head, "-" * len(head)]
+    for a, i in enumerate(data.chosen):
+        rows.append(f"{LABELS[a]:4s}  {data.F[i, 0]:10.3e}  {data.F[i, 1]:10.4g}  "
+                    f"{_format_cameras(data.viewpoints[i], data.order[i])}")
+    return "\n".join(rows)
+
+
+def default_outdir(scenario_name: str) -> Path:
+    return Path("sensorplan-out") / scenario_name
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from . import __version__
+    from .planner import plan
+    from .results import CHECKPOINT_NAME, RunData, write_results
+    from .scenario import Scenario, ScenarioError
+
+    scn = Scenario.load(args.scenario) if args.scenario else Scenario.default()
+    overrides = {k: v for k, v in (("seed", args.seed), ("generations", args.generations),
+                                   ("population", args.population)) if v is not None}
+    if overrides:
+        scn = scn.with_overrides(nsga2=overrides)
+    outdir = Path(args.output) if args.output else default_outdir(scn.name)
+    checkpoint = outdir / CHECKPOINT_NAME
+    if args.resume and not checkpoint.is_file():
+        raise FileNotFoundError(f"{checkpoint}: no checkpoint to resume from (write one with --checkpoint-every K)")
+    if args.checkpoint_every:
+        outdir.mkdir(parents=True, exist_ok=True)
+    g = scn.nsga2
+    source = args.scenario or "the bundled paper experiment"
+    print(f"sensorplan {__version__}: planning {scn.name!r} ({source}): {scn.network.cameras} cameras, "
+          f"robot {scn.robot.urdf or scn.robot.model}, population {g.population}, {g.generations} generations, "
+          f"seed {g.seed}", flush=True)
+    terminal = sys.stdout.isatty()
+    with Progress(g.generations, terminal) as progress:
+        result = plan(scn, callback=progress, threads=args.threads,
+                      checkpoint_path=checkpoint if (args.checkpoint_every or args.resume) else None,
+                      checkpoint_every=args.checkpoint_every, resume=args.resume)
+    if len(result) == 0:
+        raise ScenarioError(
+            f"{scn.source}: no plan meets data sufficiency (every feature seen by network.min_views = "
+            f"{scn.network.min_views} cameras) after {g.generations} generations; check the viewing sphere, "
+            "the obstacles and the features")
+    data = RunData.from_result(result)
+    files = write_results(data, outdir, timings=_timings(result.statistics, args.threads))
+    s = result.statistics
+    print(f"\n{len(result)} plans on the front after {s['generations']} generations, "
+          f"{s['evaluations']:,} evaluations, {s['seconds']:.1f} s")
+    print(summary_table(data))
+    print(f"\nfiles in {outdir}/: " + ", ".join(sorted(p.name for p in files.values())))
+    return 0
+
+
+def _timings(statistics: dict[str, Any], threads: int) -> dict[str, Any]:
+    return {"seconds": statistics.get("seconds"), "engine_seconds": statistics.get("engine_seconds"),
+            "threads": threads}
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from .plotting import render_all
+    from .results import read_results
+
+    outdir = Path(args.outdir)
+    data = read_results(outdir)
+    data.ensure_geometry(str(outdir / "plans.json"))
+    written = render_all(data, outdir)
+    print(f"redrew {len(written)} figures in {outdir}/: " + ", ".join(p.name for p in written))
+    return 0
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    from .planner import build_problem
+    from .scenario import Scenario
+
+    scn = Scenario.load(args.scenario)
+    build_problem(scn)  # the robot, the mesh and the features load and fit together
+    print(json.dumps(scn.to_dict(), indent=2))
+    print(f"{args.scenario}: valid", file=sys.stderr)
+    return 0
 
 
 def cmd_robots(args: argparse.Namespace) -> int:
@@ -34,44 +192,101 @@ def cmd_robots(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_run(args: argparse.Namespace) -> int:
-    from .kinematics import bundled_robots
+def cmd_objects(args: argparse.Namespace) -> int:
+    from .scene import OBJECTS_DIR, bundled_object, bundled_objects
 
-    print(f"Bundled robots: reach of the camera and IK success from the zero configuration on "
-          f"{args.samples} random reachable camera poses (free roll, seed {args.seed})")
-    print(f"{'robot':10s} {'dof':>4s} {'reach [m]':>10s} {'IK success':>11s}")
-    for name in bundled_robots():
-        r = reachability(name, args.samples, args.seed)
-        print(f"{name:10s} {r['dof']:4d} {r['reach_m']:10.3f} {100 * r['ik_success']:10.1f}%")
+    for name in bundled_objects():
+        mesh, features = bundled_object(name)
+        size = np.ptp(np.asarray(mesh.bounds), axis=0)
+        print(f"{name:10s} {mesh.num_triangles} triangles, {len(features)} features, "
+              f"{size[0]:.3f} x {size[1]:.3f} x {size[2]:.3f} m  ({OBJECTS_DIR / (name + '.obj')})")
     return 0
+
+
+def _nonnegative(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
+
+
+def _positive(text: str) -> int:
+    value = int(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {value}")
+    return value
+
+
+def _command(sub: Any, name: str, help: str, example: str, func: Any) -> argparse.ArgumentParser:
+    p = sub.add_parser(name, help=help, description=f"{help[0].upper()}{help[1:]}.",
+                       epilog=f"example:\n  {example}", formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--debug", action="store_true", help="show the traceback of an error")
+    p.set_defaults(func=func)
+    return p
 
 
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
     parser = argparse.ArgumentParser(prog="sensorplan", description=__doc__,
+                                     epilog="example:\n  sensorplan run -o out --generations 20",
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"sensorplan {__version__}")
+    parser.add_argument("--debug", action="store_true", dest="debug_top", help="show the traceback of an error")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    run = sub.add_parser("run", help="run the main job", description="Example: sensorplan run --samples 500")
-    run.add_argument("--samples", type=int, default=300, help="random poses per robot (default 300)")
-    run.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
-    run.set_defaults(func=cmd_run)
-    robots = sub.add_parser("robots", help="list the bundled robots", description="Example: sensorplan robots")
-    robots.set_defaults(func=cmd_robots)
+
+    run = _command(sub, "run", "plan a scenario and write its front, plans and figures",
+                   "sensorplan run my_cell.toml -o out/my_cell --seed 3 --generations 50", cmd_run)
+    run.add_argument("scenario", nargs="?", metavar="SCENARIO.toml",
+                     help="scenario file (default: the bundled paper experiment)")
+    run.add_argument("-o", "--output", metavar="OUTDIR",
+                     help="output directory (default: ./sensorplan-out/<scenario name>)")
+    run.add_argument("--seed", type=_nonnegative, help="random seed (default: the scenario's nsga2.seed)")
+    run.add_argument("--generations", type=_positive, help="generations (default: the scenario's)")
+    run.add_argument("--population", type=_positive, help="population size (default: the scenario's)")
+    run.add_argument("--threads", type=_nonnegative, default=0,
+                     help="worker threads, 0 = all cores (the result is the same for any number)")
+    run.add_argument("--checkpoint-every", type=_nonnegative, default=0, metavar="K",
+                     help="write OUTDIR/checkpoint.bin every K generations (default 0: never)")
+    run.add_argument("--resume", action="store_true", help="continue the run from OUTDIR/checkpoint.bin")
+
+    plot = _command(sub, "plot", "redraw the figures of a run from its plans.json",
+                    "sensorplan plot sensorplan-out/paper", cmd_plot)
+    plot.add_argument("outdir", metavar="OUTDIR", help="output directory of `sensorplan run`")
+
+    validate = _command(sub, "validate", "check a scenario file and print it as resolved (every key)",
+                        "sensorplan validate my_cell.toml", cmd_validate)
+    validate.add_argument("scenario", metavar="SCENARIO.toml")
+
+    _command(sub, "robots", "list the bundled robots", "sensorplan robots", cmd_robots)
+    _command(sub, "objects", "list the bundled objects", "sensorplan objects", cmd_objects)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .scenario import ScenarioError
+
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return 0
-    if getattr(args, "samples", 1) <= 0:
-        print("sensorplan: error: --samples must be > 0", file=sys.stderr)
-        return 2
-    return int(args.func(args))
+    try:
+        return int(args.func(args))
+    except (ScenarioError, ValueError, FileNotFoundError, NotADirectoryError) as e:
+        if args.debug or args.debug_top:
+            raise
+        print(f"sensorplan: error: {_one_line(str(e))}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        if args.debug or args.debug_top:
+            raise
+        print("sensorplan: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _one_line(message: str) -> str:
+    return " ".join(message.split())
 
 
 if __name__ == "__main__":

@@ -1,0 +1,224 @@
+"""The figures of a planning run, after the paper's Fig. 2 and Fig. 3, and its convergence.
+
+    front        accuracy f1 against motion f2 for every front plan, the chosen plans A-F labelled
+    networks     one 3-D panel per chosen plan: object, viewing sphere, camera frustums, lines of
+                 sight to the features each camera sees, the robot at the first view
+    convergence  hypervolume and feasible fraction of the population per generation
+
+Every function takes a :class:`sensorplan.results.RunData` and returns a matplotlib Figure;
+:func:`render_all` writes each as PNG and SVG. matplotlib is imported inside the functions (Agg
+backend), so importing sensorplan never needs a display.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .results import FIGURES, LABELS, Geometry, RunData
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["plot_convergence", "plot_front", "plot_networks", "render_all"]
+
+ACCURACY_NAMES = {"max_diagonal": "largest covariance diagonal element", "trace": "largest covariance trace",
+                  "max_eigenvalue": "largest covariance eigenvalue"}
+MOTION_NAMES = {"joint": "joint-space distance", "weighted": "weighted joint-space distance",
+                "time": "travel time", "cartesian": "camera path length"}
+#: Fig. 2 and 3 colours: one per chosen plan, the same in both figures.
+_COLOURS = ("tab:red", "tab:orange", "tab:olive", "tab:green", "tab:blue", "tab:purple")
+_DPI = 100
+#: Size of the figures in inches (pixels = inches * _DPI).
+SIZES = {"front": (8.0, 6.0), "networks": (15.0, 10.0), "convergence": (8.0, 5.0)}
+
+
+def _colour(a: int) -> str:
+    return _COLOURS[a % len(_COLOURS)]
+
+
+def _figure(name: str) -> Figure:
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=SIZES[name], dpi=_DPI)
+
+
+def plot_front(data: RunData) -> Figure:
+    """Paper Fig. 2: the Pareto front, accuracy (f1, log scale) against motion (f2)."""
+    fig = _figure("front")
+    ax = fig.add_subplot()
+    F = data.F
+    accuracy = data.scenario["objectives"]["accuracy"]
+    motion = data.scenario["objectives"]["motion"]
+    if len(F):
+        ax.plot(F[:, 0], F[:, 1], "-", color="0.75", lw=1, zorder=1)
+        ax.scatter(F[:, 0], F[:, 1], s=18, color="0.35", zorder=2, label=f"front ({len(F)} plans)")
+    for a, i in enumerate(data.chosen):
+        ax.scatter(F[i, 0], F[i, 1], s=70, color=_colour(a), edgecolor="black", zorder=3)
+        ax.annotate(LABELS[a], (F[i, 0], F[i, 1]), xytext=(7, 6), textcoords="offset points",
+                    fontsize=13, fontweight="bold", color=_colour(a))
+    ax.set_xscale("log")
+    ax.set_xlabel(f"f1: reconstruction uncertainty, {ACCURACY_NAMES[accuracy]} [m$^2$] (log scale)")
+    ax.set_ylabel(f"f2: robot motion, {MOTION_NAMES[motion]} [{data.motion_unit}]")
+    ax.set_title(f"Pareto front: accuracy vs motion ({data.scenario['name']}, seed {data.seed})")
+    ax.grid(True, which="both", alpha=0.3)
+    if len(F):
+        ax.legend(loc="upper right")
+    fig.tight_layout()
+    return fig
+
+
+def plot_convergence(data: RunData) -> Figure:
+    """Hypervolume (normalised by the final front) and feasible fraction per generation."""
+    fig = _figure("convergence")
+    ax = fig.add_subplot()
+    g = [h["generation"] for h in data.history]
+    hv = [h["hypervolume"] for h in data.history]
+    feasible = [h["feasible_fraction"] for h in data.history]
+    ax.plot(g, hv, color="tab:blue", lw=2, label="hypervolume")
+    ax.set_xlabel("generation")
+    ax.set_ylabel("hypervolume of the feasible front\n(objectives normalised by the final front, reference 1.1, 1.1)",
+                  color="tab:blue")
+    ax.tick_params(axis="y", labelcolor="tab:blue")
+    ax.grid(True, alpha=0.3)
+    ax2 = ax.twinx()
+    ax2.plot(g, feasible, color="tab:green", lw=2, ls="--", label="feasible fraction")
+    ax2.set_ylabel("feasible fraction of the population", color="tab:green")
+    ax2.set_ylim(-0.02, 1.02)
+    ax2.tick_params(axis="y", labelcolor="tab:green")
+    lines = ax.get_lines() + ax2.get_lines()
+    ax.legend(lines, [ln.get_label() for ln in lines], loc="lower right")
+    ax.set_title("Convergence")
+    fig.tight_layout()
+    return fig
+
+
+def _frustum(pose: NDArray[np.float64], K: dict[str, float], depth: float) -> NDArray[np.float64]:
+    """The camera centre and the four image corners at ``depth`` along the optical axis (world)."""
+    w, h = K["width"], K["height"]
+    corners = np.array([[(u - K["cx"]) / K["fx"], (v - K["cy"]) / K["fy"], 1.0]
+                        for u, v in ((0, 0), (w, 0), (w, h), (0, h))]) * depth
+    return np.vstack([pose[:3, 3], corners @ pose[:3, :3].T + pose[:3, 3]])
+
+
+def _sphere_grid(geo: Geometry, scenario: dict[str, Any]) -> tuple[NDArray[np.float64], ...]:
+    from . import viewing_sphere_point
+
+    s = scenario["sphere"]
+    az = np.linspace(s["azimuth"][0], s["azimuth"][1], 25)
+    el = np.linspace(s["elevation"][0], s["elevation"][1], 7)
+    P = np.array([[viewing_sphere_point(a, b, geo.sphere_center, geo.sphere_radius) for a in az] for b in el])
+    return P[..., 0], P[..., 1], P[..., 2]
+
+
+def _draw_box(ax: Any, center: Any, size: Any, rotation: NDArray[np.float64], **style: Any) -> None:
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=float)
+    corners = (signs * np.asarray(size) / 2) @ rotation.T + np.asarray(center)
+    faces = [[0, 1, 3, 2], [4, 5, 7, 6], [0, 1, 5, 4], [2, 3, 7, 6], [0, 2, 6, 4], [1, 3, 7, 5]]
+    ax.add_collection3d(Poly3DCollection([corners[f] for f in faces], **style))
+
+
+def _rotation(rpy: Any) -> NDArray[np.float64]:
+    from .planner import pose_matrix
+
+    return pose_matrix([0, 0, 0], rpy)[:3, :3]
+
+
+def _shaded(V: NDArray[np.float64], T: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Grey face colours lit from above and in front, so that the object's shape reads in 3-D."""
+    n = np.cross(V[T[:, 1]] - V[T[:, 0]], V[T[:, 2]] - V[T[:, 0]])
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+    light = np.array([-0.4, -0.5, 0.77])
+    grey = 0.35 + 0.5 * np.clip(n @ (light / np.linalg.norm(light)), 0.0, 1.0)
+    return np.c_[grey, grey, grey, np.ones_like(grey)]
+
+
+def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds: NDArray[np.float64]) -> None:
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    colour = _colour(a)
+    V, T = geo.mesh_vertices, geo.mesh_faces
+    ax.add_collection3d(Poly3DCollection(V[T], facecolors=_shaded(V, T), edgecolors="none"))
+    ax.plot_wireframe(*_sphere_grid(geo, data.scenario), color="0.6", lw=0.4, alpha=0.6)
+    if geo.table is not None:
+        t = geo.table
+        _draw_box(ax, [*t["center"], t["height"] - t["thickness"] / 2], [*t["size"], t["thickness"]], np.eye(3),
+                  facecolor="tan", edgecolor="none", alpha=0.25)
+    for o in geo.obstacles:
+        _draw_box(ax, o["center"], o["size"], _rotation(o["rpy"]), facecolor="tab:brown", edgecolor="k", alpha=0.3)
+    features = geo.feature_points
+    ax.scatter(*features.T, s=4, color="black", depthshade=False)
+    depth = 0.25 * geo.sphere_radius
+    for step, b in enumerate(data.order[i]):
+        pose = data.camera_poses[i, b]
+        P = _frustum(pose, geo.intrinsics, depth)
+        for c in range(1, 5):
+            ax.plot(*np.c_[P[0], P[c]], color=colour, lw=1.2)
+        ax.plot(*np.vstack([P[1:], P[1]]).T, color=colour, lw=1.2)
+        for p in features[geo.visible[i, b]]:
+            ax.plot(*np.c_[P[0], p], color=colour, lw=0.3, alpha=0.35)
+        ax.text(*P[0], f" {step + 1}", color=colour, fontsize=8)
+    first = data.order[i][0] if data.order.shape[1] else 0
+    links = geo.link_frames[i, first, :, :3, 3]
+    ax.plot(*links.T, "-o", color="0.2", lw=3, ms=3)
+    ax.set_xlim(bounds[0, 0], bounds[1, 0])
+    ax.set_ylim(bounds[0, 1], bounds[1, 1])
+    ax.set_zlim(bounds[0, 2], bounds[1, 2])
+    ax.set_box_aspect(bounds[1] - bounds[0])
+    ax.view_init(elev=22, azim=-125)
+    ax.set_xlabel("x [m]", fontsize=8, labelpad=-2)
+    ax.set_ylabel("y [m]", fontsize=8, labelpad=-2)
+    ax.set_zlabel("z [m]", fontsize=8, labelpad=-2)
+    ax.tick_params(labelsize=7, pad=0)
+    ax.set_title(f"{LABELS[a]}: f1 {data.F[i, 0]:.3g} m$^2$, f2 {data.F[i, 1]:.3g} {data.motion_unit}",
+                 color=colour, fontsize=11, fontweight="bold")
+
+
+def plot_networks(data: RunData) -> Figure:
+    """Paper Fig. 3: the camera networks of the chosen plans A-F, each with the robot at its first
+    view (a polyline through the link frames) and numbered in visiting order."""
+    fig = _figure("networks")
+    geo = data.ensure_geometry()
+    chosen = data.chosen
+    if not chosen:
+        fig.text(0.5, 0.5, "no feasible plan", ha="center", va="center", fontsize=16)
+        return fig
+    cols = min(3, len(chosen))
+    rows = -(-len(chosen) // cols)
+    robot = geo.link_frames[chosen][..., :3, 3].reshape(-1, 3)
+    r = geo.sphere_radius
+    pts = np.vstack([robot, geo.sphere_center - r, geo.sphere_center + r, geo.mesh_vertices])
+    bounds = np.vstack([pts.min(axis=0), pts.max(axis=0)])
+    bounds[0, 2] = min(bounds[0, 2], geo.table["height"] if geo.table else bounds[0, 2])
+    for a, i in enumerate(chosen):
+        ax = fig.add_subplot(rows, cols, a + 1, projection="3d")
+        _network_panel(ax, data, geo, a, i, bounds)
+    fig.suptitle(f"Camera networks of the chosen plans ({data.scenario['name']}): object, viewing sphere, "
+                 "camera frustums and lines of sight; the robot at the first view", fontsize=12)
+    fig.subplots_adjust(left=0.01, right=0.99, bottom=0.02, top=0.92, wspace=0.02, hspace=0.08)
+    return fig
+
+
+PLOTS = {"front": plot_front, "networks": plot_networks, "convergence": plot_convergence}
+
+
+def render_all(data: RunData, outdir: str | Path) -> list[Path]:
+    """Write every figure into ``outdir`` as PNG and SVG."""
+    import matplotlib
+
+    outdir = Path(outdir)
+    written = []
+    # Fixed SVG ids and no date, so that the same data gives the same SVG.
+    with matplotlib.rc_context({"svg.hashsalt": "sensorplan", "svg.fonttype": "path"}):
+        for name in FIGURES:
+            fig = PLOTS[name](data)
+            for ext, meta in (("png", {"Software": None}), ("svg", {"Date": None, "Creator": None})):
+                path = outdir / f"{name}.{ext}"
+                fig.savefig(path, format=ext, dpi=_DPI, metadata=meta)
+                written.append(path)
+    return written

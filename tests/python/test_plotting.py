@@ -1,0 +1,103 @@
+"""The figures: valid PNG and SVG files of the documented size, axes with units, the chosen plans
+labelled, and camera frustums that are the pinhole model's image corners."""
+
+from __future__ import annotations
+
+import struct
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sensorplan as sp
+from sensorplan import plotting
+from sensorplan.planner import plan
+from sensorplan.results import FIGURES, RunData
+
+
+@pytest.fixture(scope="module")
+def data() -> RunData:
+    scn = sp.Scenario.default().with_overrides(nsga2={"population": 12, "generations": 5})
+    return RunData.from_result(plan(scn, threads=1))
+
+
+@pytest.fixture(scope="module")
+def rendered(data: RunData, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("figures")
+    plotting.render_all(data, out)
+    return out
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    raw = path.read_bytes()
+    assert raw[:8] == b"\x89PNG\r\n\x1a\n" and raw[12:16] == b"IHDR" and raw[-8:-4] == b"IEND"
+    width, height = struct.unpack(">II", raw[16:24])
+    return width, height
+
+
+@pytest.mark.parametrize("name", FIGURES)
+def test_png_and_svg_are_valid_and_of_the_expected_size(rendered: Path, name: str) -> None:
+    w_in, h_in = plotting.SIZES[name]
+    assert _png_size(rendered / f"{name}.png") == (round(w_in * 100), round(h_in * 100))
+    root = ET.parse(rendered / f"{name}.svg").getroot()
+    assert root.tag == "{http://www.w3.org/2000/svg}svg"
+    # SVG sizes are in points, 72 to the inch.
+    assert float(root.attrib["width"].removesuffix("pt")) == pytest.approx(w_in * 72)
+    assert float(root.attrib["height"].removesuffix("pt")) == pytest.approx(h_in * 72)
+
+
+def test_svgs_are_reproducible(data: RunData, rendered: Path, tmp_path: Path) -> None:
+    plotting.render_all(data, tmp_path)
+    for name in FIGURES:
+        assert (tmp_path / f"{name}.svg").read_bytes() == (rendered / f"{name}.svg").read_bytes(), name
+
+
+def test_front_has_units_log_f1_and_labels(data: RunData) -> None:
+    fig = plotting.plot_front(data)
+    ax = fig.axes[0]
+    assert ax.get_xscale() == "log"
+    assert "[m$^2$]" in ax.get_xlabel() and "log scale" in ax.get_xlabel()
+    assert "[rad]" in ax.get_ylabel()
+    labels = {t.get_text(): t.xy for t in ax.texts}
+    assert sorted(labels) == list("ABCDEF"[:len(data.chosen)])
+    for a, i in enumerate(data.chosen):
+        assert labels["ABCDEF"[a]] == pytest.approx(tuple(data.F[i]))
+
+
+def test_front_axis_unit_follows_the_motion_metric(data: RunData) -> None:
+    for motion, unit in (("time", "[s]"), ("cartesian", "[m]")):
+        scenario = {**data.scenario, "objectives": {**data.scenario["objectives"], "motion": motion}}
+        other = RunData(**{**data.__dict__, "scenario": scenario})
+        assert unit in plotting.plot_front(other).axes[0].get_ylabel()
+
+
+def test_networks_has_one_panel_per_chosen_plan_with_the_robot(data: RunData) -> None:
+    fig = plotting.plot_networks(data)
+    assert len(fig.axes) == len(data.chosen)
+    geo = data.ensure_geometry()
+    for a, (ax, i) in enumerate(zip(fig.axes, data.chosen, strict=True)):
+        assert ax.get_title().startswith("ABCDEF"[a] + ":")
+        first = data.order[i][0]
+        robot_line = np.asarray(geo.link_frames[i, first, :, :3, 3])
+        drawn = [np.array(line.get_data_3d()).T for line in ax.get_lines()]
+        assert any(d.shape == robot_line.shape and np.allclose(d, robot_line) for d in drawn)
+
+
+def test_frustum_corners_project_to_the_image_corners() -> None:
+    K = {"fx": 800.0, "fy": 700.0, "cx": 320.0, "cy": 240.0, "width": 640, "height": 480}
+    pose = sp.look_at_pose(30.0, 40.0, [0.6, 0.0, 0.4], 0.45)
+    P = plotting._frustum(pose, K, 0.1)
+    np.testing.assert_allclose(P[0], pose[:3, 3])
+    R, t = pose[:3, :3], pose[:3, 3]
+    for corner, (u, v) in zip(P[1:], ((0, 0), (640, 0), (640, 480), (0, 480)), strict=True):
+        c = R.T @ (corner - t)  # in the camera frame
+        assert c[2] == pytest.approx(0.1)
+        assert 800 * c[0] / c[2] + 320 == pytest.approx(u) and 700 * c[1] / c[2] + 240 == pytest.approx(v)
+
+
+def test_convergence_plots_the_history(data: RunData) -> None:
+    fig = plotting.plot_convergence(data)
+    hv, feasible = (ax.get_lines()[0] for ax in fig.axes)
+    np.testing.assert_array_equal(hv.get_ydata(), [h["hypervolume"] for h in data.history])
+    np.testing.assert_array_equal(feasible.get_ydata(), [h["feasible_fraction"] for h in data.history])

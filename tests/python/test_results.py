@@ -1,0 +1,151 @@
+"""Results on disk: the files agree with the PlanResult they came from and with independent
+geometry (forward kinematics, the viewing sphere, the covariances), read back losslessly, and replace
+an existing directory whole or not at all."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sensorplan as sp
+from sensorplan import results
+from sensorplan.planner import PlanResult, plan
+from sensorplan.results import RunData, read_results, write_results
+
+
+@pytest.fixture(scope="module")
+def small() -> PlanResult:
+    scn = sp.Scenario.default().with_overrides(nsga2={"population": 12, "generations": 5})
+    return plan(scn, threads=1)
+
+
+@pytest.fixture(scope="module")
+def written(small: PlanResult, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("results") / "out"
+    write_results(small, out, figures=False)
+    return out
+
+
+def test_front_csv_holds_the_results_numbers_exactly(small: PlanResult, written: Path) -> None:
+    with open(written / "front.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    n = small.scenario.network.cameras
+    assert rows[0][:4] == ["plan", "label", "f1_m2", "f2_rad"] and len(rows[0]) == 4 + 2 * n
+    body = np.array([[float(v) for v in r[2:]] for r in rows[1:]])
+    np.testing.assert_array_equal(body[:, :2], small.F)
+    np.testing.assert_array_equal(body[:, 2:], small.X)
+    assert [r[1] for r in rows[1:] if r[1]] == list("ABCDEF"[:len(small.pick())])
+
+
+def test_plans_json_holds_the_result(small: PlanResult, written: Path) -> None:
+    d = json.loads((written / "plans.json").read_text())
+    assert len(d["plans"]) == len(small)
+    for a, p in enumerate(d["plans"]):
+        assert [p["f1"], p["f2"]] == small.F[a].tolist()
+        np.testing.assert_array_equal([[v["alpha"], v["beta"]] for v in p["viewpoints"]], small.viewpoints[a])
+        np.testing.assert_array_equal([v["joints"] for v in p["viewpoints"]], small.joints[a])
+        np.testing.assert_array_equal([v["camera_pose"] for v in p["viewpoints"]], small.camera_poses[a])
+        np.testing.assert_array_equal(p["view_counts"], small.view_counts[a])
+        np.testing.assert_array_equal(p["covariances"], small.covariances[a])
+    assert [c["index"] for c in d["chosen"]] == small.pick()
+    assert d["history"] == small.history
+    assert d["units"]["f2"] == "rad" and d["units"]["f1"] == "m^2"
+
+
+def test_recorded_plans_agree_with_independent_geometry(small: PlanResult, written: Path) -> None:
+    """Each camera pose is the robot's forward kinematics at the recorded joints, on the viewing sphere,
+    looking at its centre; every feature is seen by min_views cameras; f1 is the largest covariance
+    diagonal element over the features (Eq. 3)."""
+    d = json.loads((written / "plans.json").read_text())
+    robot = sp.Robot.bundled("puma560")
+    ctx = small.context
+    for p in d["plans"]:
+        for v in p["viewpoints"]:
+            pose = np.asarray(v["camera_pose"])
+            np.testing.assert_allclose(ctx.base_pose @ robot.fk(v["joints"]), pose, atol=1e-6)
+            offset = pose[:3, 3] - ctx.sphere_center
+            assert np.linalg.norm(offset) == pytest.approx(d["scenario"]["sphere"]["radius"], abs=1e-6)
+            np.testing.assert_allclose(pose[:3, 2], -offset / np.linalg.norm(offset), atol=1e-6)
+        assert min(p["view_counts"]) >= d["scenario"]["network"]["min_views"]
+        cov = np.asarray(p["covariances"])
+        assert p["f1"] == pytest.approx(np.diagonal(cov, axis1=1, axis2=2).max(), rel=1e-12)
+
+
+def test_read_results_round_trips(small: PlanResult, written: Path) -> None:
+    data = read_results(written)
+    for key in ("F", "X", "viewpoints", "repaired", "joints", "camera_poses", "order", "view_counts", "covariances"):
+        np.testing.assert_array_equal(getattr(data, key), getattr(small, key), err_msg=key)
+    assert data.chosen == small.pick() and data.seed == 1 and data.version == sp.__version__
+    # Written again from what was read, the files are the same bytes.
+    again = written.parent / "again"
+    write_results(data, again, figures=False)
+    for name in ("front.csv", "plans.json"):
+        assert (again / name).read_bytes() == (written / name).read_bytes()
+
+
+def test_geometry_rebuilt_from_disk_matches_the_run(small: PlanResult, written: Path) -> None:
+    fresh = RunData.from_result(small).geometry
+    rebuilt = read_results(written).ensure_geometry()
+    assert fresh is not None
+    for key in ("mesh_vertices", "mesh_faces", "feature_points", "sphere_center", "link_frames", "visible"):
+        np.testing.assert_array_equal(getattr(rebuilt, key), getattr(fresh, key), err_msg=key)
+    # Each chosen camera sees as many features as the plan's view counts add up to.
+    np.testing.assert_array_equal(fresh.visible.sum(axis=1), small.view_counts)
+
+
+def test_failed_write_leaves_the_old_set(small: PlanResult, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "plans.json").write_text("old")
+
+    def broken(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr("sensorplan.plotting.render_all", broken)
+    with pytest.raises(RuntimeError, match="disk full"):
+        write_results(small, out)
+    assert [p.name for p in out.iterdir()] == ["plans.json"] and (out / "plans.json").read_text() == "old"
+    assert [p.name for p in tmp_path.iterdir()] == ["out"], "no staging directory left behind"
+
+
+def test_write_replaces_the_old_set_and_keeps_the_checkpoint(small: PlanResult, tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "stale.txt").write_text("old")
+    (out / results.CHECKPOINT_NAME).write_bytes(b"state")
+    write_results(small, out, figures=False)
+    assert sorted(p.name for p in out.iterdir()) == ["checkpoint.bin", "front.csv", "plans.json", "timings.json"]
+    assert (out / results.CHECKPOINT_NAME).read_bytes() == b"state"
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_exchange_swaps_two_directories(tmp_path: Path) -> None:
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.mkdir()
+    b.mkdir()
+    (a / "x").write_text("a")
+    (b / "x").write_text("b")
+    if not results._exchange(a, b):
+        pytest.skip("this file system cannot exchange directories (the two-rename fallback is used)")
+    assert (a / "x").read_text() == "b" and (b / "x").read_text() == "a"
+
+
+def test_read_results_refuses_other_files(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="no plans.json"):
+        read_results(tmp_path)
+    (tmp_path / "plans.json").write_text("{")
+    with pytest.raises(ValueError, match="not valid JSON"):
+        read_results(tmp_path)
+    (tmp_path / "plans.json").write_text('{"format": "other"}')
+    with pytest.raises(ValueError, match="not a sensorplan plans file"):
+        read_results(tmp_path)
+
+
+def test_json_keeps_number_lists_on_one_line() -> None:
+    text = results.dumps({"a": [[1.0, 2.5], [3, -4e-05]], "b": "x"})
+    assert json.loads(text) == {"a": [[1.0, 2.5], [3, -4e-05]], "b": "x"}
+    assert "[1.0, 2.5]" in text and "[3, -4e-05]" in text
