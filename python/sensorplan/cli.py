@@ -49,6 +49,7 @@ class Progress:
         self.hi = np.full(2, -np.inf)
         self.bar: Any = None
         self.task: Any = None
+        self.feasible = math.nan  # of the last generation
 
     def __enter__(self) -> Progress:
         if self.terminal:
@@ -79,6 +80,7 @@ class Progress:
         return float(hypervolume(G, [1.1, 1.1]))
 
     def __call__(self, generation: int, evaluations: int, feasible: float, front: NDArray[np.float64]) -> bool:
+        self.feasible = feasible
         hv = self.hypervolume(np.asarray(front, dtype=float).reshape(-1, 2))
         elapsed = time.perf_counter() - self.started
         rate = evaluations / elapsed if elapsed > 0 else 0.0
@@ -136,15 +138,23 @@ def cmd_run(args: argparse.Namespace) -> int:
           f"robot {scn.robot.urdf or scn.robot.model}, population {g.population}, {g.generations} generations, "
           f"seed {g.seed}", flush=True)
     terminal = sys.stdout.isatty()
+    infeasible = ScenarioError(
+        f"{scn.source}: no plan meets data sufficiency (every feature seen by network.min_views = "
+        f"{scn.network.min_views} cameras) after {g.generations} generations; check the viewing sphere, "
+        "the obstacles and the features")
     with Progress(g.generations, terminal) as progress:
-        result = plan(scn, callback=progress, threads=args.threads,
-                      checkpoint_path=checkpoint if (args.checkpoint_every or args.resume) else None,
-                      checkpoint_every=args.checkpoint_every, resume=args.resume)
+        try:
+            result = plan(scn, callback=progress, threads=args.threads,
+                          checkpoint_path=checkpoint if (args.checkpoint_every or args.resume) else None,
+                          checkpoint_every=args.checkpoint_every, resume=args.resume)
+        except ValueError:
+            # plan() cannot assemble an empty front (planner.py): with no feasible plan left in the
+            # population, say so in the scenario's terms.
+            if progress.feasible == 0.0:
+                raise infeasible from None
+            raise
     if len(result) == 0:
-        raise ScenarioError(
-            f"{scn.source}: no plan meets data sufficiency (every feature seen by network.min_views = "
-            f"{scn.network.min_views} cameras) after {g.generations} generations; check the viewing sphere, "
-            "the obstacles and the features")
+        raise infeasible
     data = RunData.from_result(result)
     files = write_results(data, outdir, timings=_timings(result.statistics, args.threads))
     s = result.statistics

@@ -143,7 +143,9 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
 
     colour = _colour(a)
     V, T = geo.mesh_vertices, geo.mesh_faces
-    ax.add_collection3d(Poly3DCollection(V[T], facecolors=_shaded(V, T), edgecolors="none"))
+    mesh = Poly3DCollection(V[T], facecolors=_shaded(V, T), edgecolors="none")
+    mesh.set_rasterized(True)  # thousands of triangles: a bitmap inside the SVG keeps it small
+    ax.add_collection3d(mesh)
     ax.plot_wireframe(*_sphere_grid(geo, data.scenario), color="0.6", lw=0.4, alpha=0.6)
     if geo.table is not None:
         t = geo.table
@@ -169,7 +171,7 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
     ax.set_xlim(bounds[0, 0], bounds[1, 0])
     ax.set_ylim(bounds[0, 1], bounds[1, 1])
     ax.set_zlim(bounds[0, 2], bounds[1, 2])
-    ax.set_box_aspect(bounds[1] - bounds[0])
+    ax.set_box_aspect(bounds[1] - bounds[0], zoom=1.2)
     ax.view_init(elev=22, azim=-125)
     ax.set_xlabel("x [m]", fontsize=8, labelpad=-2)
     ax.set_ylabel("y [m]", fontsize=8, labelpad=-2)

@@ -129,8 +129,7 @@ def test_exchange_swaps_two_directories(tmp_path: Path) -> None:
     b.mkdir()
     (a / "x").write_text("a")
     (b / "x").write_text("b")
-    if not results._exchange(a, b):
-        pytest.skip("this file system cannot exchange directories (the two-rename fallback is used)")
+    assert results._exchange(a, b)
     assert (a / "x").read_text() == "b" and (b / "x").read_text() == "a"
 
 
