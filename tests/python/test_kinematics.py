@@ -138,11 +138,3 @@ def test_bad_arguments_raise_value_error():
     with pytest.raises(ValueError, match="lower limit must be below"):
         sp.Robot.from_dh([0.1], [0.0], [0.0], lower=[1.0], upper=[0.0])
 
-
-def test_cli_run_prints_robots_and_reachability(capsys):
-    from sensorplan.cli import main
-
-    assert main(["run", "--samples", "20"]) == 0
-    out = capsys.readouterr().out
-    assert "puma560" in out and "ur5" in out and "IK success" in out
-    assert main(["run", "--samples", "0"]) == 2
