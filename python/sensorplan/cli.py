@@ -88,9 +88,8 @@ class Progress:
         if self.bar is not None:
             self.bar.update(self.task, completed=generation, status=status)
         elif generation % PLAIN_EVERY == 0 or generation == self.generations:
-            left = elapsed / generation * (self.generations - generation) if generation else math.nan
-            print(f"generation {generation:4d}/{self.generations}  {status}  {left:6.1f} s left",
-                  file=self.out, flush=True)
+            left = f"{elapsed / generation * (self.generations - generation):6.1f} s left" if generation else ""
+            print(f"generation {generation:4d}/{self.generations}  {status}  {left}".rstrip(), file=self.out, flush=True)
         return False
 
 

@@ -137,4 +137,3 @@ def test_bad_arguments_raise_value_error():
         robot.ik(np.diag([2.0, 1, 1, 1]))
     with pytest.raises(ValueError, match="lower limit must be below"):
         sp.Robot.from_dh([0.1], [0.0], [0.0], lower=[1.0], upper=[0.0])
-
