@@ -171,7 +171,7 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
     ax.set_xlim(bounds[0, 0], bounds[1, 0])
     ax.set_ylim(bounds[0, 1], bounds[1, 1])
     ax.set_zlim(bounds[0, 2], bounds[1, 2])
-    ax.set_box_aspect(bounds[1] - bounds[0], zoom=1.2)
+    ax.set_box_aspect(bounds[1] - bounds[0], zoom=1.05)
     ax.view_init(elev=22, azim=-125)
     ax.set_xlabel("x [m]", fontsize=8, labelpad=-2)
     ax.set_ylabel("y [m]", fontsize=8, labelpad=-2)
@@ -202,7 +202,7 @@ def plot_networks(data: RunData) -> Figure:
         _network_panel(ax, data, geo, a, i, bounds)
     fig.suptitle(f"Camera networks of the chosen plans ({data.scenario['name']}): object, viewing sphere, "
                  "camera frustums and lines of sight; the robot at the first view", fontsize=12)
-    fig.subplots_adjust(left=0.01, right=0.99, bottom=0.02, top=0.92, wspace=0.02, hspace=0.08)
+    fig.subplots_adjust(left=0.01, right=0.99, bottom=0.02, top=0.92, wspace=0.02, hspace=0.12)
     return fig
 
 
