@@ -18,10 +18,13 @@ import math
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from .results import RunData
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
@@ -89,7 +92,8 @@ class Progress:
             self.bar.update(self.task, completed=generation, status=status)
         elif generation % PLAIN_EVERY == 0 or generation == self.generations:
             left = f"{elapsed / generation * (self.generations - generation):6.1f} s left" if generation else ""
-            print(f"generation {generation:4d}/{self.generations}  {status}  {left}".rstrip(), file=self.out, flush=True)
+            line = f"generation {generation:4d}/{self.generations}  {status}  {left}"
+            print(line.rstrip(), file=self.out, flush=True)
         return False
 
 
@@ -97,12 +101,13 @@ def _format_cameras(viewpoints: NDArray[np.float64], order: NDArray[np.int64]) -
     return " ".join(f"({viewpoints[b, 0]:.0f},{viewpoints[b, 1]:.0f})" for b in order)
 
 
-def summary_table(data: Any) -> str:
+def summary_table(data: RunData) -> str:
     """The chosen plans A-F: f1, f2 and the cameras (azimuth, elevation in degrees, visiting order)."""
     from .results import LABELS
 
     unit = data.motion_unit
-    head = f"{'plan':4s}  {'f1 [m^2]':>10s}  {'f2 [' + unit + ']':>10s}  cameras (azimuth, elevation) [deg] in visiting order"
+    f2 = f"f2 [{unit}]"
+    head = f"{'plan':4s}  {'f1 [m^2]':>10s}  {f2:>10s}  cameras (azimuth, elevation) [deg] in visiting order"
     rows = [head, "-" * len(head)]
     for a, i in enumerate(data.chosen):
         rows.append(f"{LABELS[a]:4s}  {data.F[i, 0]:10.3e}  {data.F[i, 1]:10.4g}  "

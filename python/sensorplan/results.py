@@ -42,7 +42,6 @@ from numpy.typing import NDArray
 
 if TYPE_CHECKING:
     from .planner import PlanResult, PlanningContext
-    from .scenario import Scenario
 
 __all__ = ["CHECKPOINT_NAME", "FIGURES", "FORMAT", "LABELS", "RunData", "read_results", "write_results"]
 
@@ -268,15 +267,13 @@ def write_results(result: PlanResult | RunData, outdir: str | Path, *, figures: 
     }
     if timings is not None:
         files["timings.json"] = dumps(_plain(timings)).encode()
-    figure_dir = None
     with _staging(outdir) as staging:
         for name, content in files.items():
             (staging / name).write_bytes(content)
         if figures:
             from .plotting import render_all
 
-            figure_dir = staging
-            render_all(data, figure_dir)
+            render_all(data, staging)
         checkpoint = outdir / CHECKPOINT_NAME
         if checkpoint.is_file():
             shutil.copy2(checkpoint, staging / CHECKPOINT_NAME)
