@@ -322,7 +322,7 @@ def plan(
     return PlanResult(
         scenario=scn, context=ctx, F=F_front, X=run.X[front], viewpoints=viewpoints,
         joints=stack("joints", (dof,)), camera_poses=stack("camera_pose", (4, 4)),
-        order=np.array([d["order"] for d in chosen], dtype=np.int64).reshape(k, -1),
+        order=np.array([d["order"] for d in chosen], dtype=np.int64).reshape(k, n),
         view_counts=np.array([d["view_counts"] for d in chosen], dtype=np.int64).reshape(k, m),
         covariances=np.array([d["covariances"] for d in chosen]).reshape(k, m, 3, 3),
         repaired=stack("repaired", (), bool), statistics=stats, history=history,

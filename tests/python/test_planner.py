@@ -198,3 +198,12 @@ def test_a_feature_no_camera_can_see_fails_early(tmp_path: Path):
     scn = sp.Scenario.from_dict({"object": {"features": str(csv)}}, source="down.toml")
     with pytest.raises(sp.ScenarioError, match=rf"down.toml: feature {unseen} \(.*\) is seen from no viewpoint"):
         sp.plan(scn, seed=1)
+
+
+def test_a_run_without_a_feasible_plan_returns_an_empty_front():
+    # Every feature in all four cameras, from four random plans, one generation: none meets it.
+    scn = sp.Scenario.default().with_overrides(network={"min_views": 4}, nsga2={"population": 4, "generations": 1})
+    r = sp.plan(scn)
+    assert len(r) == 0 and repr(r) == "PlanResult(no feasible plan)"
+    assert r.F.shape == (0, 2) and r.order.shape == (0, 4) and r.joints.shape == (0, 4, 6)
+    assert r.view_counts.shape == (0, len(r.context.features))
