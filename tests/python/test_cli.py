@@ -249,3 +249,62 @@ def test_bad_option_values_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
             cli.main(argv)
         assert e.value.code == 2
     assert "must be > 0" in capsys.readouterr().err
+
+
+# --- reliability: a run killed with SIGKILL and resumed ends as an uninterrupted run -------------------
+
+KILLABLE = 'name = "killable"\n\n[nsga2]\npopulation = 24\ngenerations = 40\n'
+
+
+def _files_without_statistics(out: Path) -> tuple[str, dict]:
+    plans = json.loads((out / "plans.json").read_text())
+    plans.pop("statistics", None)  # a resumed run counts its own evaluations only (README)
+    return (out / "front.csv").read_text(), plans
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kill_after_checkpoints", [1, 3])
+def test_sigkill_then_resume_matches_an_uninterrupted_run(tmp_path: Path, kill_after_checkpoints: int) -> None:
+    import os
+    import signal
+    import time
+
+    scenario = tmp_path / "killable.toml"
+    scenario.write_text(KILLABLE)
+    run = [sys.executable, "-m", "sensorplan", "run", str(scenario), "--threads", "1", "--checkpoint-every", "2"]
+    straight = tmp_path / "straight"
+    subprocess.run(run + ["-o", str(straight)], capture_output=True, check=True)
+
+    killed = tmp_path / "killed"
+    proc = subprocess.Popen(run + ["-o", str(killed)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    checkpoint = killed / "checkpoint.bin"
+    seen, last = 0, None
+    deadline = time.monotonic() + 60
+    while proc.poll() is None and seen < kill_after_checkpoints and time.monotonic() < deadline:
+        stamp = checkpoint.stat().st_mtime_ns if checkpoint.exists() else None
+        if stamp is not None and stamp != last:
+            seen, last = seen + 1, stamp
+        time.sleep(0.002)
+    was_running = proc.poll() is None
+    if was_running:
+        os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert was_running, "the run finished before it could be killed; make KILLABLE longer"
+    assert checkpoint.is_file() and not (killed / "plans.json").exists()  # nothing half-written
+
+    resumed = subprocess.run(run + ["-o", str(killed), "--resume"], capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    assert _files_without_statistics(killed) == _files_without_statistics(straight)
+
+
+def test_resume_refuses_a_checkpoint_of_another_scenario(tmp_path: Path, small_scenario: Path) -> None:
+    out = tmp_path / "out"
+    ok = subprocess.run([sys.executable, "-m", "sensorplan", "run", str(small_scenario), "-o", str(out),
+                         "--checkpoint-every", "1"], capture_output=True, text=True)
+    assert ok.returncode == 0, ok.stderr
+    other = tmp_path / "other.toml"
+    other.write_text(SMALL + "\n[network]\ncameras = 3\n")
+    proc = subprocess.run([sys.executable, "-m", "sensorplan", "run", str(other), "-o", str(out), "--resume"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert proc.stderr.startswith("sensorplan: error:") and "checkpoint" in proc.stderr
