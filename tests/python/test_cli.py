@@ -82,11 +82,19 @@ def test_front_csv_and_plans_json_agree(small_run: tuple[Path, str]) -> None:
 
 def test_run_is_deterministic_across_thread_counts(small_scenario: Path, small_run: tuple[Path, str],
                                                    tmp_path: Path) -> None:
+    # small_run ran in its own process on 1 thread; here 2 and 4 threads in this process, and 4
+    # threads in another process.
     out1, _ = small_run
-    out2 = tmp_path / "two"
-    assert cli.main(["run", str(small_scenario), "-o", str(out2), "--threads", "2"]) == 0
-    for name in ("front.csv", "plans.json"):
-        assert (out1 / name).read_bytes() == (out2 / name).read_bytes(), name
+    outs = []
+    for threads in (2, 4):
+        outs.append(tmp_path / f"threads{threads}")
+        assert cli.main(["run", str(small_scenario), "-o", str(outs[-1]), "--threads", str(threads)]) == 0
+    outs.append(tmp_path / "process4")
+    subprocess.run([sys.executable, "-m", "sensorplan", "run", str(small_scenario), "-o", str(outs[-1]),
+                    "--threads", "4"], capture_output=True, check=True)
+    for out in outs:
+        for name in ("front.csv", "plans.json"):
+            assert (out1 / name).read_bytes() == (out / name).read_bytes(), (out.name, name)
 
 
 def test_run_replaces_an_existing_outdir_whole(small_scenario: Path, tmp_path: Path) -> None:
