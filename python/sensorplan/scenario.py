@@ -192,11 +192,12 @@ class Scenario(_Section):
         bounded caches (65,536 entries each, a visibility row of every feature per entry) and the
         final detailed evaluation of the population (a covariance per feature per plan)."""
         n, pop, gens = self.network.cameras, self.nsga2.population, self.nsga2.generations
-        features = self.object.sample_features or 64
+        features = self.object.sample_features or _count_rows(self.object.features) or 64
         per_individual = 8 * (2 * n + 2 + 1)
         history = per_individual * pop * (gens + 1)
         engine = 4 * per_individual * pop
-        caches = 2 * 65_536 * (9 * features + 8 * (2 * n + 40) + 64)
+        # per entry: a visibility flag and an incidence angle per feature, a pose, joints, overhead
+        caches = 2 * 65_536 * (9 * features + 300)
         final = pop * (features * (9 * 8 + 16) + n * 300)
         return history + engine + caches + final
 
@@ -250,6 +251,14 @@ class Scenario(_Section):
     def to_dict(self) -> dict[str, Any]:
         """The resolved scenario as plain data (every key, paths absolute)."""
         return self.model_dump(mode="json")
+
+
+def _count_rows(path: str) -> int:
+    """Data rows of a features CSV (0 when there is no file to count)."""
+    if not path or not Path(path).is_file():
+        return 0
+    with open(path, errors="replace") as f:
+        return sum(1 for line in f if line.strip() and not line.lstrip().startswith("#"))
 
 
 def _physical_memory() -> int:
