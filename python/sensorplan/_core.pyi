@@ -2,8 +2,15 @@
 __version__: str
 with_openmp: bool
 
+import os
+from collections.abc import Callable, Sequence
+from typing import Any, Literal, overload
+
 import numpy as np
-from numpy.typing import NDArray
+import numpy.typing as npt
+from numpy.typing import ArrayLike, NDArray
+
+# --- kinematics, motion (bind_kinematics.cpp, bind_motion.cpp) ---
 
 class DhRow:
     def __init__(self, a: float, alpha: float, d: float, theta_offset: float = 0.0, lower: float = ...,
@@ -23,18 +30,6 @@ class _Robot:
     def joint_names(self) -> list[str]: ...
     @property
     def link_names(self) -> list[str]: ...
-# --- nsga2, problems ---
-from collections.abc import Callable
-from typing import Any
-
-import numpy as np
-from numpy.typing import NDArray
-
-class Problem:
-    @property
-    def n_var(self) -> int: ...
-    @property
-    def n_obj(self) -> int: ...
     @property
     def lower(self) -> NDArray[np.float64]: ...
     @property
@@ -57,11 +52,65 @@ class Problem:
 def motion_cost(robot: _Robot, joints: NDArray[np.float64], metric: str = "joint", order: str = "genome",
                 weights: NDArray[np.float64] = ...) -> tuple[float, list[int]]: ...
 def shortest_order(psi: NDArray[np.float64]) -> list[int]: ...
-# --- camera (bind_camera.cpp) ---
-from typing import Literal, overload
 
-import numpy as np
-from numpy.typing import ArrayLike, NDArray
+# --- problems, nsga2 (bind_problems.cpp, bind_nsga2.cpp) ---
+
+class Problem:
+    @property
+    def n_var(self) -> int: ...
+    @property
+    def n_obj(self) -> int: ...
+    @property
+    def lower(self) -> NDArray[np.float64]: ...
+    @property
+    def upper(self) -> NDArray[np.float64]: ...
+    @property
+    def periodic(self) -> list[bool]: ...
+    def evaluate(
+        self, X: NDArray[np.float64], threads: int = 0
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
+
+class ParallelProblem(Problem):
+    parallel_grain: int
+
+class TestProblem(ParallelProblem):
+    @property
+    def name(self) -> str: ...
+    def pareto_front(self, k: int = 1000) -> NDArray[np.float64]: ...
+
+class CallableProblem(Problem):
+    def __init__(
+        self,
+        function: Callable[..., Any],
+        lower: NDArray[np.float64],
+        upper: NDArray[np.float64],
+        n_obj: int,
+        periodic: list[bool] = ...,
+    ) -> None: ...
+
+def make_zdt(which: int, n_var: int) -> TestProblem: ...
+def make_dtlz(which: int, n_var: int, n_obj: int) -> TestProblem: ...
+def make_tnk() -> TestProblem: ...
+def nsga2(
+    problem: Problem,
+    pop_size: int,
+    generations: int,
+    seed: int,
+    crossover_prob: float,
+    crossover_eta: float,
+    mutation_prob: float,
+    mutation_eta: float,
+    threads: int,
+    record_history: bool,
+    checkpoint_path: str,
+    checkpoint_every: int,
+    resume: bool,
+    checkpoint_tag: str,
+    callback: Callable[..., Any] | None,
+) -> dict[str, Any]: ...
+def non_dominated_sort(F: NDArray[np.float64], violation: NDArray[np.float64]) -> NDArray[np.int32]: ...
+def crowding_distance(F: NDArray[np.float64]) -> NDArray[np.float64]: ...
+# --- camera (bind_camera.cpp) ---
 
 class Intrinsics:
     def __init__(
@@ -142,57 +191,8 @@ def accuracy(
 def triangulate(
     cameras: list[Camera], pixels: ArrayLike, variances: ArrayLike | None = None, threads: int = 0
 ) -> NDArray[np.float64]: ...
-    def periodic(self) -> list[bool]: ...
-    def evaluate(
-        self, X: NDArray[np.float64], threads: int = 0
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
 
-class ParallelProblem(Problem):
-    parallel_grain: int
-
-class TestProblem(ParallelProblem):
-    @property
-    def name(self) -> str: ...
-    def pareto_front(self, k: int = 1000) -> NDArray[np.float64]: ...
-
-class CallableProblem(Problem):
-    def __init__(
-        self,
-        function: Callable[..., Any],
-        lower: NDArray[np.float64],
-        upper: NDArray[np.float64],
-        n_obj: int,
-        periodic: list[bool] = ...,
-    ) -> None: ...
-
-def make_zdt(which: int, n_var: int) -> TestProblem: ...
-def make_dtlz(which: int, n_var: int, n_obj: int) -> TestProblem: ...
-def make_tnk() -> TestProblem: ...
-def nsga2(
-    problem: Problem,
-    pop_size: int,
-    generations: int,
-    seed: int,
-    crossover_prob: float,
-    crossover_eta: float,
-    mutation_prob: float,
-    mutation_eta: float,
-    threads: int,
-    record_history: bool,
-    checkpoint_path: str,
-    checkpoint_every: int,
-    resume: bool,
-    checkpoint_tag: str,
-    callback: Callable[..., Any] | None,
-) -> dict[str, Any]: ...
-def non_dominated_sort(F: NDArray[np.float64], violation: NDArray[np.float64]) -> NDArray[np.int32]: ...
-def crowding_distance(F: NDArray[np.float64]) -> NDArray[np.float64]: ...
 # --- scene (cpp/bindings/bind_scene.cpp)
-import os
-from collections.abc import Sequence
-from typing import overload
-import numpy as np
-import numpy.typing as npt
 
 class Mesh:
     def __init__(self, vertices: npt.ArrayLike, faces: npt.ArrayLike, source: str = "<arrays>") -> None: ...
