@@ -369,16 +369,54 @@ std::string bench_planning(const std::string& data_dir) {
 // ======================================================================== end bench: planning ====
 
 int main(int argc, char** argv) {
-  const std::string data_dir = argc > 1 ? argv[1] : SENSORPLAN_DATA_DIR;
-  const std::vector<std::string> sections = {
-      bench_kinematics(data_dir),
-      bench_uncertainty(),
-      bench_nsga2(),
-      bench_scene(data_dir),
-      bench_planning(data_dir),
+  const char* usage =
+      "usage: sensorplan_bench [--section NAME]... [DATA_DIR]\n"
+      "  Prints one JSON object with the figures of each section (default: all of them).\n"
+      "  NAME: kinematics, uncertainty, nsga2, scene, planning. DATA_DIR defaults to the source tree's\n"
+      "  python/sensorplan/data.\n";
+  std::string data_dir = SENSORPLAN_DATA_DIR;
+  std::vector<std::string> wanted;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "-h" || arg == "--help") {
+      std::cout << usage;
+      return 0;
+    }
+    if (arg == "--section" && i + 1 < argc) {
+      wanted.emplace_back(argv[++i]);
+    } else if (!arg.empty() && arg[0] == '-') {
+      std::cerr << "sensorplan_bench: unknown option " << arg << "\n" << usage;
+      return 2;
+    } else {
+      data_dir = arg;
+    }
+  }
+  using Section = std::string (*)(const std::string&);
+  const std::vector<std::pair<std::string, Section>> all = {
+      {"kinematics", bench_kinematics},
+      {"uncertainty", [](const std::string&) { return bench_uncertainty(); }},
+      {"nsga2", [](const std::string&) { return bench_nsga2(); }},
+      {"scene", bench_scene},
+      {"planning", bench_planning},
   };
-  std::cout << "{\n  ";
-  for (std::size_t i = 0; i < sections.size(); ++i) std::cout << (i ? ",\n  " : "") << sections[i];
-  std::cout << "\n}\n";
+  for (const std::string& w : wanted) {
+    if (std::none_of(all.begin(), all.end(), [&](const auto& s) { return s.first == w; })) {
+      std::cerr << "sensorplan_bench: unknown section " << w << "\n" << usage;
+      return 2;
+    }
+  }
+  try {
+    std::cout << "{\n  ";
+    bool first = true;
+    for (const auto& [name, run] : all) {
+      if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), name) == wanted.end()) continue;
+      std::cout << (first ? "" : ",\n  ") << run(data_dir) << std::flush;
+      first = false;
+    }
+    std::cout << "\n}\n";
+  } catch (const std::exception& e) {
+    std::cerr << "\nsensorplan_bench: " << e.what() << "\n";
+    return 1;
+  }
   return 0;
 }
