@@ -83,6 +83,65 @@ double ray_triangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Ei
   return e2.dot(q) * inv;
 }
 
+// Margin of the line of sight's tests. A segment that passes within about this distance of the
+// surface counts as blocked: grazing sight lines are given up rather than trusted (as FCL's thin
+// capsule did), so rounding never lets a line of sight through a crack between two triangles.
+constexpr double kSightMargin = 1e-6;
+
+// Does the segment p + t d, t in [0, 1], meet the box grown by kSightMargin? (slabs in the box frame)
+bool segment_meets_obb(const fcl::OBBd& box, const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
+  const Eigen::Vector3d o = box.axis.transpose() * (p - box.To);
+  const Eigen::Vector3d v = box.axis.transpose() * d;
+  double t0 = 0.0, t1 = 1.0;
+  for (int a = 0; a < 3; ++a) {
+    const double e = box.extent[a] + kSightMargin;
+    if (std::abs(v[a]) < 1e-300) {
+      if (std::abs(o[a]) > e) return false;
+      continue;
+    }
+    const double ta = (-e - o[a]) / v[a], tb = (e - o[a]) / v[a];
+    t0 = std::max(t0, std::min(ta, tb));
+    t1 = std::min(t1, std::max(ta, tb));
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+// Möller–Trumbore for a segment, with the triangle grown by a relative kSightMargin in its
+// barycentric coordinates and the segment's ends by kSightMargin of its length.
+bool segment_meets_triangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& a,
+                            const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d e1 = b - a, e2 = c - a, p = d.cross(e2);
+  const double det = e1.dot(p);
+  if (std::abs(det) < 1e-300) return false;  // parallel: the faces around it decide
+  const double inv = 1.0 / det;
+  const Eigen::Vector3d s = o - a;
+  const double u = s.dot(p) * inv;
+  if (u < -kSightMargin || u > 1.0 + kSightMargin) return false;
+  const Eigen::Vector3d q = s.cross(e1);
+  const double v = d.dot(q) * inv;
+  if (v < -kSightMargin || u + v > 1.0 + kSightMargin) return false;
+  const double t = e2.dot(q) * inv;
+  return t >= -kSightMargin && t <= 1.0 + kSightMargin;
+}
+
+// Does the segment p + t d, t in [0, 1], cross a triangle of the mesh? A walk down FCL's own
+// bounding-volume tree with a slab test per box and an exact test per leaf triangle. FCL offers no
+// segment query; standing the segment in as a thin capsule spent ~80% of the planner's line-of-sight
+// time in FCL's 15-axis box-box tests (perf), where a segment needs only three slabs.
+bool segment_crosses(const fcl::BVHModel<fcl::OBBd>& bvh, const std::vector<Eigen::Vector3d>& vertices,
+                     const std::vector<Eigen::Vector3i>& faces, const Eigen::Vector3d& p, const Eigen::Vector3d& d,
+                     int node_index = 0) {
+  const fcl::BVNode<fcl::OBBd>& node = bvh.getBV(node_index);
+  if (!segment_meets_obb(node.bv, p, d)) return false;
+  if (node.isLeaf()) {
+    const Eigen::Vector3i& t = faces[static_cast<std::size_t>(node.primitiveId())];
+    return segment_meets_triangle(p, d, vertices[t[0]], vertices[t[1]], vertices[t[2]]);
+  }
+  return segment_crosses(bvh, vertices, faces, p, d, node.leftChild()) ||
+         segment_crosses(bvh, vertices, faces, p, d, node.rightChild());
+}
+
 template <typename Shape>
 GeometryPtr make_shape(Shape shape) {
   auto g = std::make_shared<Shape>(std::move(shape));
@@ -104,7 +163,7 @@ struct Mesh::Data {
   int dropped = 0;
   std::string source;
   Eigen::AlignedBox3d bounds;
-  std::shared_ptr<const Geometry> bvh;
+  std::shared_ptr<const fcl::BVHModel<fcl::OBBd>> bvh;
 };
 
 namespace {
@@ -135,7 +194,7 @@ std::vector<Eigen::Vector3i> proper_faces(const std::vector<Eigen::Vector3d>& ve
   return kept;
 }
 
-std::shared_ptr<const Geometry> build_bvh(const std::vector<Eigen::Vector3d>& vertices,
+std::shared_ptr<const fcl::BVHModel<fcl::OBBd>> build_bvh(const std::vector<Eigen::Vector3d>& vertices,
                                           const std::vector<Eigen::Vector3i>& faces) {
   auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBd>>();
   std::vector<fcl::Triangle> triangles;
@@ -219,7 +278,7 @@ const std::vector<Eigen::Vector3i>& Mesh::faces() const { return data_->faces; }
 int Mesh::dropped_degenerate() const { return data_->dropped; }
 const std::string& Mesh::source() const { return data_->source; }
 Eigen::AlignedBox3d Mesh::bounds() const { return data_->bounds; }
-const std::shared_ptr<const Geometry>& Mesh::collision_geometry() const { return data_->bvh; }
+std::shared_ptr<const Geometry> Mesh::collision_geometry() const { return data_->bvh; }
 
 Eigen::Vector3d Mesh::face_normal(int face) const {
   const Eigen::Vector3i& t = data_->faces.at(static_cast<std::size_t>(face));
@@ -253,19 +312,10 @@ bool Mesh::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& target
   // Cheap rejection: a segment whose box misses the mesh's box cannot cross it.
   Eigen::AlignedBox3d segment_box(origin.cwiseMin(target), origin.cwiseMax(target));
   if (!segment_box.intersects(data_->bounds)) return false;
-  // Only the part of the segment inside the mesh's box can cross it: start the capsule where the
-  // segment enters the box (slab clipping), so the BVH traversal meets fewer bounding volumes.
   const Eigen::Vector3d d = target - origin;
-  double enter = 0.0;
-  const Eigen::AlignedBox3d box(data_->bounds.min().array() - 1e-6, data_->bounds.max().array() + 1e-6);
-  for (int a = 0; a < 3; ++a) {
-    if (std::abs(d[a]) < 1e-300) continue;
-    const double t0 = (box.min()[a] - origin[a]) / d[a], t1 = (box.max()[a] - origin[a]) / d[a];
-    enter = std::max(enter, std::min(t0, t1));
-  }
-  if (enter >= 1.0) return false;
-  const auto sight = sight_capsule(origin + enter * d, target, end_epsilon);
-  return sight && collide(sight->capsule, sight->pose, *data_->bvh, Eigen::Isometry3d::Identity());
+  const double length = d.norm() - end_epsilon;
+  if (!(length > 0.0)) return false;
+  return segment_crosses(*data_->bvh, data_->vertices, data_->faces, origin, d * (length / d.norm()));
 }
 
 bool Mesh::contains(const Eigen::Vector3d& point) const {

@@ -59,7 +59,7 @@ class Mesh {
   // Inside the closed surface (ray parity, majority of three rays; the mesh should be watertight).
   bool contains(const Eigen::Vector3d& point) const;
 
-  const std::shared_ptr<const fcl::CollisionGeometry<double>>& collision_geometry() const;
+  std::shared_ptr<const fcl::CollisionGeometry<double>> collision_geometry() const;
 
  private:
   struct Data;
