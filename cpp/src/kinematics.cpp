@@ -381,6 +381,12 @@ struct KinematicsSolver::Impl {
   std::vector<IkLink> links;
   std::mt19937_64 rng;
 
+  // The reach bound (may_reach): points fixed in the base, on the last joint axis (in the tip frame),
+  // and the most the distance between them can be. Unbounded with a prismatic joint.
+  bool bounded = false;
+  Eigen::Vector3d shoulder = Eigen::Vector3d::Zero(), wrist_in_tip = Eigen::Vector3d::Zero();
+  double reach = std::numeric_limits<double>::infinity();
+
   explicit Impl(const Robot& robot) : chain(robot.chain_), fk(chain), q_in(robot.dof()) {
     for (const auto& seg : chain.segments) {
       IkLink link;
@@ -397,6 +403,53 @@ struct KinematicsSolver::Impl {
       }
       links.push_back(link);
     }
+    bound_reach();
+  }
+
+  // For revolute joints k and k+1, a point on axis k and a point on axis k+1 are both fixed in the
+  // link between them, so their distance never changes; along the chain the triangle inequality then
+  // bounds the distance from a point on the first axis to one on the last by the sum of those
+  // distances. The points are chosen along their axes to make the sum small (a convex function of
+  // their positions on the axes, minimised coordinate-wise; any choice gives a valid bound).
+  void bound_reach() {
+    std::vector<Eigen::Vector3d> points, axes;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (const IkLink& link : links) {
+      if (link.motion == 2) return;
+      if (link.motion == 1) {
+        points.push_back(T * link.origin);
+        axes.push_back(T.linear() * link.axis);
+      }
+      T = T * link.tip;
+    }
+    const std::size_t n = points.size();
+    if (n < 2) return;
+    std::vector<double> t(n, 0.0);
+    auto on_axis = [&](std::size_t k, double tk) -> Eigen::Vector3d { return points[k] + tk * axes[k]; };
+    auto local = [&](std::size_t k, double tk) {  // the terms of the sum that involve point k
+      double sum = 0.0;
+      if (k > 0) sum += (on_axis(k, tk) - on_axis(k - 1, t[k - 1])).norm();
+      if (k + 1 < n) sum += (on_axis(k + 1, t[k + 1]) - on_axis(k, tk)).norm();
+      return sum;
+    };
+    double span = 1.0;
+    for (std::size_t k = 1; k < n; ++k) span += (points[k] - points[k - 1]).norm();
+    for (int sweep = 0; sweep < 50; ++sweep) {
+      for (std::size_t k = 0; k < n; ++k) {
+        double lo = t[k] - span, hi = t[k] + span;  // golden-section search of a convex function
+        constexpr double kGolden = 0.6180339887498949;
+        for (int it = 0; it < 100 && hi - lo > 1e-12; ++it) {
+          const double a = hi - kGolden * (hi - lo), b = lo + kGolden * (hi - lo);
+          (local(k, a) < local(k, b) ? hi : lo) = (local(k, a) < local(k, b) ? b : a);
+        }
+        if (local(k, 0.5 * (lo + hi)) < local(k, t[k])) t[k] = 0.5 * (lo + hi);
+      }
+    }
+    reach = 0.0;
+    for (std::size_t k = 1; k < n; ++k) reach += (on_axis(k, t[k]) - on_axis(k - 1, t[k - 1])).norm();
+    shoulder = on_axis(0, t[0]);
+    wrist_in_tip = T.inverse(Eigen::Isometry) * on_axis(n - 1, t[n - 1]);
+    bounded = true;
   }
 
   // Tip pose and the geometric Jacobian (rows: linear velocity, angular velocity) in the base frame.
@@ -527,6 +580,27 @@ bool KinematicsSolver::converge(const Eigen::Isometry3d& goal, bool free_roll, E
   return cost <= kConverged * 1e6;
 }
 
+bool KinematicsSolver::may_reach(const Eigen::Isometry3d& goal, bool free_roll) const {
+  const Impl& k = *impl_;
+  if (!k.bounded) return true;
+  const Eigen::Vector3d& c = k.wrist_in_tip;
+  double distance;
+  if (free_roll) {
+    // The roll is free: the wrist point lies on a circle of radius |c_xy| about the optical axis;
+    // the distance is to the circle's nearest point.
+    const Eigen::Vector3d z = goal.linear().col(2).normalized();
+    const Eigen::Vector3d v = k.shoulder - (goal.translation() + c.z() * z);
+    const double along = v.dot(z);
+    const double across = (v - along * z).norm() - std::hypot(c.x(), c.y());
+    distance = std::hypot(along, across);
+  } else {
+    distance = (goal * c - k.shoulder).norm();
+  }
+  // Slack for what the IK accepts: the tolerances, and rounding.
+  const double slack = 1e-6 + options_.position_tolerance + options_.axis_tolerance * c.norm() + 1e-12 * k.reach;
+  return distance <= k.reach + slack;
+}
+
 std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goal, const Eigen::VectorXd& seed,
                                                     bool free_roll) {
   last_attempts_ = 0;
@@ -541,6 +615,7 @@ std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goa
   const int n = robot_->dof();
   if (n > kMaxIkDof) SENSORPLAN_THROW(InvalidArgument, "IK supports up to ", kMaxIkDof, " joints, the robot has ", n);
 
+  if (options_.reach_check && !may_reach(target, free_roll)) return std::nullopt;
   impl_->rng.seed(options_.restart_seed);  // each call is a pure function of its arguments
   Eigen::VectorXd q = seed;
   for (int attempt = 0; attempt <= options_.restarts; ++attempt) {

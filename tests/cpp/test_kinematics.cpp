@@ -202,6 +202,81 @@ TEST(Kinematics, UnreachablePosesReturnNothing) {
   EXPECT_FALSE(solver.ik(far, Eigen::VectorXd::Zero(6)).has_value());
 }
 
+// The reach bound is a necessary condition: a pose the robot reaches (its own FK) always passes it,
+// for the bundled robots and for random revolute chains, with free roll and with full orientation.
+TEST(Kinematics, ReachBoundPassesEveryReachablePose) {
+  std::vector<Robot> robots = {bundled("puma560"), bundled("ur5")};
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 10; ++trial) {
+    std::vector<RandomJoint> joints;
+    for (int i = 0; i < 7; ++i) {
+      const bool fixed = i == 3;  // a fixed joint inside the chain too
+      joints.push_back({fixed ? "fixed" : "revolute", Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.3,
+                        Eigen::Vector3d(u(rng), u(rng), u(rng)) * 3.0, Eigen::Vector3d(u(rng), u(rng), u(rng))});
+    }
+    robots.push_back(Robot::from_urdf_string(urdf_of(joints), "l0", "l7"));
+  }
+  for (const Robot& robot : robots) {
+    KinematicsSolver solver(robot);
+    std::uniform_real_distribution<double> roll(-M_PI, M_PI);
+    for (int k = 0; k < 5000; ++k) {
+      Eigen::Isometry3d pose = solver.fk(random_configuration(robot, rng));
+      ASSERT_TRUE(solver.may_reach(pose, false));
+      pose.linear() = pose.linear() * Eigen::AngleAxisd(roll(rng), Eigen::Vector3d::UnitZ());
+      ASSERT_TRUE(solver.may_reach(pose, true));
+    }
+  }
+}
+
+// Tight enough to matter, against the PUMA's published geometry (Corke's DH table, as in
+// data/robots/puma560.json): the wrist centre stays within sqrt((a2 + sqrt(a3^2 + d4^2))^2 + d3^2)
+// of the shoulder, and the camera's optical frame sits |flange + camera offset| from the wrist
+// centre; every goal 1 cm beyond the sum of the two, whatever its optical axis, is refused.
+TEST(Kinematics, ReachBoundRefusesWhatThePumaGeometryCannotReach) {
+  const Robot robot = bundled("puma560");
+  KinematicsSolver solver(robot);
+  const double a2 = 0.4318, a3 = 0.0203, d3 = 0.15005, d4 = 0.4318;
+  const double wrist = std::hypot(a2 + std::hypot(a3, d4), d3);
+  const double camera = Eigen::Vector3d(0.0, 0.045, 0.0563 + 0.03).norm();
+  const Eigen::Vector3d shoulder(0.0, 0.0, 0.6718);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g;
+  for (int k = 0; k < 20000; ++k) {
+    const Eigen::Vector3d where = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    const Eigen::Vector3d z = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    Eigen::Isometry3d goal = Eigen::Isometry3d::Identity();
+    goal.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), z).toRotationMatrix();
+    goal.translation() = shoulder + (wrist + camera + 0.01) * where;
+    ASSERT_FALSE(solver.may_reach(goal, true)) << "goal at " << goal.translation().transpose();
+    ASSERT_FALSE(solver.may_reach(goal, false));
+  }
+}
+
+// What the bound refuses, the IK cannot reach either: with the check off and all its restarts, the
+// IK fails on every refused goal among random goals around the PUMA.
+TEST(Kinematics, IkFailsWhereTheReachBoundRefuses) {
+  const Robot robot = bundled("puma560");
+  IkOptions unchecked;
+  unchecked.reach_check = false;
+  KinematicsSolver checked_solver(robot), solver(robot, unchecked);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.2, 1.2);
+  std::normal_distribution<double> g;
+  int refused = 0;
+  while (refused < 150) {
+    Eigen::Isometry3d goal = Eigen::Isometry3d::Identity();
+    const Eigen::Vector3d z = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    goal.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), z).toRotationMatrix();
+    goal.translation() = Eigen::Vector3d(u(rng), u(rng), 0.6718 + u(rng));
+    if (checked_solver.may_reach(goal, true)) continue;
+    ++refused;
+    ASSERT_FALSE(solver.ik(goal, Eigen::VectorXd::Zero(6)).has_value()) << goal.translation().transpose();
+    EXPECT_FALSE(checked_solver.ik(goal, Eigen::VectorXd::Zero(6)).has_value());
+    EXPECT_EQ(checked_solver.last_attempts(), 0);
+  }
+}
+
 TEST(Kinematics, IkIsDeterministicAndThreadSafeWithPerThreadSolvers) {
   const Robot robot = bundled("puma560");
   std::mt19937_64 rng(13);

@@ -51,6 +51,7 @@ struct IkOptions {
   double position_tolerance = 1e-7;  // m, accepted solution
   double axis_tolerance = 1e-7;      // rad, accepted solution (angle between optical axes)
   unsigned long long restart_seed = 0x5eed5eedULL;
+  bool reach_check = true;           // refuse goals beyond the chain's reach (may_reach) before iterating
 };
 
 class Robot {
@@ -129,7 +130,14 @@ class KinematicsSolver {
   std::optional<Eigen::VectorXd> ik(const Eigen::Isometry3d& goal, const Eigen::VectorXd& seed,
                                     bool free_roll = true);
 
-  // Attempts (warm + restarts) used by the last ik call; 0 if it failed its argument checks.
+  // False only when no configuration can reach the goal (base frame): the point where the last joint
+  // axis meets the tip's optical axis lies farther from the first joint axis than the links reach.
+  // A necessary condition, exact for revolute chains (always true with a prismatic joint); it saves
+  // the IK's iterations on poses far out of reach, which are most of the planner's repair draws.
+  bool may_reach(const Eigen::Isometry3d& goal, bool free_roll = true) const;
+
+  // Attempts (warm + restarts) used by the last ik call; 0 if it failed its argument checks or the
+  // goal was out of reach (may_reach).
   int last_attempts() const { return last_attempts_; }
 
  private:
