@@ -31,36 +31,12 @@ using Geometry = fcl::CollisionGeometry<double>;
 using GeometryPtr = std::shared_ptr<const Geometry>;
 
 constexpr double kRadToDeg = 180.0 / M_PI;
-// Radius of the capsule that stands for a line of sight. Thin enough that only grazing segments
-// (closer than this to the surface) are reported blocked when an exact test says clear.
-constexpr double kSightRadius = 1e-6;
-
 bool collide(const Geometry& a, const Eigen::Isometry3d& tf_a, const Geometry& b, const Eigen::Isometry3d& tf_b) {
-  // The libccd solver: FCL's own GJK (GST_INDEP) misses 3-4% of thin-capsule contacts (DESIGN §3).
+  // The libccd solver: FCL's own GJK (GST_INDEP) misses contacts of thin shapes (DESIGN §3).
   fcl::CollisionRequestd request(1, false);
   request.gjk_solver_type = fcl::GST_LIBCCD;
   fcl::CollisionResultd result;
   return fcl::collide(&a, tf_a, &b, tf_b, request, result) > 0;
-}
-
-// The line of sight origin -> target, minus its last end_epsilon metres, as a thin capsule and its
-// pose (FCL capsules are centred on the origin along z). nullopt when nothing is left of it.
-struct SightCapsule {
-  fcl::Capsuled capsule;
-  Eigen::Isometry3d pose;
-};
-
-std::optional<SightCapsule> sight_capsule(const Eigen::Vector3d& origin, const Eigen::Vector3d& target,
-                                          double end_epsilon) {
-  const Eigen::Vector3d d = target - origin;
-  const double length = d.norm() - end_epsilon;
-  if (!(length > 0.0)) return std::nullopt;
-  const Eigen::Vector3d dir = d.normalized();
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), dir).toRotationMatrix();
-  pose.translation() = origin + 0.5 * length * dir;
-  // The capsule's caps add kSightRadius at both ends; negligible against end_epsilon.
-  return SightCapsule{fcl::Capsuled(kSightRadius, length), pose};
 }
 
 void check_point(const Eigen::Vector3d& p, const char* what) {
@@ -84,17 +60,19 @@ double ray_triangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Ei
 }
 
 // Margin of the line of sight's tests. A segment that passes within about this distance of the
-// surface counts as blocked: grazing sight lines are given up rather than trusted (as FCL's thin
-// capsule did), so rounding never lets a line of sight through a crack between two triangles.
+// surface counts as blocked: grazing sight lines are given up rather than trusted, so rounding never
+// lets a line of sight through the crack between two triangles.
 constexpr double kSightMargin = 1e-6;
 
-// Does the segment p + t d, t in [0, 1], meet the box grown by kSightMargin? (slabs in the box frame)
-bool segment_meets_obb(const fcl::OBBd& box, const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
-  const Eigen::Vector3d o = box.axis.transpose() * (p - box.To);
-  const Eigen::Vector3d v = box.axis.transpose() * d;
+// Does the segment p + t d, t in [0, 1], meet the box (centre, axes as columns, half sizes) grown by
+// kSightMargin? Slabs in the box's frame.
+bool segment_meets_box(const Eigen::Vector3d& center, const Eigen::Matrix3d& axes, const Eigen::Vector3d& half,
+                       const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
+  const Eigen::Vector3d o = axes.transpose() * (p - center);
+  const Eigen::Vector3d v = axes.transpose() * d;
   double t0 = 0.0, t1 = 1.0;
   for (int a = 0; a < 3; ++a) {
-    const double e = box.extent[a] + kSightMargin;
+    const double e = half[a] + kSightMargin;
     if (std::abs(v[a]) < 1e-300) {
       if (std::abs(o[a]) > e) return false;
       continue;
@@ -105,6 +83,17 @@ bool segment_meets_obb(const fcl::OBBd& box, const Eigen::Vector3d& p, const Eig
     if (t0 > t1) return false;
   }
   return true;
+}
+
+// The segment origin -> target without its last end_epsilon metres, as p + t d; nullopt when
+// nothing is left of it.
+std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> sight_segment(const Eigen::Vector3d& origin,
+                                                                         const Eigen::Vector3d& target,
+                                                                         double end_epsilon) {
+  const Eigen::Vector3d d = target - origin;
+  const double length = d.norm();
+  if (!(length - end_epsilon > 0.0)) return std::nullopt;
+  return std::make_pair(origin, d * ((length - end_epsilon) / length));
 }
 
 // Möller–Trumbore for a segment, with the triangle grown by a relative kSightMargin in its
@@ -133,7 +122,7 @@ bool segment_crosses(const fcl::BVHModel<fcl::OBBd>& bvh, const std::vector<Eige
                      const std::vector<Eigen::Vector3i>& faces, const Eigen::Vector3d& p, const Eigen::Vector3d& d,
                      int node_index = 0) {
   const fcl::BVNode<fcl::OBBd>& node = bvh.getBV(node_index);
-  if (!segment_meets_obb(node.bv, p, d)) return false;
+  if (!segment_meets_box(node.bv.To, node.bv.axis, node.bv.extent, p, d)) return false;
   if (node.isLeaf()) {
     const Eigen::Vector3i& t = faces[static_cast<std::size_t>(node.primitiveId())];
     return segment_meets_triangle(p, d, vertices[t[0]], vertices[t[1]], vertices[t[2]]);
@@ -312,10 +301,8 @@ bool Mesh::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& target
   // Cheap rejection: a segment whose box misses the mesh's box cannot cross it.
   Eigen::AlignedBox3d segment_box(origin.cwiseMin(target), origin.cwiseMax(target));
   if (!segment_box.intersects(data_->bounds)) return false;
-  const Eigen::Vector3d d = target - origin;
-  const double length = d.norm() - end_epsilon;
-  if (!(length > 0.0)) return false;
-  return segment_crosses(*data_->bvh, data_->vertices, data_->faces, origin, d * (length / d.norm()));
+  const auto sight = sight_segment(origin, target, end_epsilon);
+  return sight && segment_crosses(*data_->bvh, data_->vertices, data_->faces, sight->first, sight->second);
 }
 
 bool Mesh::contains(const Eigen::Vector3d& point) const {
@@ -483,12 +470,13 @@ bool Environment::contains(const Eigen::Vector3d& p) const {
 }
 
 bool Environment::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& target, double end_epsilon) const {
-  if (solids_.empty()) return false;
-  const auto sight = sight_capsule(origin, target, end_epsilon);
+  const auto sight = sight_segment(origin, target, end_epsilon);
   if (!sight) return false;
-  return std::any_of(solids_.begin(), solids_.end(), [&](const Solid& s) {
-    return collide(sight->capsule, sight->pose, *s.geometry, s.pose);
-  });
+  const auto& [p, d] = *sight;
+  // Exact tests of the segment against the plane and the boxes, with the same margin as the mesh's.
+  if (table_height_ && std::min(p.z(), p.z() + d.z()) < *table_height_ + kSightMargin) return true;
+  const auto crosses = [&](const Box& b) { return segment_meets_box(b.center, b.rotation, 0.5 * b.size, p, d); };
+  return (table_box_ && crosses(*table_box_)) || std::any_of(obstacles_.begin(), obstacles_.end(), crosses);
 }
 
 // --------------------------------------------------------------------------------------------- Scene

@@ -22,7 +22,7 @@ const std::string kBracket = std::string(SENSORPLAN_DATA_DIR) + "/objects/bracke
 const std::string kBracketFeatures = std::string(SENSORPLAN_DATA_DIR) + "/objects/bracket_features.csv";
 constexpr double kEndEpsilon = 1e-4;
 // Segments closer than this to the surface may be reported blocked by an exact test's "clear": the
-// capsule's radius (1e-6) plus libccd's tolerance.
+// line of sight's margin (1e-6 m, scene.cpp) with room for rounding.
 constexpr double kGrazingTolerance = 1e-5;
 
 std::string temp_file(const std::string& name, const std::string& content) {
@@ -189,7 +189,7 @@ void check_line_of_sight(const sp::Mesh& mesh, std::uint64_t seed) {
     }
   }
   EXPECT_EQ(false_negatives, 0);
-  EXPECT_LT(false_positives, 100);  // grazing only: rare (about 15 in 10,000 here)
+  EXPECT_LE(false_positives, 5);  // grazing within the margin only: none in 10,000 here
   // Both outcomes are well represented, so the comparison means something.
   EXPECT_GT(blocked, 2000);
   EXPECT_LT(blocked, 8000);
@@ -394,6 +394,56 @@ TEST(Environment, TableAndObstaclesBlockAndContain) {
   sp::Box flat = wall;
   flat.size.z() = 0.0;
   EXPECT_THROW(sp::Environment(std::nullopt, std::nullopt, {flat}), sp::InvalidArgument);
+}
+
+// Random segments against a plane table and rotated boxes, checked by sampling each segment densely:
+// a sample inside a box shrunk by the margin means blocked; no sample inside the boxes grown by half
+// the sample spacing (and the margin) means clear; in between (a near-tangent segment) either will do.
+TEST(Environment, LineOfSightAgreesWithSampledSegments) {
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<sp::Box> boxes;
+  for (int k = 0; k < 3; ++k) {
+    sp::Box b;
+    b.center = Vector3d(u(rng), u(rng), 0.6 + 0.4 * u(rng));
+    b.size = Vector3d(0.4 + 0.4 * std::abs(u(rng)), 0.4 + 0.4 * std::abs(u(rng)), 0.4 + 0.4 * std::abs(u(rng)));
+    b.rotation = Eigen::AngleAxisd(3.0 * u(rng), Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+    boxes.push_back(b);
+  }
+  const double table = 0.1;
+  const sp::Environment env(table, std::nullopt, boxes);
+  auto in_boxes = [&](const Vector3d& p, double grow) {
+    if (p.z() < table + grow) return true;
+    return std::any_of(boxes.begin(), boxes.end(), [&](const sp::Box& b) {
+      const Vector3d local = b.rotation.transpose() * (p - b.center);
+      return (local.cwiseAbs().array() <= 0.5 * b.size.array() + grow).all();
+    });
+  };
+  constexpr int kSamples = 4000;
+  int blocked = 0, clear = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const Vector3d origin(1.5 * u(rng), 1.5 * u(rng), 0.8 + 0.7 * u(rng));
+    const Vector3d target(1.5 * u(rng), 1.5 * u(rng), 0.8 + 0.7 * u(rng));
+    const Vector3d end = origin + (target - origin) * (1.0 - kEndEpsilon / (target - origin).norm());
+    const double step = (end - origin).norm() / kSamples;
+    bool inside = false, near = false;
+    for (int k = 0; k <= kSamples; ++k) {
+      const Vector3d p = origin + (end - origin) * (static_cast<double>(k) / kSamples);
+      inside = inside || in_boxes(p, -1e-6);
+      near = near || in_boxes(p, 0.5 * step + 2e-6);
+    }
+    const bool got = env.occluded(origin, target, kEndEpsilon);
+    if (inside) {
+      EXPECT_TRUE(got) << "segment " << i;
+    }
+    if (!near) {
+      EXPECT_FALSE(got) << "segment " << i;
+    }
+    blocked += inside;
+    clear += !near;
+  }
+  EXPECT_GT(blocked, 500) << clear;  // both outcomes well represented
+  EXPECT_GT(clear, 500) << blocked;
 }
 
 // -------------------------------------------------------------------------------------- visibility

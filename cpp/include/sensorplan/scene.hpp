@@ -7,8 +7,8 @@
 // Thread safety: Mesh, Features, Environment, Scene and RobotCollision are immutable after
 // construction and every const member may be called from several threads at once. They share their
 // FCL geometry (a BVHModel<OBB> built once per mesh) read-only, and each query builds its own small
-// FCL state (the segment's capsule, the transforms) on the stack, through fcl::collide's
-// geometry-and-transform form, so no FCL CollisionObject (which holds a mutable transform) is shared.
+// FCL state (the transforms) on the stack, through fcl::collide's geometry-and-transform form, so no
+// FCL CollisionObject (which holds a mutable transform) is shared. Lines of sight only read the tree.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -53,8 +53,8 @@ class Mesh {
   Mesh transformed(const Eigen::Isometry3d& pose) const;
 
   // True when the segment origin -> target crosses the mesh, the last `end_epsilon` metres at the
-  // target end excluded (so a target on the surface does not block itself). The segment is an FCL
-  // capsule of radius 1e-6 m (libccd solver): segments passing closer than that are blocked too.
+  // target end excluded (so a target on the surface does not block itself). An exact segment test
+  // down FCL's bounding-volume tree: segments passing within 1e-6 m of the surface are blocked too.
   bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& target, double end_epsilon = 1e-4) const;
   // Inside the closed surface (ray parity, majority of three rays; the mesh should be watertight).
   bool contains(const Eigen::Vector3d& point) const;
