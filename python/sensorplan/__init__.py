@@ -8,6 +8,7 @@ sensing plans.
 from __future__ import annotations
 
 from . import _core, problems
+from . import sweep
 from ._core import (
     Camera,
     Intrinsics,
@@ -70,6 +71,7 @@ __all__ = [
     "plan",
     "point_covariance",
     "problems",
+    "sweep",
     "triangulate",
     "viewing_sphere_point",
 ]

@@ -224,3 +224,139 @@ def render_all(data: RunData, outdir: str | Path) -> list[Path]:
                 fig.savefig(path, format=ext, dpi=_DPI, metadata=meta)
                 written.append(path)
     return written
+
+
+# -- sweeps (sensorplan.sweep) ----------------------------------------------------------------------
+#: Size of the sweep figures in inches.
+SWEEP_SIZES = {"fronts": (13.0, 6.0), "hypervolume": (8.0, 5.0)}
+
+
+def _setting_colours(count: int) -> list[Any]:
+    from matplotlib import colormaps
+
+    cmap = colormaps["viridis"]
+    return [cmap(0.9 * i / max(count - 1, 1)) for i in range(count)]
+
+
+def _staircase(surface: NDArray[np.float64], right: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """An attainment surface (points sorted by f1, minimised) as the step line bounding the region
+    it attains, continued to ``right``."""
+    x = np.r_[surface[:, 0], right]
+    y = np.r_[surface[:, 1], surface[-1, 1]]
+    return x, y
+
+
+def _step_values(surface: NDArray[np.float64], x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The surface's f2 at each f1 of ``x`` (the lowest f2 of its points at or left of x; NaN before)."""
+    out = np.full(len(x), np.nan)
+    if len(surface):
+        i = np.searchsorted(surface[:, 0], x, side="right") - 1
+        ok = i >= 0
+        out[ok] = np.minimum.accumulate(surface[:, 1])[i[ok]]
+    return out
+
+
+def plot_sweep_fronts(analysis: Any) -> Figure:
+    """Left: the median attainment surface of every setting over its seeds, with the band between
+    its 25 % and 75 % surfaces (log-log). Right, with a network.cameras axis: the best f1 per number
+    of cameras and the fitted law f1 = c/n."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=SWEEP_SIZES["fronts"], dpi=_DPI)
+    law = analysis.cameras_law
+    ax = fig.add_subplot(1, 2, 1) if law else fig.add_subplot()
+    settings = analysis.settings
+    surfaces = [s.attainment[p] for s in settings for p in s.attainment if len(s.attainment[p])]
+    right = max((float(S[:, 0].max()) for S in surfaces), default=1.0) * 1.5
+    for s, colour in zip(settings, _setting_colours(len(settings)), strict=True):
+        low, median, high = (s.attainment.get(p, np.zeros((0, 2))) for p in (25, 50, 75))
+        if len(median):
+            ax.step(*_staircase(median, right), where="post", color=colour, lw=2,
+                    label=f"{s.label} ({len(s.runs)} run{'s' if len(s.runs) > 1 else ''})")
+        if len(low) and len(s.runs) > 1:
+            x = np.unique(np.r_[low[:, 0], high[:, 0] if len(high) else [], right])
+            y_low, y_high = _step_values(low, x), _step_values(high, x)
+            top = np.nanmax(np.r_[y_low, y_high]) * 1.5 if np.isfinite(np.nanmax(y_low)) else 1.0
+            ax.fill_between(x, y_low, np.where(np.isnan(y_high), top, y_high), step="post", color=colour,
+                            alpha=0.18, lw=0)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("f1: reconstruction uncertainty [m$^2$] (log scale)")
+    unit = analysis.fronts[0].motion_unit if analysis.fronts else ""
+    ax.set_ylabel(f"f2: robot motion [{unit}] (log scale)")
+    ax.set_title(f"Median attainment surfaces over seeds, 25-75 % band ({analysis.name})")
+    ax.grid(True, which="both", alpha=0.3)
+    if settings:
+        ax.legend(loc="upper right", fontsize=8)
+    if law:
+        ax2 = fig.add_subplot(1, 2, 2)
+        for g, colour in zip(law, _setting_colours(len(law)), strict=True):
+            n = np.asarray(g["cameras"], dtype=float)
+            ax2.plot(n, g["best_f1"], "o", color=colour, label=f"best f1 ({g['label']})")
+            grid = np.linspace(n.min(), n.max(), 50)
+            ax2.plot(grid, g["c"] / grid, "--", color=colour,
+                     label=f"c/n, c = {g['c']:.3g} (free slope {g['slope']:.2f})")
+        ax2.set_xscale("log")
+        ax2.set_yscale("log")
+        ax2.set_xlabel("number of cameras n (log scale)")
+        ax2.set_ylabel("best f1 over the seeds [m$^2$] (log scale)")
+        ax2.set_title("Accuracy vs cameras: f1 ~ c/n")
+        ax2.grid(True, which="both", alpha=0.3)
+        ax2.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def plot_sweep_hypervolume(analysis: Any) -> Figure:
+    """Hypervolume per setting over its seeds: the median with error bars to the quartiles, and the
+    mean. Against the setting's value when one axis besides the seed varies and it is numeric."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=SWEEP_SIZES["hypervolume"], dpi=_DPI)
+    ax = fig.add_subplot()
+    settings = analysis.settings
+    axes = analysis.setting_axes
+    numeric = len(axes) == 1 and all(isinstance(s.values[axes[0]], int | float)
+                                     and not isinstance(s.values[axes[0]], bool) for s in settings)
+    x = np.array([float(s.values[axes[0]]) for s in settings]) if numeric else np.arange(len(settings), dtype=float)
+    summaries = [s.summary() for s in settings]
+    median = np.array([m["median"] for m in summaries])
+    err = np.array([[m["median"] - m["q25"] for m in summaries], [m["q75"] - m["median"] for m in summaries]])
+    order = np.argsort(x, kind="stable")
+    ax.errorbar(x[order], median[order], yerr=err[:, order], fmt="o-", color="tab:blue", capsize=4,
+                label="median, error bars to the quartiles")
+    ax.plot(x[order], [summaries[i]["mean"] for i in order], "s", color="tab:orange", ms=5, label="mean")
+    if numeric:
+        ax.set_xlabel(axes[0])
+        ax.set_xticks(x)
+    else:
+        ax.set_xticks(x, [s.label for s in settings], rotation=30, ha="right", fontsize=8)
+        ax.set_xlabel("setting")
+    ax.set_ylabel("hypervolume over the seeds\n(log10 f1 and f2 normalised over the sweep, reference 1.1, 1.1)")
+    ax.set_title(f"Hypervolume per setting ({analysis.name})")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+SWEEP_PLOTS = {"fronts": plot_sweep_fronts, "hypervolume": plot_sweep_hypervolume}
+
+
+def render_sweep(analysis: Any, outdir: str | Path) -> list[Path]:
+    """Write the sweep figures (fronts, hypervolume) into ``outdir`` as PNG and SVG."""
+    import matplotlib
+
+    outdir = Path(outdir)
+    written = []
+    with matplotlib.rc_context({"svg.hashsalt": "sensorplan", "svg.fonttype": "path"}):
+        for name, draw in SWEEP_PLOTS.items():
+            fig = draw(analysis)
+            for ext, meta in (("png", {"Software": None}), ("svg", {"Date": None, "Creator": None})):
+                path = outdir / f"{name}.{ext}"
+                fig.savefig(path, format=ext, dpi=_DPI, metadata=meta)
+                written.append(path)
+    return written
+
+
+__all__ += ["plot_sweep_fronts", "plot_sweep_hypervolume", "render_sweep"]
