@@ -2,6 +2,7 @@
 
     sensorplan run [SCENARIO.toml]   plan a scenario (default: the paper's experiment), write its files
     sensorplan plot OUTDIR           redraw the figures of a run from its plans.json
+    sensorplan sweep SWEEP.toml      plan every run of a sweep on Dask, compare the settings over seeds
     sensorplan validate SCENARIO     check a scenario file and print it as resolved
     sensorplan robots                list the bundled robots
     sensorplan objects               list the bundled objects
@@ -174,6 +175,78 @@ def _timings(statistics: dict[str, Any], threads: int) -> dict[str, Any]:
             "threads": threads}
 
 
+class SweepProgress:
+    """Per-run progress of a sweep: a rich bar on a terminal (runs finished of all, failed, elapsed),
+    otherwise one plain line per finished run."""
+
+    def __init__(self, total: int, terminal: bool, out: Any = None) -> None:
+        self.total = total
+        self.terminal = terminal
+        self.out = out if out is not None else sys.stdout
+        self.started = time.perf_counter()
+        self.bar: Any = None
+        self.task: Any = None
+
+    def __enter__(self) -> SweepProgress:
+        if self.terminal:
+            from rich.console import Console
+            from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
+            from rich.progress import Progress as RichProgress
+
+            self.bar = RichProgress(TextColumn("runs"), MofNCompleteColumn(), BarColumn(),
+                                    TextColumn("{task.fields[status]}"), TextColumn("elapsed"),
+                                    TimeElapsedColumn(), console=Console(file=self.out), transient=False)
+            self.bar.__enter__()
+            self.task = self.bar.add_task("sweep", total=self.total, status="")
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.bar is not None:
+            self.bar.__exit__(*exc)
+
+    def __call__(self, name: str, outcome: str, finished: int, failed: int, total: int, message: str) -> None:
+        elapsed = time.perf_counter() - self.started
+        if self.bar is not None:
+            self.bar.update(self.task, completed=finished, status=f"failed {failed}")
+            if outcome == "failed":
+                self.bar.console.print(f"failed: {name}: {message}")
+        else:
+            print(f"run {finished:4d}/{total}  {outcome:7s} {name}  ({message})  failed {failed}  "
+                  f"{elapsed:7.1f} s", file=self.out, flush=True)
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from . import __version__
+    from .sweep import Sweep, default_workers, describe_runs, run_sweep
+
+    sweep = Sweep.load(args.sweep)
+    outdir = Path(args.output) if args.output else default_outdir(sweep.name)
+    threads = sweep.threads if args.threads_per_run is None else args.threads_per_run
+    axes = ", ".join(f"{k} ({len(v)})" for k, v in sweep.axes.items())
+    if args.dry_run:
+        states = describe_runs(sweep, outdir)
+        for run, state in states:
+            print(f"{state:6s} {run.name}  {run.key[:12]}")
+        todo = sum(state != "done" for _, state in states)
+        print(f"{len(states)} runs over {axes}: {len(states) - todo} done, {todo} to run, in {outdir}/")
+        return 0
+    where = f"scheduler {args.scheduler}" if args.scheduler else f"a local cluster of {args.workers or default_workers()} worker processes"
+    print(f"sensorplan {__version__}: sweep {sweep.name!r} ({args.sweep}): {len(sweep)} runs over {axes}, on {where}, "
+          f"{threads} thread(s) per plan, into {outdir}/", flush=True)
+    with SweepProgress(len(sweep), sys.stdout.isatty()) as progress:
+        result = run_sweep(sweep, outdir, scheduler=args.scheduler, workers=args.workers, threads=threads,
+                           progress=progress)
+    print(f"\n{len(result.done)} runs planned, {len(result.skipped)} done before, {len(result.failed)} failed")
+    for law in result.analysis.cameras_law if result.analysis else []:
+        pairs = ", ".join(f"n={n}: {f1:.3g} (c/n {law['c'] / n:.3g})" for n, f1 in zip(law["cameras"], law["best_f1"]))
+        print(f"best f1 per number of cameras ({law['label']}): {pairs}; log-log slope {law['slope']:.2f}")
+    print(f"files in {outdir}/: " + ", ".join(sorted(result.files)))
+    for name, message in result.failed.items():
+        print(f"sensorplan: failed run {name}: {message} (traceback in {outdir / 'runs' / name / 'error.txt'})",
+              file=sys.stderr)
+    return 1 if result.failed else 0
+
+
 def cmd_plot(args: argparse.Namespace) -> int:
     from .plotting import render_all
     from .results import read_results
@@ -271,6 +344,18 @@ def build_parser() -> argparse.ArgumentParser:
     validate = _command(sub, "validate", "check a scenario file and print it as resolved (every key)",
                         "sensorplan validate my_cell.toml", cmd_validate)
     validate.add_argument("scenario", metavar="SCENARIO.toml")
+
+    sweep = _command(sub, "sweep", "plan every run of a sweep file on Dask and compare the settings over seeds",
+                     "sensorplan sweep cameras.toml -o out/cameras --workers 2", cmd_sweep)
+    sweep.add_argument("sweep", metavar="SWEEP.toml", help="sweep file: a base scenario and the axes to vary (or a bundled sweep's name: cameras)")
+    sweep.add_argument("-o", "--output", metavar="OUTDIR",
+                       help="output directory (default: ./sensorplan-out/<sweep name>); a rerun resumes it")
+    sweep.add_argument("--scheduler", metavar="ADDRESS",
+                       help="address of a running Dask scheduler (default: a local cluster on this machine)")
+    sweep.add_argument("--workers", type=_positive, help="worker processes of the local cluster (default: one per core)")
+    sweep.add_argument("--threads-per-run", type=_nonnegative, metavar="T",
+                       help="threads of each plan, 0 = all cores (default: the sweep file's [run].threads)")
+    sweep.add_argument("--dry-run", action="store_true", help="list the runs and which are done, plan nothing")
 
     _command(sub, "robots", "list the bundled robots", "sensorplan robots", cmd_robots)
     _command(sub, "objects", "list the bundled objects", "sensorplan objects", cmd_objects)

@@ -59,6 +59,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from .kinematics import data_path
 from .scenario import Scenario, ScenarioError, _describe, _overlay
 
 __all__ = ["Analysis", "Sweep", "SweepError", "SweepResult", "SweepRun", "analyse", "run_sweep"]
@@ -141,6 +142,11 @@ class SweepRun:
         return tuple((k, json.dumps(v)) for k, v in self.values.items() if k != SEED_AXIS)
 
 
+def bundled_sweeps() -> list[str]:
+    """Names of the sweep files shipped in the package (``data/sweeps``)."""
+    return sorted(p.stem for p in data_path("sweeps").glob("*.toml"))
+
+
 def scenario_key(scenario: Scenario) -> str:
     """A run's identity: the SHA-256 of its resolved scenario (canonical JSON, keys sorted)."""
     text = json.dumps(scenario.to_dict(), sort_keys=True, separators=(",", ":"), ensure_ascii=False)
@@ -160,8 +166,11 @@ class Sweep:
 
     @classmethod
     def load(cls, path: str | Path) -> Sweep:
-        """Read and validate a sweep file; every run's scenario is validated too."""
+        """Read and validate a sweep file (or a bundled sweep by name, e.g. ``cameras``); every run's
+        scenario is validated too."""
         path = Path(path)
+        if not path.exists() and path.name == str(path) and not path.suffix and path.name in bundled_sweeps():
+            path = data_path("sweeps", f"{path.name}.toml")
         if not path.is_file():
             raise FileNotFoundError(f"{path}: sweep file not found")
         try:
