@@ -183,6 +183,9 @@ class Sweep:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], source: str = "<dict>", base_dir: Path | None = None) -> Sweep:
+        unknown = sorted(set(data) - set(_SweepFile.model_fields))
+        if unknown:  # before pydantic, which would first say what is missing
+            raise SweepError(f"{source}: {unknown[0]}: unknown key (known: {', '.join(_SweepFile.model_fields)})")
         try:
             spec = _SweepFile.model_validate(data)
         except ValidationError as e:
@@ -519,27 +522,23 @@ def front_hypervolume(F: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArr
 
 def attainment_surfaces(fronts: list[NDArray[np.float64]],
                         percentiles: tuple[int, ...] = PERCENTILES) -> dict[int, NDArray[np.float64]]:
-    """The empirical attainment surfaces (moocore's EAF) of fronts (minimised objectives): for each
-    percentile p, the boundary of the region attained by at least p % of the fronts."""
+    """The empirical attainment surfaces (moocore's EAF) of N fronts (minimised objectives): for each
+    percentile p, the minimal points of the region attained (weakly dominated) by at least
+    k = ceil(p N / 100) of the fronts, sorted by f1. An empty front (a run with no plan) attains
+    nothing but counts in N."""
     import moocore
 
-    sets = [np.asarray(F, dtype=float).reshape(-1, 2) for F in fronts]
-    sets = [F for F in sets if len(F)]
+    sets = [F for F in (np.asarray(F, dtype=float).reshape(-1, 2) for F in fronts) if len(F)]
+    levels = {p: max(1, math.ceil(p * len(fronts) / 100 - 1e-9)) for p in percentiles}
+    out = {p: np.zeros((0, 2)) for p in percentiles}
     if not sets:
-        return {p: np.zeros((0, 2)) for p in percentiles}
+        return out
     points = np.concatenate(sets)
     ids = np.concatenate([np.full(len(F), i + 1) for i, F in enumerate(sets)])
-    # moocore counts over the sets it is given; a missing (empty) front attains nothing, so the level
-    # is rescaled to the number of non-empty ones.
-    scale = len(fronts) / len(sets)
-    out = {}
-    for p in percentiles:
-        level = p * scale
-        if level > 100:
-            out[p] = np.zeros((0, 2))
-            continue
-        eaf = moocore.eaf(points, ids, percentiles=[level])
-        surface = eaf[:, :2]
+    eaf = moocore.eaf(points, ids)  # every level: the last column is 100 k / (number of sets)
+    attained_by = np.rint(eaf[:, 2] * len(sets) / 100).astype(int)
+    for p, k in levels.items():
+        surface = eaf[attained_by == k, :2]
         out[p] = surface[np.lexsort((surface[:, 1], surface[:, 0]))]
     return out
 
