@@ -235,7 +235,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
           f"{threads} thread(s) per plan, into {outdir}/", flush=True)
     with SweepProgress(len(sweep), sys.stdout.isatty()) as progress:
         result = run_sweep(sweep, outdir, scheduler=args.scheduler, workers=args.workers, threads=threads,
-                           progress=progress)
+                           progress=progress, figures=False if args.no_run_figures else None)
     print(f"\n{len(result.done)} runs planned, {len(result.skipped)} done before, {len(result.failed)} failed")
     for law in result.analysis.cameras_law if result.analysis else []:
         pairs = ", ".join(f"n={n}: {f1:.3g} (c/n {law['c'] / n:.3g})" for n, f1 in zip(law["cameras"], law["best_f1"]))
@@ -355,6 +355,8 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--workers", type=_positive, help="worker processes of the local cluster (default: one per core)")
     sweep.add_argument("--threads-per-run", type=_nonnegative, metavar="T",
                        help="threads of each plan, 0 = all cores (default: the sweep file's [run].threads)")
+    sweep.add_argument("--no-run-figures", action="store_true",
+                       help="skip each run's figures (about 3 s a run); the sweep's own figures are drawn")
     sweep.add_argument("--dry-run", action="store_true", help="list the runs and which are done, plan nothing")
 
     _command(sub, "robots", "list the bundled robots", "sensorplan robots", cmd_robots)

@@ -9,6 +9,7 @@ A sweep file (TOML) names a base scenario and the axes to vary::
     "nsga2.seed" = "1..10"              # an inclusive integer range, or a list
     [run]
     threads = 1                         # threads of each plan
+    figures = true                      # each run's figures (as `sensorplan run`); false saves ~3 s a run
 
 Every run is an ordinary plan of the base scenario with one value of every axis. Runs go to a
 ``distributed`` cluster (a LocalCluster of one single-threaded worker process per core by default,
@@ -89,6 +90,7 @@ _RANGE = re.compile(r"^\s*(-?\d+)\s*\.\.\s*(-?\d+)\s*$")
 class _RunSection(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
     threads: Annotated[int, Field(ge=0)] = 1  # 0: all cores for each plan
+    figures: bool = True  # each run's figures, as `sensorplan run` draws them (about 3 s a run)
 
 
 class _SweepFile(BaseModel):
@@ -161,6 +163,7 @@ class Sweep:
         self.base = base
         self.axes: dict[str, list[Any]] = dict(spec.axes)
         self.threads = spec.run.threads
+        self.figures = spec.run.figures
         self.source = source
         self._runs = self._expand(base_dir)
 
@@ -313,7 +316,7 @@ def is_done(outdir: str | Path, run: SweepRun) -> bool:
 
 
 def plan_run(scenario: dict[str, Any], source: str, key: str, values: dict[str, Any], directory: str,
-             threads: int) -> dict[str, Any]:
+             threads: int, figures: bool = True) -> dict[str, Any]:
     """The task of one run (on a worker): plan the scenario and write its directory as ``sensorplan
     run`` does, then run.json last, so that a directory with run.json is complete."""
     from .planner import plan
@@ -327,7 +330,7 @@ def plan_run(scenario: dict[str, Any], source: str, key: str, values: dict[str, 
     if len(result) == 0:
         raise ScenarioError(f"{source}: no plan meets data sufficiency (every feature seen by network.min_views = "
                             f"{scn.network.min_views} cameras) after {scn.nsga2.generations} generations")
-    write_results(result, directory)
+    write_results(result, directory, figures=figures)
     s = result.statistics
     record = {"format": FORMAT, "key": key, "values": values, "front_size": len(result),
               "seconds": s["seconds"], "evaluations": s["evaluations"], "worker_pid": os.getpid()}
@@ -347,10 +350,15 @@ def _write_atomic(path: Path, text: str) -> None:
         raise
 
 
-def _sweep_record(sweep: Sweep) -> dict[str, Any]:
-    return {"format": FORMAT, "name": sweep.name, "source": sweep.source, "base": sweep.base.source,
-            "axes": sweep.axes, "threads": sweep.threads,
-            "runs": [{"name": r.name, "key": r.key, "values": r.values} for r in sweep.runs()]}
+def write_sweep_record(sweep: Sweep, outdir: str | Path) -> Path:
+    """OUTDIR/sweep.json: the sweep as expanded (axes; every run's name, key and axis values), which
+    :func:`analyse` reads."""
+    record = {"format": FORMAT, "name": sweep.name, "source": sweep.source, "base": sweep.base.source,
+              "axes": sweep.axes, "threads": sweep.threads, "figures": sweep.figures,
+              "runs": [{"name": r.name, "key": r.key, "values": r.values} for r in sweep.runs()]}
+    path = Path(outdir) / SWEEP_FILE
+    _write_atomic(path, json.dumps(record, indent=2) + "\n")
+    return path
 
 
 def default_workers() -> int:
@@ -358,18 +366,21 @@ def default_workers() -> int:
 
 
 def run_sweep(sweep: Sweep, outdir: str | Path, scheduler: str | None = None, workers: int | None = None,
-              threads: int | None = None, progress: SweepProgress | None = None) -> SweepResult:
+              threads: int | None = None, progress: SweepProgress | None = None,
+              figures: bool | None = None) -> SweepResult:
     """Run every run not done yet on Dask, then write the combined table, the analysis and the figures.
 
     ``scheduler``: the address of an existing Dask scheduler (its workers must have sensorplan and see
     ``outdir``); default: a LocalCluster of ``workers`` single-threaded processes (default one per
-    core). ``threads``: threads of each plan (default: the sweep's ``[run].threads``). A failed run is
+    core). ``threads``: threads of each plan (default: the sweep's ``[run].threads``); ``figures``: draw
+    each run's figures (default: ``[run].figures``; the sweep's own figures are always drawn). A failed run is
     recorded (failures.json, its error.txt) and the others go on; it is retried on the next call.
     """
     outdir = Path(outdir)
     threads = sweep.threads if threads is None else threads
+    figures = sweep.figures if figures is None else figures
     runs = sweep.runs()
-    _write_atomic(outdir / SWEEP_FILE, json.dumps(_sweep_record(sweep), indent=2) + "\n")
+    write_sweep_record(sweep, outdir)
     total = len(runs)
     skipped = [r.name for r in runs if is_done(outdir, r)]
     todo = [r for r in runs if r.name not in set(skipped)]
@@ -380,7 +391,7 @@ def run_sweep(sweep: Sweep, outdir: str | Path, scheduler: str | None = None, wo
             progress(name, "skipped", i + 1, 0, total, "done before")
     if todo:
         with _client(scheduler, workers) as client:
-            for run, outcome, message in _submit(client, outdir, todo, threads):
+            for run, outcome, message in _submit(client, outdir, todo, threads, figures):
                 if outcome == "done":
                     done.append(run.name)
                 else:
@@ -425,12 +436,13 @@ class _client:
             self.cluster.close()
 
 
-def _submit(client: Any, outdir: Path, runs: list[SweepRun], threads: int) -> Iterator[tuple[SweepRun, str, str]]:
+def _submit(client: Any, outdir: Path, runs: list[SweepRun], threads: int,
+            figures: bool) -> Iterator[tuple[SweepRun, str, str]]:
     """One task per run; yields (run, "done" | "failed", one-line message) as each ends."""
     from distributed import as_completed
 
     futures = {client.submit(plan_run, run.scenario.to_dict(), run.scenario.source, run.key, run.values,
-                             str(run_dir(outdir, run)), threads, pure=False): run for run in runs}
+                             str(run_dir(outdir, run)), threads, figures, pure=False): run for run in runs}
     for future in as_completed(futures):
         run = futures[future]
         error = future.exception()

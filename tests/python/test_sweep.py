@@ -36,9 +36,9 @@ def _write(path: Path, text: str) -> Path:
     return path
 
 
-def _sweep_file(directory: Path, axes: str, name: str = "tiny") -> Path:
+def _sweep_file(directory: Path, axes: str, run: str = "") -> Path:
     _write(directory / "base.toml", SMALL_BASE)
-    return _write(directory / "sweep.toml", f'name = "{name}"\nbase = "base.toml"\n\n[axes]\n{axes}\n')
+    return _write(directory / "sweep.toml", f'name = "tiny"\nbase = "base.toml"\n\n[axes]\n{axes}\n{run}')
 
 
 def _rows(path: Path) -> list[dict[str, str]]:
@@ -241,7 +241,7 @@ def test_a_run_of_another_scenario_in_the_directory_is_redone(swept, tmp_path: P
 # -- a failing run --------------------------------------------------------------------------------------
 def test_a_failing_run_is_reported_and_the_others_complete(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     # On a 3 m sphere no viewpoint is reachable: the planner's preflight raises ScenarioError.
-    path = _sweep_file(tmp_path, '"network.cameras" = [4]\n"sphere.radius" = [0.45, 3.0]')
+    path = _sweep_file(tmp_path, '"network.cameras" = [4]\n"sphere.radius" = [0.45, 3.0]', "[run]\nfigures = false\n")
     sweep = Sweep.load(path)
     good, bad = (r.name for r in sweep.runs())
     out = tmp_path / "out"
@@ -251,7 +251,8 @@ def test_a_failing_run_is_reported_and_the_others_complete(tmp_path: Path, capsy
     failures = json.loads((out / "failures.json").read_text())
     assert [f["name"] for f in failures] == [bad] and failures[0]["error"] == result.failed[bad]
     assert "Traceback" in (out / "runs" / bad / "error.txt").read_text()
-    assert (out / "runs" / good / "run.json").is_file()
+    # [run] figures = false: the run's files but its figures
+    assert {p.name for p in (out / "runs" / good).iterdir()} == {"front.csv", "plans.json", "timings.json", "run.json"}
     assert [r["status"] for r in _rows(out / "runs.csv")] == ["done", "failed"]
     # The CLI on the same directory: the finished run is kept, the failed one is tried again and
     # reported, and the exit status is 1.
