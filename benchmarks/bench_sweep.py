@@ -32,7 +32,8 @@ def serial(sweep: Sweep, outdir: Path, figures: bool) -> float:
     t = time.perf_counter()
     write_sweep_record(sweep, outdir)
     for run in sweep.runs():
-        plan_run(run.scenario.to_dict(), run.scenario.source, run.key, run.values, str(run_dir(outdir, run)), 1, figures)
+        plan_run(run.scenario.to_dict(), run.scenario.source, run.key, run.values, str(run_dir(outdir, run)),
+                 1, figures)
     analyse(outdir)
     return time.perf_counter() - t
 
@@ -66,7 +67,8 @@ def main() -> None:
         rows.append(("Dask LocalCluster, 2 workers", on_dask(sweep, Path(tmp) / "dask2", 2, figures)))
     load = os.getloadavg()
     print(f"sensorplan {sp.__version__} sweep benchmark: {n} runs of the default scenario (seeds 1..{n}), "
-          f"1 thread per plan, run figures {'on' if figures else 'off'}; {os.cpu_count()} cores, {platform.processor() or platform.machine()}; "
+          f"1 thread per plan, run figures {'on' if figures else 'off'}; {os.cpu_count()} cores, "
+          f"{platform.processor() or platform.machine()}; "
           f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} (1, 5, 15 min) after the runs")
     print(f"sp.plan alone (no files), median of {len(plan_only)}: {statistics.median(plan_only):.2f} s per run")
     print()
@@ -76,8 +78,8 @@ def main() -> None:
         print(f"| {name:30s} | {wall:8.1f} | {wall / n:6.2f} | {60 * n / wall:8.2f} |")
     walls = dict(rows)
     print()
-    print(f"scaling 1 -> 2 workers: {walls['Dask LocalCluster, 1 worker'] / walls['Dask LocalCluster, 2 workers']:.2f}x; "
-          f"2 workers vs serial: {walls['serial, one process'] / walls['Dask LocalCluster, 2 workers']:.2f}x")
+    one, two = walls["Dask LocalCluster, 1 worker"], walls["Dask LocalCluster, 2 workers"]
+    print(f"scaling 1 -> 2 workers: {one / two:.2f}x; 2 workers vs serial: {walls['serial, one process'] / two:.2f}x")
 
 
 if __name__ == "__main__":

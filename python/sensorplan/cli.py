@@ -230,7 +230,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         todo = sum(state != "done" for _, state in states)
         print(f"{len(states)} runs over {axes}: {len(states) - todo} done, {todo} to run, in {outdir}/")
         return 0
-    where = f"scheduler {args.scheduler}" if args.scheduler else f"a local cluster of {args.workers or default_workers()} worker processes"
+    where = (f"scheduler {args.scheduler}" if args.scheduler
+             else f"a local cluster of {args.workers or default_workers()} worker processes")
     print(f"sensorplan {__version__}: sweep {sweep.name!r} ({args.sweep}): {len(sweep)} runs over {axes}, on {where}, "
           f"{threads} thread(s) per plan, into {outdir}/", flush=True)
     with SweepProgress(len(sweep), sys.stdout.isatty()) as progress:
@@ -347,12 +348,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     sweep = _command(sub, "sweep", "plan every run of a sweep file on Dask and compare the settings over seeds",
                      "sensorplan sweep cameras.toml -o out/cameras --workers 2", cmd_sweep)
-    sweep.add_argument("sweep", metavar="SWEEP.toml", help="sweep file: a base scenario and the axes to vary (or a bundled sweep's name: cameras)")
+    sweep.add_argument("sweep", metavar="SWEEP.toml",
+                       help="sweep file: a base scenario and the axes to vary (or a bundled sweep's name: cameras)")
     sweep.add_argument("-o", "--output", metavar="OUTDIR",
                        help="output directory (default: ./sensorplan-out/<sweep name>); a rerun resumes it")
     sweep.add_argument("--scheduler", metavar="ADDRESS",
                        help="address of a running Dask scheduler (default: a local cluster on this machine)")
-    sweep.add_argument("--workers", type=_positive, help="worker processes of the local cluster (default: one per core)")
+    sweep.add_argument("--workers", type=_positive,
+                       help="worker processes of the local cluster (default: one per core)")
     sweep.add_argument("--threads-per-run", type=_nonnegative, metavar="T",
                        help="threads of each plan, 0 = all cores (default: the sweep file's [run].threads)")
     sweep.add_argument("--no-run-figures", action="store_true",

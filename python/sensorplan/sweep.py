@@ -274,13 +274,9 @@ def _run_names(axes: list[str], combos: list[tuple[Any, ...]]) -> list[str]:
     last part unless two axes share it; names that still collide get the value's hash."""
     last = [a.split(".")[-1] for a in axes]
     labels = [lbl if last.count(lbl) == 1 else a.replace(".", "-") for a, lbl in zip(axes, last, strict=True)]
-    names = ["_".join(f"{lbl}={_short(v)}" for lbl, v in zip(labels, combo, strict=True)) for combo in combos]
-    out = []
-    for name, combo in zip(names, combos, strict=True):
-        if names.count(name) > 1:
-            name += "_" + hashlib.sha256(json.dumps(combo, default=str).encode()).hexdigest()[:8]
-        out.append(name[:200])
-    return out
+    names = ["_".join(f"{lbl}={_short(v)}" for lbl, v in zip(labels, combo, strict=True))[:200] for combo in combos]
+    return [name + "_" + hashlib.sha256(json.dumps(combo, default=str).encode()).hexdigest()[:8]
+            if names.count(name) > 1 else name for name, combo in zip(names, combos, strict=True)]
 
 
 # -- running ----------------------------------------------------------------------------------------

@@ -12,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 import sensorplan as sp
 from sensorplan import cli
 from sensorplan.sweep import (
@@ -67,6 +66,20 @@ def test_runs_are_the_cartesian_product_of_the_axes(tmp_path: Path) -> None:
         assert run.scenario.objectives == sp.Scenario.default().objectives  # the rest is the base's
     assert runs[0].name == "cameras=3_seed=2_radius=0.45"
     assert len({r.name for r in runs}) == len({r.key for r in runs}) == len(expected)
+
+
+def test_run_names_are_filesystem_safe_and_unique() -> None:
+    # "a b" and "a/b" both read a-b: the names collide and take a hash of the values.
+    sweep = Sweep.from_dict({"name": "n", "axes": {"name": ["a b", "a/b"]}})
+    names = [r.name for r in sweep.runs()]
+    assert len(set(names)) == 2 and all(n.startswith("name=a-b_") and "/" not in n and " " not in n for n in names)
+    # Two axes ending in the same word are named in full.
+    sweep = Sweep.from_dict({"name": "c", "axes": {"sphere.center": [[0.6, 0.0, 0.4]],
+                                                     "environment.table.center": [[0.6, 0.0], [0.5, 0.1]]}})
+    assert [r.name for r in sweep.runs()] == ["sphere-center=0.6,0.0,0.4_environment-table-center=0.6,0.0",
+                                              "sphere-center=0.6,0.0,0.4_environment-table-center=0.5,0.1"]
+    assert sweep.runs()[1].scenario.environment.table.center == [0.5, 0.1]
+    assert sweep.runs()[1].scenario.environment.table.height == sp.Scenario.default().environment.table.height
 
 
 def test_range_syntax_is_inclusive() -> None:
@@ -234,7 +247,7 @@ def test_a_run_of_another_scenario_in_the_directory_is_redone(swept, tmp_path: P
     run = sweep.runs()[0]
     record = json.loads((out / "runs" / run.name / "run.json").read_text())
     (out / "runs" / run.name / "run.json").write_text(json.dumps({**record, "key": "0" * 64}))
-    states = dict((r.name, s) for r, s in sp.sweep.describe_runs(sweep, out))
+    states = {r.name: s for r, s in sp.sweep.describe_runs(sweep, out)}
     assert states[run.name] == "to do" and list(states.values()).count("done") == len(sweep) - 1
 
 
@@ -247,7 +260,8 @@ def test_a_failing_run_is_reported_and_the_others_complete(tmp_path: Path, capsy
     out = tmp_path / "out"
     result = run_sweep(sweep, out, workers=2)
     assert result.done == [good] and list(result.failed) == [bad]
-    assert result.failed[bad].startswith("ScenarioError: ") and "no viewpoint on the viewing sphere" in result.failed[bad]
+    assert result.failed[bad].startswith("ScenarioError: ")
+    assert "no viewpoint on the viewing sphere" in result.failed[bad]
     failures = json.loads((out / "failures.json").read_text())
     assert [f["name"] for f in failures] == [bad] and failures[0]["error"] == result.failed[bad]
     assert "Traceback" in (out / "runs" / bad / "error.txt").read_text()
@@ -272,7 +286,8 @@ def test_dry_run_lists_the_runs_and_which_are_done(swept, capsys: pytest.Capture
     lines = capsys.readouterr().out.splitlines()
     for run in sweep.runs():
         assert any(line.split()[:2] == ["done", run.name] for line in lines)
-    assert lines[-1].startswith(f"{len(sweep)} runs over network.cameras (2), nsga2.seed (2): {len(sweep)} done, 0 to run")
+    n = len(sweep)
+    assert lines[-1].startswith(f"{n} runs over network.cameras (2), nsga2.seed (2): {n} done, 0 to run")
 
 
 def test_dry_run_of_a_fresh_directory_plans_nothing(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
