@@ -386,3 +386,22 @@ def test_analyse_on_its_own_rewrites_the_tables(swept, tmp_path: Path) -> None:
     best = [min(float(r["f1_m2"]) for r in table if r["network.cameras"] == str(n)) for n in (3, 4)]
     assert analysis.cameras_law[0]["best_f1"] == best
     assert analysis.cameras_law[0]["c"] == pytest.approx(math.sqrt(3 * best[0] * 4 * best[1]))
+
+
+def test_progress_on_a_terminal_is_a_bar_and_otherwise_lines() -> None:
+    import io
+
+    for terminal in (True, False):
+        out = io.StringIO()
+        with cli.SweepProgress(3, terminal, out) as progress:
+            progress("a=1", "skipped", 1, 0, 3, "done before")
+            progress("a=2", "failed", 2, 1, 3, "ScenarioError: boom")
+            progress("a=3", "done", 3, 1, 3, "5 plans, 1.0 s")
+        text = out.getvalue()
+        if terminal:
+            assert "runs" in text and "3/3" in text and "failed 1" in text
+            assert "failed: a=2: ScenarioError: boom" in text
+        else:
+            rows = [line.split()[:4] for line in text.splitlines()]
+            assert rows == [["run", "1/3", "skipped", "a=1"], ["run", "2/3", "failed", "a=2"], ["run", "3/3", "done", "a=3"]]
+            assert "(ScenarioError: boom)" in text
