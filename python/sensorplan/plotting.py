@@ -238,14 +238,6 @@ def _setting_colours(count: int) -> list[Any]:
     return [cmap(0.9 * i / max(count - 1, 1)) for i in range(count)]
 
 
-def _staircase(surface: NDArray[np.float64], right: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """An attainment surface (points sorted by f1, minimised) as the step line bounding the region
-    it attains, continued to ``right``."""
-    x = np.r_[surface[:, 0], right]
-    y = np.r_[surface[:, 1], surface[-1, 1]]
-    return x, y
-
-
 def _step_values(surface: NDArray[np.float64], x: NDArray[np.float64]) -> NDArray[np.float64]:
     """The surface's f2 at each f1 of ``x`` (the lowest f2 of its points at or left of x; NaN before)."""
     out = np.full(len(x), np.nan)
@@ -266,15 +258,13 @@ def plot_sweep_fronts(analysis: Any) -> Figure:
     law = analysis.cameras_law
     ax = fig.add_subplot(1, 2, 1) if law else fig.add_subplot()
     settings = analysis.settings
-    surfaces = [s.attainment[p] for s in settings for p in s.attainment if len(s.attainment[p])]
-    right = max((float(S[:, 0].max()) for S in surfaces), default=1.0) * 1.5
     for s, colour in zip(settings, _setting_colours(len(settings)), strict=True):
         low, median, high = (s.attainment.get(p, np.zeros((0, 2))) for p in (25, 50, 75))
         if len(median):
-            ax.step(*_staircase(median, right), where="post", color=colour, lw=2,
+            ax.step(median[:, 0], median[:, 1], where="post", color=colour, lw=2,
                     label=f"{s.label} ({len(s.runs)} run{'s' if len(s.runs) > 1 else ''})")
         if len(low) and len(s.runs) > 1:
-            x = np.unique(np.r_[low[:, 0], high[:, 0] if len(high) else [], right])
+            x = np.unique(np.r_[low[:, 0], high[:, 0] if len(high) else []])
             y_low, y_high = _step_values(low, x), _step_values(high, x)
             top = np.nanmax(np.r_[y_low, y_high]) * 1.5 if np.isfinite(np.nanmax(y_low)) else 1.0
             ax.fill_between(x, y_low, np.where(np.isnan(y_high), top, y_high), step="post", color=colour,
@@ -295,7 +285,7 @@ def plot_sweep_fronts(analysis: Any) -> Figure:
             ax2.plot(n, g["best_f1"], "o", color=colour, label=f"best f1 ({g['label']})")
             grid = np.linspace(n.min(), n.max(), 50)
             ax2.plot(grid, g["c"] / grid, "--", color=colour,
-                     label=f"c/n, c = {g['c']:.3g} (free slope {g['slope']:.2f})")
+                     label=f"c/n, c = median of n f1 = {g['c']:.3g} (free log-log slope {g['slope']:.2f})")
         ax2.set_xscale("log")
         ax2.set_yscale("log")
         ax2.set_xlabel("number of cameras n (log scale)")

@@ -607,9 +607,10 @@ def analyse(outdir: str | Path) -> Analysis:
 
 
 def _cameras_law(fronts: list[RunFront], axes: dict[str, list[Any]]) -> list[dict[str, Any]]:
-    """The accuracy-vs-cameras law: for symmetric networks f1 falls roughly as 1/n. Per group of the
-    other settings, the best f1 per n over the seeds, and c of f1 = c/n fitted by least squares in
-    log space (log c = mean of log(n f1)), with the free log-log slope beside it."""
+    """The accuracy-vs-cameras law: for symmetric networks f1 falls roughly as 1/n, so n f1 is about
+    constant. Per group of the other settings: the best f1 per n over the seeds, c of f1 = c/n as the
+    median of n f1 over the n (robust to one degenerate n, such as 2 cameras that must both see every
+    feature), and the free log-log slope beside it."""
     if "network.cameras" not in axes:
         return []
     groups: dict[str, dict[int, float]] = {}
@@ -627,7 +628,7 @@ def _cameras_law(fronts: list[RunFront], axes: dict[str, list[Any]]) -> list[dic
     for g, best in groups.items():
         n = np.array(sorted(best), dtype=float)
         f1 = np.array([best[int(k)] for k in n])
-        c = float(np.exp(np.mean(np.log(n * f1))))
+        c = float(np.median(n * f1))
         slope = float(np.polyfit(np.log(n), np.log(f1), 1)[0]) if len(n) > 1 else math.nan
         law.append({"values": values_of[g], "label": _label(values_of[g]), "cameras": n.astype(int).tolist(),
                     "best_f1": f1.tolist(), "c": c, "slope": slope})
@@ -694,11 +695,11 @@ def _write_analysis(outdir: Path, analysis: Analysis, record: dict[str, Any], hv
     }
     if analysis.cameras_law:
         others = [a for a in set_axes if a != "network.cameras"]
-        rows = [[*(_cell(g["values"][a]) for a in others), n, _cell(f1), _cell(g["c"] / n), _cell(g["c"]),
-                 _cell(g["slope"])] for g in analysis.cameras_law for n, f1 in zip(g["cameras"], g["best_f1"],
-                                                                                    strict=True)]
-        tables["cameras_law.csv"] = _csv_text([*others, "cameras", "best_f1_m2", "fit_c_over_n", "c", "loglog_slope"],
-                                              rows)
+        rows = [[*(_cell(g["values"][a]) for a in others), n, _cell(f1), _cell(n * f1), _cell(g["c"] / n),
+                 _cell(g["c"]), _cell(g["slope"])]
+                for g in analysis.cameras_law for n, f1 in zip(g["cameras"], g["best_f1"], strict=True)]
+        tables["cameras_law.csv"] = _csv_text([*others, "cameras", "best_f1_m2", "n_times_f1", "fit_c_over_n", "c",
+                                               "loglog_slope"], rows)
     files = {}
     for name, text in tables.items():
         _write_atomic(outdir / name, text)

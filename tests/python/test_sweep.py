@@ -385,7 +385,7 @@ def test_analyse_on_its_own_rewrites_the_tables(swept, tmp_path: Path) -> None:
     assert [law["cameras"] for law in analysis.cameras_law] == [[3, 4]]
     best = [min(float(r["f1_m2"]) for r in table if r["network.cameras"] == str(n)) for n in (3, 4)]
     assert analysis.cameras_law[0]["best_f1"] == best
-    assert analysis.cameras_law[0]["c"] == pytest.approx(math.sqrt(3 * best[0] * 4 * best[1]))
+    assert analysis.cameras_law[0]["c"] == pytest.approx((3 * best[0] + 4 * best[1]) / 2)  # the median of n f1
 
 
 def test_progress_on_a_terminal_is_a_bar_and_otherwise_lines() -> None:
