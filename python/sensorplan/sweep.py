@@ -75,6 +75,8 @@ RUN_FILE = "run.json"
 ERROR_FILE = "error.txt"
 SWEEP_FILE = "sweep.json"
 FORMAT = "sensorplan-sweep/1"
+#: Seconds to wait for an existing scheduler (--scheduler).
+CONNECT_TIMEOUT = 10
 
 #: Called as each run ends: (run name, "skipped" | "done" | "failed", finished, failed, total, message).
 SweepProgress = Callable[[str, str, int, int, int, str], Any]
@@ -413,7 +415,10 @@ class _client:
         from distributed import Client, LocalCluster
 
         if self.scheduler:
-            self.client = Client(self.scheduler)
+            try:
+                self.client = Client(self.scheduler, timeout=CONNECT_TIMEOUT)
+            except (OSError, ValueError) as e:
+                raise ConnectionError(f"--scheduler {self.scheduler}: cannot connect to a Dask scheduler: {e}") from None
             return self.client
         # One single-threaded process per core: a plan holds its worker for its whole run, and the
         # parallelism is across runs. No dashboard (its port may be taken, and nobody looks at it);

@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import itertools
 import json
+import logging
 import math
 import shutil
 from pathlib import Path
@@ -13,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import sensorplan as sp
+from distributed import LocalCluster
 from sensorplan import cli
 from sensorplan.sweep import (
     PERCENTILES,
@@ -233,7 +235,9 @@ def test_resume_does_no_finished_run_again(swept, tmp_path: Path) -> None:
     assert stamps() == before
     redo = sweep.runs()[1].name
     shutil.rmtree(out / "runs" / redo)
-    third = run_sweep(sweep, out, workers=1)
+    # This time on an existing cluster, by its scheduler's address.
+    with LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None, silence_logs=logging.CRITICAL) as c:
+        third = run_sweep(sweep, out, scheduler=c.scheduler_address)
     assert third.done == [redo] and sorted(third.skipped) == sorted(set(before) - {redo})
     after = stamps()
     assert {k: v for k, v in after.items() if k != redo} == {k: v for k, v in before.items() if k != redo}
@@ -304,6 +308,15 @@ def test_a_bad_sweep_file_exits_2_with_one_line(tmp_path: Path, body: str, capsy
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"sensorplan: error: {path}")
     assert not (tmp_path / "out").exists()
+
+
+def test_an_unreachable_scheduler_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(sp.sweep, "CONNECT_TIMEOUT", 0.5)
+    path = _sweep_file(tmp_path, '"nsga2.seed" = [1]')
+    assert cli.main(["sweep", str(path), "-o", str(tmp_path / "out"), "--scheduler", "tcp://127.0.0.1:9"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--scheduler tcp://127.0.0.1:9: cannot connect to a Dask scheduler" in err[0]
 
 
 def test_a_missing_sweep_file_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
