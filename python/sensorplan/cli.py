@@ -377,7 +377,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         return int(args.func(args))
-    except (ScenarioError, ValueError, FileNotFoundError, NotADirectoryError, ConnectionError) as e:
+    except (ScenarioError, ValueError, FileNotFoundError, NotADirectoryError) as e:
         if args.debug or args.debug_top:
             raise
         print(f"sensorplan: error: {_one_line(str(e))}", file=sys.stderr)

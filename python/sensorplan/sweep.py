@@ -83,7 +83,8 @@ SweepProgress = Callable[[str, str, int, int, int, str], Any]
 
 
 class SweepError(ScenarioError):
-    """A sweep file that cannot be used: the message names the file, the axis and the reason."""
+    """A sweep that cannot be run: the message names the file, the axis and the reason (or the
+    scheduler that cannot be reached)."""
 
 
 _RANGE = re.compile(r"^\s*(-?\d+)\s*\.\.\s*(-?\d+)\s*$")
@@ -418,7 +419,7 @@ class _client:
             try:
                 self.client = Client(self.scheduler, timeout=CONNECT_TIMEOUT)
             except (OSError, ValueError) as e:
-                raise ConnectionError(f"--scheduler {self.scheduler}: cannot connect to a Dask scheduler: {e}") from None
+                raise SweepError(f"--scheduler {self.scheduler}: cannot connect to a Dask scheduler: {e}") from None
             return self.client
         # One single-threaded process per core: a plan holds its worker for its whole run, and the
         # parallelism is across runs. No dashboard (its port may be taken, and nobody looks at it);
