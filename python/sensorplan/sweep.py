@@ -121,6 +121,9 @@ def _axis_values(key: str, values: Any) -> list[Any]:
         if lo > hi:
             raise ValueError(f"axis {key}: empty range {values!r} (low > high)")
         return list(range(lo, hi + 1))
+    if isinstance(values, dict):  # TOML read an unquoted network.cameras = [...] as a table
+        inner = next(iter(values), "key")
+        raise ValueError(f"axis {key}: quote a dotted axis key, e.g. \"{key}.{inner}\" = [...]")
     if not isinstance(values, list):
         raise ValueError(f"axis {key}: give a list of values or a range 'low..high', got {values!r}")
     if not values:

@@ -109,6 +109,7 @@ def test_the_key_is_the_hash_of_the_resolved_scenario() -> None:
     ('[axes]\n"nsga2.seed" = []\n', ["nsga2.seed", "no values"]),
     ('[axes]\n"nsga2.seed" = [1, 1]\n', ["nsga2.seed", "given twice"]),
     ('[axes]\n', ["axes", "at least one axis"]),
+    ('[axes]\nnetwork.cameras = [2, 4]\n', ["axis network", 'quote a dotted axis key, e.g. "network.cameras"']),
     ('[axis]\n"nsga2.seed" = [1]\n', ["axis", "unknown key"]),
     ('[axes]\n"nsga2.seed" = [1]\n[run]\nthreads = -1\n', ["run.threads", "greater than or equal to 0"]),
     ('[axes]\n"nsga2.seed" = [1]\n[run]\nthread = 1\n', ["run.thread", "unknown key"]),
