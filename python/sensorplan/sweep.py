@@ -54,7 +54,7 @@ import traceback
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -62,6 +62,9 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from .kinematics import data_path
 from .scenario import Scenario, ScenarioError, _describe, _overlay
+
+if TYPE_CHECKING:
+    from .results import RunData
 
 __all__ = ["Analysis", "Sweep", "SweepError", "SweepResult", "SweepRun", "analyse", "run_sweep"]
 
@@ -143,11 +146,6 @@ class SweepRun:
     values: dict[str, Any]
     scenario: Scenario = field(repr=False)
     key: str
-
-    @property
-    def setting(self) -> tuple[tuple[str, str], ...]:
-        """The run's values on every axis but the seed (its setting), JSON-encoded for grouping."""
-        return tuple((k, json.dumps(v)) for k, v in self.values.items() if k != SEED_AXIS)
 
 
 def bundled_sweeps() -> list[str]:
@@ -302,19 +300,22 @@ def run_dir(outdir: str | Path, run: SweepRun) -> Path:
     return Path(outdir) / "runs" / run.name
 
 
-def is_done(outdir: str | Path, run: SweepRun) -> bool:
-    """Whether the run's directory holds its finished results: run.json with its key, and a
-    plans.json that reads back."""
+def _finished(directory: Path, key: str) -> RunData | None:
+    """The results in a run directory if they are the finished results of the run with this key:
+    run.json holds the key, and plans.json and front.csv read back."""
     from .results import read_results
 
-    d = run_dir(outdir, run)
     try:
-        if json.loads((d / RUN_FILE).read_text()).get("key") != run.key:
-            return False
-        read_results(d)
-    except (OSError, ValueError, KeyError, TypeError):
-        return False
-    return (d / "front.csv").is_file()
+        if json.loads((directory / RUN_FILE).read_text()).get("key") != key or not (directory / "front.csv").is_file():
+            return None
+        return read_results(directory)
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return None
+
+
+def is_done(outdir: str | Path, run: SweepRun) -> bool:
+    """Whether the run's directory holds its finished results (then a sweep skips it)."""
+    return _finished(run_dir(outdir, run), run.key) is not None
 
 
 def plan_run(scenario: dict[str, Any], source: str, key: str, values: dict[str, Any], directory: str,
@@ -525,8 +526,11 @@ def hv_space(F: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.flo
     range over every front of the sweep is [0, 1]. f1 is taken in log10 because it spans orders of
     magnitude across numbers of cameras; the common normalisation makes the hypervolumes of all
     runs comparable."""
-    G = np.c_[np.log10(np.maximum(F[:, 0], 1e-300)), F[:, 1]]
-    return (G - lo) / np.where(hi > lo, hi - lo, 1.0)
+    return (_log_f1(F) - lo) / np.where(hi > lo, hi - lo, 1.0)
+
+
+def _log_f1(F: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.c_[np.log10(np.maximum(F[:, 0], 1e-300)), F[:, 1]]
 
 
 def front_hypervolume(F: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
@@ -561,16 +565,10 @@ def attainment_surfaces(fronts: list[NDArray[np.float64]],
 
 
 def _read_fronts(outdir: Path, record: dict[str, Any]) -> tuple[list[RunFront], list[str]]:
-    from .results import read_results
-
     fronts, missing = [], []
     for r in record["runs"]:
-        d = outdir / "runs" / r["name"]
-        try:
-            if json.loads((d / RUN_FILE).read_text()).get("key") != r["key"]:
-                raise ValueError("stale")
-            data = read_results(d)
-        except (OSError, ValueError, KeyError, TypeError):
+        data = _finished(outdir / "runs" / r["name"], r["key"])
+        if data is None:
             missing.append(r["name"])
             continue
         fronts.append(RunFront(r["name"], r["key"], r["values"], data.F, data.viewpoints, data.labels,
@@ -596,8 +594,7 @@ def analyse(outdir: str | Path) -> Analysis:
     fronts, missing = _read_fronts(outdir, record)
     everything = np.concatenate([f.F for f in fronts]) if fronts else np.zeros((0, 2))
     if len(everything):
-        G = np.c_[np.log10(np.maximum(everything[:, 0], 1e-300)), everything[:, 1]]
-        lo, hi = G.min(axis=0), G.max(axis=0)
+        lo, hi = _log_f1(everything).min(axis=0), _log_f1(everything).max(axis=0)
     else:
         lo, hi = np.zeros(2), np.ones(2)
     hv = {f.name: front_hypervolume(f.F, lo, hi) for f in fronts}
