@@ -139,7 +139,7 @@ def _shaded(V: NDArray[np.float64], T: NDArray[np.int64]) -> NDArray[np.float64]
 
 
 def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds: NDArray[np.float64]) -> None:
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
     colour = _colour(a)
     V, T = geo.mesh_vertices, geo.mesh_faces
@@ -156,15 +156,20 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
     features = geo.feature_points
     ax.scatter(*features.T, s=4, color="black", depthshade=False)
     depth = 0.25 * geo.sphere_radius
+    # One collection per kind of line, not a line artist each: a panel has hundreds of lines of
+    # sight, and drawing them one by one was most of the time `sensorplan run` spent on its figures.
+    frustum_edges, sight_lines = [], []
     for step, b in enumerate(data.order[i]):
         pose = data.camera_poses[i, b]
         P = _frustum(pose, geo.intrinsics, depth)
-        for c in range(1, 5):
-            ax.plot(*np.c_[P[0], P[c]], color=colour, lw=1.2)
-        ax.plot(*np.vstack([P[1:], P[1]]).T, color=colour, lw=1.2)
-        for p in features[geo.visible[i, b]]:
-            ax.plot(*np.c_[P[0], p], color=colour, lw=0.3, alpha=0.35)
+        frustum_edges += [(P[0], P[c]) for c in range(1, 5)]
+        frustum_edges += [(P[c], P[c % 4 + 1]) for c in range(1, 5)]
+        sight_lines += [(P[0], p) for p in features[geo.visible[i, b]]]
         ax.text(*P[0], f" {step + 1}", color=colour, fontsize=8)
+    if sight_lines:
+        ax.add_collection3d(Line3DCollection(sight_lines, colors=colour, linewidths=0.3, alpha=0.35))
+    if frustum_edges:
+        ax.add_collection3d(Line3DCollection(frustum_edges, colors=colour, linewidths=1.2))
     first = data.order[i][0] if data.order.shape[1] else 0
     links = geo.link_frames[i, first, :, :3, 3]
     ax.plot(*links.T, "-o", color="0.2", lw=3, ms=3)
