@@ -216,17 +216,33 @@ PLOTS = {"front": plot_front, "networks": plot_networks, "convergence": plot_con
 
 def render_all(data: RunData, outdir: str | Path) -> list[Path]:
     """Write every figure into ``outdir`` as PNG and SVG."""
+    return _render({name: PLOTS[name] for name in FIGURES}, data, outdir)
+
+
+def _render(plots: dict[str, Any], what: Any, outdir: str | Path) -> list[Path]:
+    """Draw each of ``plots`` (file stem -> function of ``what``) and save it as PNG and SVG, each file
+    written beside its place and renamed into it, so that a file there is always a whole figure."""
+    import os
+    import tempfile
+
     import matplotlib
 
     outdir = Path(outdir)
     written = []
     # Fixed SVG ids and no date, so that the same data gives the same SVG.
     with matplotlib.rc_context({"svg.hashsalt": "sensorplan", "svg.fonttype": "path"}):
-        for name in FIGURES:
-            fig = PLOTS[name](data)
+        for name, draw in plots.items():
+            fig = draw(what)
             for ext, meta in (("png", {"Software": None}), ("svg", {"Date": None, "Creator": None})):
                 path = outdir / f"{name}.{ext}"
-                fig.savefig(path, format=ext, dpi=_DPI, metadata=meta)
+                fd, tmp = tempfile.mkstemp(dir=outdir, prefix=f".{path.name}.")
+                os.close(fd)
+                try:
+                    fig.savefig(tmp, format=ext, dpi=_DPI, metadata=meta)
+                    os.replace(tmp, path)
+                except BaseException:
+                    Path(tmp).unlink(missing_ok=True)
+                    raise
                 written.append(path)
     return written
 
@@ -340,18 +356,7 @@ SWEEP_PLOTS = {"fronts": plot_sweep_fronts, "hypervolume": plot_sweep_hypervolum
 
 def render_sweep(analysis: Any, outdir: str | Path) -> list[Path]:
     """Write the sweep figures (fronts, hypervolume) into ``outdir`` as PNG and SVG."""
-    import matplotlib
-
-    outdir = Path(outdir)
-    written = []
-    with matplotlib.rc_context({"svg.hashsalt": "sensorplan", "svg.fonttype": "path"}):
-        for name, draw in SWEEP_PLOTS.items():
-            fig = draw(analysis)
-            for ext, meta in (("png", {"Software": None}), ("svg", {"Date": None, "Creator": None})):
-                path = outdir / f"{name}.{ext}"
-                fig.savefig(path, format=ext, dpi=_DPI, metadata=meta)
-                written.append(path)
-    return written
+    return _render(SWEEP_PLOTS, analysis, outdir)
 
 
 __all__ += ["plot_sweep_fronts", "plot_sweep_hypervolume", "render_sweep"]

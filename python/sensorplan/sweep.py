@@ -40,6 +40,7 @@ attainment surfaces and the spread of the hypervolume are taken over the seeds o
 from __future__ import annotations
 
 import csv
+import glob
 import hashlib
 import io
 import itertools
@@ -387,6 +388,8 @@ def run_sweep(sweep: Sweep, outdir: str | Path, scheduler: str | None = None, wo
     total = len(runs)
     skipped = [r.name for r in runs if is_done(outdir, r)]
     todo = [r for r in runs if r.name not in set(skipped)]
+    for r in todo:
+        _remove_staging(outdir, r)
     done: list[str] = []
     failed: dict[str, str] = {}
     for i, name in enumerate(skipped):
@@ -406,6 +409,17 @@ def run_sweep(sweep: Sweep, outdir: str | Path, scheduler: str | None = None, wo
     _write_atomic(outdir / "failures.json", json.dumps(failures, indent=2) + "\n")
     analysis = analyse(outdir)
     return SweepResult(outdir, done, skipped, failed, analysis.files, analysis)
+
+
+def _remove_staging(outdir: Path, run: SweepRun) -> None:
+    """Remove what a killed earlier try of the run left beside its directory: write_results stages a
+    run's files in .<name>.new-* (and parks the old set in .<name>.old-*) before the exchange."""
+    import shutil
+
+    for kind in ("new", "old"):
+        for stage in (outdir / "runs").glob(f".{glob.escape(run.name)}.{kind}-*"):
+            if stage.is_dir():
+                shutil.rmtree(stage, ignore_errors=True)
 
 
 class _client:

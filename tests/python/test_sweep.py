@@ -236,6 +236,12 @@ def test_resume_does_no_finished_run_again(swept, tmp_path: Path) -> None:
     assert stamps() == before
     redo = sweep.runs()[1].name
     shutil.rmtree(out / "runs" / redo)
+    # What a try killed inside write_results leaves beside the run's directory; a kept run's stays.
+    left = [out / "runs" / f".{redo}.new-x1", out / "runs" / f".{redo}.old-x2"]
+    kept = out / "runs" / f".{sweep.runs()[0].name}.new-x3"
+    for d in (*left, kept):
+        d.mkdir()
+        (d / "plans.json").write_text("{")
     # This time on an existing cluster, by its scheduler's address.
     with LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None, silence_logs=logging.CRITICAL) as c:
         third = run_sweep(sweep, out, scheduler=c.scheduler_address)
@@ -243,6 +249,7 @@ def test_resume_does_no_finished_run_again(swept, tmp_path: Path) -> None:
     after = stamps()
     assert {k: v for k, v in after.items() if k != redo} == {k: v for k, v in before.items() if k != redo}
     assert (out / "runs" / redo / "plans.json").read_bytes() == (first / "runs" / redo / "plans.json").read_bytes()
+    assert not any(d.exists() for d in left) and kept.is_dir()
 
 
 def test_a_run_of_another_scenario_in_the_directory_is_redone(swept, tmp_path: Path) -> None:
