@@ -359,7 +359,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--threads-per-run", type=_nonnegative, metavar="T",
                        help="threads of each plan, 0 = all cores (default: the sweep file's [run].threads)")
     sweep.add_argument("--no-run-figures", action="store_true",
-                       help="skip each run's figures (about 3 s a run); the sweep's own figures are drawn")
+                       help="skip each run's figures (about 2.5 s a run); the sweep's own figures are drawn")
     sweep.add_argument("--dry-run", action="store_true", help="list the runs and which are done, plan nothing")
 
     _command(sub, "robots", "list the bundled robots", "sensorplan robots", cmd_robots)

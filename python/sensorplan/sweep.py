@@ -9,7 +9,7 @@ A sweep file (TOML) names a base scenario and the axes to vary::
     "nsga2.seed" = "1..10"              # an inclusive integer range, or a list
     [run]
     threads = 1                         # threads of each plan
-    figures = true                      # each run's figures (as `sensorplan run`); false saves ~3 s a run
+    figures = true                      # each run's figures (as `sensorplan run`); false saves ~2.5 s a run
 
 Every run is an ordinary plan of the base scenario with one value of every axis. Runs go to a
 ``distributed`` cluster (a LocalCluster of one single-threaded worker process per core by default,
@@ -97,7 +97,7 @@ _RANGE = re.compile(r"^\s*(-?\d+)\s*\.\.\s*(-?\d+)\s*$")
 class _RunSection(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
     threads: Annotated[int, Field(ge=0)] = 1  # 0: all cores for each plan
-    figures: bool = True  # each run's figures, as `sensorplan run` draws them (about 3 s a run)
+    figures: bool = True  # each run's figures, as `sensorplan run` draws them (about 2.5 s a run)
 
 
 class _SweepFile(BaseModel):
