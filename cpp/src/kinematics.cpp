@@ -440,7 +440,11 @@ struct KinematicsSolver::Impl {
         constexpr double kGolden = 0.6180339887498949;
         for (int it = 0; it < 100 && hi - lo > 1e-12; ++it) {
           const double a = hi - kGolden * (hi - lo), b = lo + kGolden * (hi - lo);
-          (local(k, a) < local(k, b) ? hi : lo) = (local(k, a) < local(k, b) ? b : a);
+          if (local(k, a) < local(k, b)) {
+            hi = b;
+          } else {
+            lo = a;
+          }
         }
         if (local(k, 0.5 * (lo + hi)) < local(k, t[k])) t[k] = 0.5 * (lo + hi);
       }
