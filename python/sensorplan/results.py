@@ -27,6 +27,7 @@ from __future__ import annotations
 import copy
 import csv
 import ctypes
+import glob
 import io
 import json
 import os
@@ -297,14 +298,24 @@ def read_results(outdir: str | Path) -> RunData:
 
 
 class _staging:
-    """A temporary directory beside ``outdir`` that replaces it on success and vanishes on failure."""
+    """A temporary directory beside ``outdir`` that replaces it on success and vanishes on failure.
+
+    A write killed half way leaves its staging directory (.<name>.new-*, or the old set parked in
+    .<name>.old-*) beside ``outdir``; the next write into ``outdir`` removes it."""
 
     def __init__(self, outdir: Path) -> None:
         self.outdir = outdir
 
+    def _prefix(self, kind: str) -> str:
+        return f".{self.outdir.name}.{kind}-"
+
     def __enter__(self) -> Path:
         self.outdir.parent.mkdir(parents=True, exist_ok=True)
-        self.path = Path(tempfile.mkdtemp(dir=self.outdir.parent, prefix=f".{self.outdir.name}.new-"))
+        for kind in ("new", "old"):
+            for left in self.outdir.parent.glob(glob.escape(self._prefix(kind)) + "*"):
+                if left.is_dir():
+                    shutil.rmtree(left, ignore_errors=True)
+        self.path = Path(tempfile.mkdtemp(dir=self.outdir.parent, prefix=self._prefix("new")))
         return self.path
 
     def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
@@ -321,7 +332,7 @@ class _staging:
         if _exchange(self.path, self.outdir):
             shutil.rmtree(self.path)  # now the old set
             return
-        old = Path(tempfile.mkdtemp(dir=self.outdir.parent, prefix=f".{self.outdir.name}.old-"))
+        old = Path(tempfile.mkdtemp(dir=self.outdir.parent, prefix=self._prefix("old")))
         os.rename(self.outdir, old / "set")
         os.rename(self.path, self.outdir)
         shutil.rmtree(old)

@@ -211,14 +211,7 @@ class Scenario(_Section):
     def load(cls, path: str | Path) -> Scenario:
         """Read a TOML scenario file, laid over the defaults."""
         path = Path(path)
-        if not path.is_file():
-            raise FileNotFoundError(f"{path}: scenario file not found")
-        try:
-            data = tomllib.loads(path.read_text())
-        except tomllib.TOMLDecodeError as e:
-            raise ScenarioError(f"{path}: TOML syntax error: {e}") from None
-        except UnicodeDecodeError:
-            raise ScenarioError(f"{path}: not a text file (UTF-8 expected)") from None
+        data = read_toml(path, "scenario")
         return cls.from_dict(data, source=str(path), base_dir=path.resolve().parent)
 
     @classmethod
@@ -251,6 +244,18 @@ class Scenario(_Section):
     def to_dict(self) -> dict[str, Any]:
         """The resolved scenario as plain data (every key, paths absolute)."""
         return self.model_dump(mode="json")
+
+
+def read_toml(path: Path, what: str, error: type[ScenarioError] = ScenarioError) -> dict[str, Any]:
+    """A TOML file's contents (``what``: the kind of file, for the messages); every error names the file."""
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: {what} file not found")
+    try:
+        return tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as e:
+        raise error(f"{path}: TOML syntax error: {e}") from None
+    except UnicodeDecodeError:
+        raise error(f"{path}: not a text file (UTF-8 expected)") from None
 
 
 def _count_rows(path: str) -> int:

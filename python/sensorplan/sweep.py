@@ -40,7 +40,6 @@ attainment surfaces and the spread of the hypervolume are taken over the seeds o
 from __future__ import annotations
 
 import csv
-import glob
 import hashlib
 import io
 import itertools
@@ -50,7 +49,6 @@ import math
 import os
 import re
 import tempfile
-import tomllib
 import traceback
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -62,7 +60,7 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from .kinematics import data_path
-from .scenario import Scenario, ScenarioError, _describe, _overlay
+from .scenario import Scenario, ScenarioError, _describe, _overlay, read_toml
 
 if TYPE_CHECKING:
     from .results import RunData
@@ -179,14 +177,7 @@ class Sweep:
         path = Path(path)
         if not path.exists() and path.name == str(path) and not path.suffix and path.name in bundled_sweeps():
             path = data_path("sweeps", f"{path.name}.toml")
-        if not path.is_file():
-            raise FileNotFoundError(f"{path}: sweep file not found")
-        try:
-            data = tomllib.loads(path.read_text())
-        except tomllib.TOMLDecodeError as e:
-            raise SweepError(f"{path}: TOML syntax error: {e}") from None
-        except UnicodeDecodeError:
-            raise SweepError(f"{path}: not a text file (UTF-8 expected)") from None
+        data = read_toml(path, "sweep", SweepError)
         return cls.from_dict(data, source=str(path), base_dir=path.resolve().parent)
 
     @classmethod
@@ -386,10 +377,9 @@ def run_sweep(sweep: Sweep, outdir: str | Path, scheduler: str | None = None, wo
     runs = sweep.runs()
     write_sweep_record(sweep, outdir)
     total = len(runs)
-    skipped = [r.name for r in runs if is_done(outdir, r)]
-    todo = [r for r in runs if r.name not in set(skipped)]
-    for r in todo:
-        _remove_staging(outdir, r)
+    finished = [is_done(outdir, r) for r in runs]
+    skipped = [r.name for r, f in zip(runs, finished, strict=True) if f]
+    todo = [r for r, f in zip(runs, finished, strict=True) if not f]
     done: list[str] = []
     failed: dict[str, str] = {}
     for i, name in enumerate(skipped):
@@ -409,17 +399,6 @@ def run_sweep(sweep: Sweep, outdir: str | Path, scheduler: str | None = None, wo
     _write_atomic(outdir / "failures.json", json.dumps(failures, indent=2) + "\n")
     analysis = analyse(outdir)
     return SweepResult(outdir, done, skipped, failed, analysis.files, analysis)
-
-
-def _remove_staging(outdir: Path, run: SweepRun) -> None:
-    """Remove what a killed earlier try of the run left beside its directory: write_results stages a
-    run's files in .<name>.new-* (and parks the old set in .<name>.old-*) before the exchange."""
-    import shutil
-
-    for kind in ("new", "old"):
-        for stage in (outdir / "runs").glob(f".{glob.escape(run.name)}.{kind}-*"):
-            if stage.is_dir():
-                shutil.rmtree(stage, ignore_errors=True)
 
 
 class _client:

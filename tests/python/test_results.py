@@ -112,6 +112,17 @@ def test_failed_write_leaves_the_old_set(small: PlanResult, tmp_path: Path, monk
     assert [p.name for p in tmp_path.iterdir()] == ["out"], "no staging directory left behind"
 
 
+def test_write_removes_what_a_killed_write_left(small: PlanResult, tmp_path: Path) -> None:
+    # A write killed half way leaves its staging directory, or the old set parked, beside OUTDIR.
+    left = [tmp_path / ".out.new-abc123", tmp_path / ".out.old-def456"]
+    others = [tmp_path / ".outer.new-x", tmp_path / "out.new-y"]  # another directory's, and not a stage
+    for d in (*left, *others):
+        d.mkdir()
+        (d / "plans.json").write_text("{")
+    write_results(small, tmp_path / "out")
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["out", *(d.name for d in others)])
+
+
 def test_write_replaces_the_old_set_and_keeps_the_checkpoint(small: PlanResult, tmp_path: Path) -> None:
     out = tmp_path / "out"
     out.mkdir()
