@@ -1,10 +1,18 @@
 cmake_minimum_required(VERSION 3.20...3.31)
 
-# Under scikit-build-core the name and version come from pyproject.toml (one place for each fact).
+# The version lives in pyproject.toml alone: scikit-build-core passes it in; a plain CMake build
+# (C++ tests and bench without pip) reads it from the file.
 if(SKBUILD_PROJECT_NAME)
   project(${SKBUILD_PROJECT_NAME} VERSION ${SKBUILD_PROJECT_VERSION} LANGUAGES CXX)
 else()
-  project(sensorplan VERSION 0.1.0 LANGUAGES CXX)
+  file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/pyproject.toml" _sensorplan_version_line
+       REGEX "^version = \"[0-9]+\\.[0-9]+\\.[0-9]+\"$" LIMIT_COUNT 1)
+  string(REGEX REPLACE "^version = \"([^\"]+)\"$" "\\1" _sensorplan_version "${_sensorplan_version_line}")
+  if(NOT _sensorplan_version)
+    message(FATAL_ERROR "pyproject.toml: no line 'version = \"X.Y.Z\"' to take the version from")
+  endif()
+  project(sensorplan VERSION ${_sensorplan_version} LANGUAGES CXX)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/pyproject.toml")
 endif()
 
 option(SENSORPLAN_BUILD_TESTS "Build the GoogleTest suites (ctest)" ON)
