@@ -28,15 +28,35 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 [ -x .venv/bin/python ] || python3 -m venv .venv
-.venv/bin/python -m pip install -q --upgrade pip
 export CMAKE_BUILD_PARALLEL_LEVEL="${CMAKE_BUILD_PARALLEL_LEVEL:-2}"
+extras=""
+[ $dev -eq 1 ] && extras="[test,bench,lint,docs]"
+
+# Dependencies come from the package index once, and again only when pyproject.toml changes: the
+# stamp holds the hash of what was installed. Later runs build offline (no isolation, no index), so
+# a machine with everything installed does no network work.
+stamp=.venv/.sensorplan-deps
+want="$(sha256sum pyproject.toml | cut -d' ' -f1) $extras"
+if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+  echo "setup: installing the Python dependencies of pyproject.toml${extras:+ and $extras}"
+  build_requires=$(.venv/bin/python -c \
+    "import tomllib; print(' '.join(tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))")
+  # shellcheck disable=SC2086  # one word per requirement
+  .venv/bin/python -m pip install -q $build_requires
+  offline=()
+  rm -f "$stamp"
+else
+  offline=(--no-deps --no-index)
+fi
+
 if [ $dev -eq 1 ]; then
   # One CMake build serves the wheel, the C++ tests and the bench: tests and bench are built in the
   # same tree but stay out of the wheel (install.components = python).
-  .venv/bin/python -m pip install -q ".[test,bench]" \
+  .venv/bin/python -m pip install -q --no-build-isolation "${offline[@]}" ".$extras" \
     -Cbuild-dir=build/dev \
     -Ccmake.define.SENSORPLAN_BUILD_TESTS=ON -Ccmake.define.SENSORPLAN_BUILD_BENCH=ON
 else
-  .venv/bin/python -m pip install -q .
+  .venv/bin/python -m pip install -q --no-build-isolation "${offline[@]}" .
 fi
+echo "$want" > "$stamp"
 echo "setup: done. Activate with: source .venv/bin/activate"
