@@ -1,0 +1,251 @@
+"""Front quality per second: how close a run at a scenario's own budget comes to the best front known.
+
+For each scenario (the paper's experiment; the UR5; six cameras with a pole between the robot and the
+object) a reference front is the non-dominated union of long runs (population 200, 1000
+generations, four seeds), stored in benchmarks/reference/<scenario>.csv with the key of the scenario
+it belongs to (the SHA-256 of the resolved scenario without its [nsga2] section): a reference whose
+key differs from the scenario's is stale and is remade, as with --remake.
+
+Then seeds 1-10 at the scenario's own budget, with sensorplan and with pymoo's NSGA-II driving the
+same C++ evaluation (the baseline a user would otherwise reach for), each reporting per seed:
+- the hypervolume ratio to the reference: the hypervolume in (log10 f1, f2), both scaled to [0, 1] by
+  the reference front's range, reference point (1.1, 1.1), divided by the reference's own;
+- the gaps of the two extremes: the run's best f1 over the reference's best f1, and the same for f2
+  (1.0 = the reference's extreme reached);
+- the wall time (building the problem and the pre-flight survey included).
+The table gives the median, the worst and the spread (max - min) over the seeds.
+
+    .venv/bin/python benchmarks/bench_quality.py [--scenarios paper,ur5,obstacle] [--seeds 10]
+                                                  [--remake] [--no-pymoo] [--json OUT.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import hashlib
+import json
+import os
+import platform
+import statistics
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+import sensorplan as sp
+from sensorplan.planner import build_problem, check_reachable
+
+REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
+REFERENCE_RUNS = {"population": 200, "generations": 1000, "seeds": (101, 102, 103, 104)}
+
+
+def scenarios() -> dict[str, sp.Scenario]:
+    paper = sp.Scenario.default()
+    pole = {"center": [0.3, 0.25, 0.6], "size": [0.04, 0.04, 0.5], "rpy": [0.0, 0.0, 0.0]}
+    return {
+        "paper": paper,
+        "ur5": _override(paper, "ur5", robot={"model": "ur5"}),
+        "obstacle": _override(paper, "obstacle", network={"cameras": 6}, environment={"obstacles": [pole]}),
+    }
+
+
+def _override(scn: sp.Scenario, name: str, **sections: dict[str, Any]) -> sp.Scenario:
+    d = scn.to_dict()
+    d["name"] = name
+    for section, values in sections.items():
+        d[section].update(values)
+    return sp.Scenario.from_dict(d, source=f"<bench_quality {name}>")
+
+
+def scenario_key(scn: sp.Scenario) -> str:
+    """What defines the problem and so its best front: everything but the run's settings and name."""
+    d = scn.to_dict()
+    d.pop("nsga2", None)
+    d.pop("name", None)
+    return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
+
+
+def non_dominated(F: NDArray[np.float64]) -> NDArray[np.float64]:
+    F = np.unique(np.asarray(F, dtype=float).reshape(-1, 2), axis=0)
+    if len(F) == 0:
+        return F
+    return F[sp.non_dominated_sort(F) == 0]
+
+
+def read_reference(path: Path, key: str) -> NDArray[np.float64] | None:
+    if not path.exists():
+        return None
+    with path.open() as f:
+        first = f.readline().strip()
+        if first != f"# key: {key}":
+            return None
+        rows = [[float(r["f1_m2"]), float(r["f2"])] for r in csv.DictReader(f)]
+    return np.array(rows).reshape(-1, 2)
+
+
+def make_reference(name: str, scn: sp.Scenario, key: str, path: Path) -> NDArray[np.float64]:
+    fronts = []
+    for seed in REFERENCE_RUNS["seeds"]:
+        t = time.perf_counter()
+        result = sp.plan(scn, seed=seed, population=REFERENCE_RUNS["population"],
+                         generations=REFERENCE_RUNS["generations"])
+        print(f"  reference {name} seed {seed}: {len(result)} plans, {time.perf_counter() - t:.1f} s", flush=True)
+        fronts.append(result.F)
+    front = non_dominated(np.vstack(fronts))
+    front = front[np.argsort(front[:, 0], kind="stable")]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".csv.tmp")
+    with tmp.open("w", newline="") as f:
+        f.write(f"# key: {key}\n")
+        w = csv.writer(f)
+        w.writerow(["f1_m2", "f2"])
+        w.writerows([[repr(float(a)), repr(float(b))] for a, b in front])
+    tmp.replace(path)
+    return front
+
+
+class Quality:
+    """The hypervolume space of one scenario, fixed by its reference front."""
+
+    def __init__(self, reference: NDArray[np.float64]) -> None:
+        self.reference = reference
+        T = self._space(reference)
+        self.lo, self.hi = T.min(axis=0), T.max(axis=0)
+        self.reference_hv = self.hypervolume(reference)
+
+    @staticmethod
+    def _space(F: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.column_stack([np.log10(F[:, 0]), F[:, 1]])
+
+    def hypervolume(self, F: NDArray[np.float64]) -> float:
+        if len(F) == 0:
+            return 0.0
+        G = (self._space(F) - self.lo) / np.where(self.hi > self.lo, self.hi - self.lo, 1.0)
+        G = G[np.all(G < 1.1, axis=1)]
+        return sp.hypervolume(G, [1.1, 1.1]) if len(G) else 0.0
+
+    def measure(self, F: NDArray[np.float64], wall: float) -> dict[str, float]:
+        if len(F) == 0:
+            return {"hv_ratio": 0.0, "f1_gap": float("inf"), "f2_gap": float("inf"), "wall": wall, "plans": 0}
+        return {
+            "hv_ratio": self.hypervolume(F) / self.reference_hv,
+            "f1_gap": float(F[:, 0].min() / self.reference[:, 0].min()),
+            "f2_gap": float(F[:, 1].min() / self.reference[:, 1].min()),
+            "wall": wall,
+            "plans": len(F),
+        }
+
+
+def run_sensorplan(scn: sp.Scenario, seed: int) -> tuple[NDArray[np.float64], float]:
+    t = time.perf_counter()
+    result = sp.plan(scn, seed=seed)
+    return result.F, time.perf_counter() - t
+
+
+def run_pymoo(scn: sp.Scenario, seed: int) -> tuple[NDArray[np.float64], float]:
+    """pymoo's NSGA-II with the paper's operators on the C++ evaluation; the feasible front of its
+    final population (as sp.plan reports), with the same constraint (the total missing views)."""
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.core.problem import Problem
+    from pymoo.operators.crossover.sbx import SBX
+    from pymoo.operators.mutation.pm import PM
+    from pymoo.optimize import minimize
+
+    g = scn.nsga2
+    t = time.perf_counter()
+    planning, ctx = build_problem(scn)
+    check_reachable(planning, ctx)
+
+    class Planning(Problem):  # type: ignore[misc]
+        def __init__(self) -> None:
+            super().__init__(n_var=planning.n_var, n_obj=2, n_ieq_constr=1,
+                             xl=np.asarray(planning.lower), xu=np.asarray(planning.upper))
+
+        def _evaluate(self, X: Any, out: dict[str, Any], *args: Any, **kwargs: Any) -> None:
+            F, V = planning.evaluate(np.ascontiguousarray(X), threads=0)
+            out["F"], out["G"] = F, V[:, None]
+
+    algorithm = NSGA2(pop_size=g.population, crossover=SBX(prob=g.crossover_prob, eta=g.crossover_eta),
+                      mutation=PM(prob=1.0, prob_var=g.mutation_prob, eta=g.mutation_eta))
+    # pymoo counts the initial population as generation 1.
+    result = minimize(Planning(), algorithm, ("n_gen", g.generations + 1), seed=seed, verbose=False)
+    wall = time.perf_counter() - t
+    pop = result.algorithm.pop
+    F, G = pop.get("F"), pop.get("G")
+    feasible = np.asarray(G).reshape(-1) <= 0
+    return non_dominated(np.asarray(F)[feasible]), wall
+
+
+def summarise(rows: list[dict[str, float]]) -> dict[str, dict[str, float]]:
+    out: dict[str, dict[str, float]] = {}
+    for metric, worst in (("hv_ratio", min), ("f1_gap", max), ("f2_gap", max), ("wall", max)):
+        values = [r[metric] for r in rows]
+        out[metric] = {"median": statistics.median(values), "worst": worst(values),
+                       "spread": max(values) - min(values)}
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenarios", default="paper,ur5,obstacle")
+    parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--remake", action="store_true", help="remake the reference fronts")
+    parser.add_argument("--no-pymoo", action="store_true")
+    parser.add_argument("--json", type=Path, help="also write every per-seed figure here")
+    args = parser.parse_args()
+
+    available = scenarios()
+    names = args.scenarios.split(",")
+    unknown = sorted(set(names) - set(available))
+    if unknown:
+        parser.error(f"unknown scenario(s) {unknown}; known: {sorted(available)}")
+    planners: dict[str, Callable[[sp.Scenario, int], tuple[NDArray[np.float64], float]]] = {
+        "sensorplan": run_sensorplan}
+    if not args.no_pymoo:
+        planners["pymoo NSGA-II"] = run_pymoo
+
+    report: dict[str, Any] = {"machine": platform.processor() or platform.machine(),
+                              "cpus": os.cpu_count(), "scenarios": {}}
+    for name in names:
+        scn = available[name]
+        key = scenario_key(scn)
+        path = REFERENCE_DIR / f"{name}.csv"
+        reference = None if args.remake else read_reference(path, key)
+        if reference is None:
+            print(f"{name}: making the reference front ({path.name} missing, stale or --remake)", flush=True)
+            reference = make_reference(name, scn, key, path)
+        quality = Quality(reference)
+        entry: dict[str, Any] = {"key": key, "reference_plans": len(reference), "planners": {}}
+        for label, run in planners.items():
+            rows = []
+            for seed in range(1, args.seeds + 1):
+                F, wall = run(scn, seed)
+                rows.append({"seed": seed, **quality.measure(F, wall)})
+            entry["planners"][label] = {"seeds": rows, "summary": summarise(rows)}
+        report["scenarios"][name] = entry
+
+    g = sp.Scenario.default().nsga2
+    print()
+    print(f"Front quality at each scenario's own budget (population {g.population}, {g.generations} generations), "
+          f"seeds 1-{args.seeds}, {report['cpus']} threads; load average {os.getloadavg()[0]:.1f}")
+    print()
+    print("| scenario | planner | HV ratio median | worst | spread | best f1 / ref median | worst "
+          "| best f2 / ref median | worst | wall [s] median | worst |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for name, entry in report["scenarios"].items():
+        for label, p in entry["planners"].items():
+            s = p["summary"]
+            print(f"| {name} | {label} | {s['hv_ratio']['median']:.3f} | {s['hv_ratio']['worst']:.3f} "
+                  f"| {s['hv_ratio']['spread']:.3f} | {s['f1_gap']['median']:.2f} | {s['f1_gap']['worst']:.2f} "
+                  f"| {s['f2_gap']['median']:.2f} | {s['f2_gap']['worst']:.2f} | {s['wall']['median']:.2f} "
+                  f"| {s['wall']['worst']:.2f} |")
+    if args.json:
+        args.json.write_text(json.dumps(report, indent=1))
+
+
+if __name__ == "__main__":
+    main()
