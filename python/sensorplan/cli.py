@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
-    from .results import RunData
+    from .run_data import RunData
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
@@ -104,7 +104,7 @@ def _format_cameras(viewpoints: NDArray[np.float64], order: NDArray[np.int64]) -
 
 def summary_table(data: RunData) -> str:
     """The chosen plans A-F: f1, f2 and the cameras (azimuth, elevation in degrees, visiting order)."""
-    from .results import LABELS
+    from .run_data import LABELS
 
     unit = data.motion_unit
     f2 = f"f2 [{unit}]"
@@ -123,7 +123,8 @@ def default_outdir(scenario_name: str) -> Path:
 def cmd_run(args: argparse.Namespace) -> int:
     from . import __version__
     from .planner import plan
-    from .results import CHECKPOINT_NAME, RunData, write_results
+    from .results import CHECKPOINT_NAME, write_results
+    from .run_data import RunData
     from .scenario import Scenario, ScenarioError
 
     scn = Scenario.load(args.scenario) if args.scenario else Scenario.default()

@@ -5,7 +5,7 @@
                  sight to the features each camera sees, the robot at the first view
     convergence  hypervolume and feasible fraction of the population per generation
 
-Every function takes a :class:`sensorplan.results.RunData` and returns a matplotlib Figure;
+Every function takes a :class:`sensorplan.run_data.RunData` and returns a matplotlib Figure;
 :func:`render_all` writes each as PNG and SVG. matplotlib is imported inside the functions (Agg
 backend), so importing sensorplan never needs a display.
 """
@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .results import FIGURES, LABELS, Geometry, RunData
+from .run_data import FIGURES, LABELS, Geometry, RunData
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -105,7 +105,7 @@ def _frustum(pose: NDArray[np.float64], K: dict[str, float], depth: float) -> ND
 
 
 def _sphere_grid(geo: Geometry, scenario: dict[str, Any]) -> tuple[NDArray[np.float64], ...]:
-    from . import viewing_sphere_point
+    from ._core import viewing_sphere_point
 
     s = scenario["sphere"]
     az = np.linspace(s["azimuth"][0], s["azimuth"][1], 25)

@@ -24,224 +24,25 @@ the clock or the machine goes into it.
 
 from __future__ import annotations
 
-import copy
-import csv
 import ctypes
 import glob
-import io
 import json
 import os
 import re
 import shutil
 import tempfile
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-from numpy.typing import NDArray
+from .run_data import FIGURES, FORMAT, LABELS, VOLATILE_STATISTICS, RunData, plain
 
 if TYPE_CHECKING:
-    from .planner import PlanResult, PlanningContext
+    from .planner import PlanResult
 
 __all__ = ["CHECKPOINT_NAME", "FIGURES", "FORMAT", "LABELS", "RunData", "read_results", "write_results"]
 
-FORMAT = "sensorplan-plans/1"
-#: The figures, by file stem (each written as .png and .svg).
-FIGURES = ("front", "networks", "convergence")
 #: The engine's checkpoint inside OUTDIR (``sensorplan run --checkpoint-every K``).
 CHECKPOINT_NAME = "checkpoint.bin"
-#: Labels of the chosen plans, as in the paper's Fig. 2 and 3 (A: most accurate).
-LABELS = "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
-#: Unit of f2 for each motion metric (Eq. 5's Psi).
-MOTION_UNITS = {"joint": "rad", "weighted": "weighted rad", "time": "s", "cartesian": "m"}
-#: Statistics that depend on the run's circumstances rather than its inputs: they go to timings.json.
-_VOLATILE = ("seconds", "engine_seconds", "threads")
-
-
-@dataclass
-class Geometry:
-    """What the network figure draws, in the world frame."""
-
-    mesh_vertices: NDArray[np.float64]
-    mesh_faces: NDArray[np.int64]
-    feature_points: NDArray[np.float64]
-    sphere_center: NDArray[np.float64]
-    sphere_radius: float
-    intrinsics: dict[str, float]  # fx, fy, cx, cy, width, height (pixels)
-    table: dict[str, Any] | None  # the scenario's [environment].table when enabled
-    obstacles: list[dict[str, Any]]
-    robot_base: NDArray[np.float64]  # (4, 4) robot base in the world
-    #: (k, n, links, 4, 4) link frames in the world for every plan and view (for drawing the robot)
-    link_frames: NDArray[np.float64]
-    #: (k, n, m) which features each camera of each plan sees (the scene's visibility test)
-    visible: NDArray[np.bool_]
-
-
-@dataclass
-class RunData:
-    """A planning run as the files hold it: the numbers behind the figures."""
-
-    scenario: dict[str, Any]
-    version: str
-    seed: int
-    F: NDArray[np.float64]  # (k, 2): f1 [m^2], f2 [motion unit]
-    X: NDArray[np.float64]  # (k, 2n) genes (alpha_1, beta_1, ...) in degrees
-    viewpoints: NDArray[np.float64]  # (k, n, 2) evaluated (repaired) alpha, beta in degrees
-    repaired: NDArray[np.bool_]  # (k, n)
-    joints: NDArray[np.float64]  # (k, n, dof) rad
-    camera_poses: NDArray[np.float64]  # (k, n, 4, 4) camera-to-world
-    order: NDArray[np.int64]  # (k, n) visiting order
-    view_counts: NDArray[np.int64]  # (k, m)
-    covariances: NDArray[np.float64]  # (k, m, 3, 3) m^2
-    chosen: list[int]  # indices of the plans A, B, ...
-    history: list[dict[str, float]]
-    statistics: dict[str, Any]
-    geometry: Geometry | None = field(default=None, repr=False)
-
-    @property
-    def motion_unit(self) -> str:
-        return MOTION_UNITS[self.scenario["objectives"]["motion"]]
-
-    @property
-    def labels(self) -> dict[int, str]:
-        """Plan index -> its letter."""
-        return {i: LABELS[a] for a, i in enumerate(self.chosen)}
-
-    # -- from a run ------------------------------------------------------------------------------
-    @classmethod
-    def from_result(cls, result: PlanResult, count: int = 6) -> RunData:
-        from . import __version__
-
-        stats = {k: v for k, v in result.statistics.items() if k not in _VOLATILE}
-        data = cls(scenario=result.scenario.to_dict(), version=__version__, seed=int(result.scenario.nsga2.seed),
-                   F=result.F, X=result.X, viewpoints=result.viewpoints, repaired=result.repaired,
-                   joints=result.joints, camera_poses=result.camera_poses, order=result.order,
-                   view_counts=result.view_counts, covariances=result.covariances,
-                   chosen=list(result.pick(count)), history=list(result.history), statistics=_plain(stats))
-        data.geometry = _geometry(result.context, data.joints, data.camera_poses)
-        return data
-
-    def ensure_geometry(self, source: str = "<plans.json>") -> Geometry:
-        """The geometry, rebuilt from the recorded scenario when the data came from disk."""
-        if self.geometry is None:
-            from .planner import build_problem
-            from .scenario import Scenario
-
-            scn: Scenario = Scenario.from_dict(copy.deepcopy(self.scenario), source=source)
-            _, ctx = build_problem(scn)
-            self.geometry = _geometry(ctx, self.joints, self.camera_poses)
-        return self.geometry
-
-    # -- plans.json ------------------------------------------------------------------------------
-    def to_json(self) -> dict[str, Any]:
-        n = self.viewpoints.shape[1] if self.viewpoints.ndim == 3 else 0
-        plans = []
-        for a in range(len(self.F)):
-            plans.append({
-                "index": a,
-                "label": self.labels.get(a, ""),
-                "f1": float(self.F[a, 0]),
-                "f2": float(self.F[a, 1]),
-                "genes": _plain(self.X[a]),
-                "order": _plain(self.order[a]),
-                "viewpoints": [{"alpha": float(self.viewpoints[a, b, 0]), "beta": float(self.viewpoints[a, b, 1]),
-                                "repaired": bool(self.repaired[a, b]), "joints": _plain(self.joints[a, b]),
-                                "camera_pose": _plain(self.camera_poses[a, b])} for b in range(n)],
-                "view_counts": _plain(self.view_counts[a]),
-                "covariances": _plain(self.covariances[a]),
-            })
-        return {
-            "format": FORMAT,
-            "version": self.version,
-            "seed": self.seed,
-            "units": {"f1": "m^2", "f2": self.motion_unit, "angles": "deg", "joints": "rad", "lengths": "m",
-                      "covariances": "m^2"},
-            "chosen": [{"label": LABELS[a], "index": i} for a, i in enumerate(self.chosen)],
-            "plans": plans,
-            "history": _plain(self.history),
-            "statistics": self.statistics,
-            "scenario": self.scenario,
-        }
-
-    @classmethod
-    def from_json(cls, d: dict[str, Any]) -> RunData:
-        if d.get("format") != FORMAT:
-            raise ValueError(f"not a sensorplan plans file (format {d.get('format')!r}, expected {FORMAT!r})")
-        plans = d["plans"]
-        n = d["scenario"]["network"]["cameras"]
-        k = len(plans)
-
-        def views(key: str, dtype: Any = float) -> NDArray[Any]:
-            return np.array([[v[key] for v in p["viewpoints"]] for p in plans], dtype=dtype)
-
-        m = len(plans[0]["view_counts"]) if k else 0
-        return cls(
-            scenario=d["scenario"], version=d["version"], seed=int(d["seed"]),
-            F=np.array([[p["f1"], p["f2"]] for p in plans], dtype=float).reshape(k, 2),
-            X=np.array([p["genes"] for p in plans], dtype=float).reshape(k, 2 * n),
-            viewpoints=np.array([[[v["alpha"], v["beta"]] for v in p["viewpoints"]] for p in plans],
-                                dtype=float).reshape(k, n, 2),
-            repaired=views("repaired", bool).reshape(k, n),
-            joints=views("joints").reshape(k, n, -1),
-            camera_poses=views("camera_pose").reshape(k, n, 4, 4),
-            order=np.array([p["order"] for p in plans], dtype=np.int64).reshape(k, n),
-            view_counts=np.array([p["view_counts"] for p in plans], dtype=np.int64).reshape(k, m),
-            covariances=np.array([p["covariances"] for p in plans], dtype=float).reshape(k, m, 3, 3),
-            chosen=[int(c["index"]) for c in d["chosen"]],
-            history=list(d["history"]), statistics=dict(d["statistics"]),
-        )
-
-    # -- front.csv -------------------------------------------------------------------------------
-    def front_csv(self) -> str:
-        n = self.X.shape[1] // 2
-        genes = [f"gene_{ab}_{i + 1}_deg" for i in range(n) for ab in ("alpha", "beta")]
-        out = io.StringIO()
-        w = csv.writer(out, lineterminator="\n")
-        w.writerow(["plan", "label", "f1_m2", f"f2_{self.motion_unit.replace(' ', '_')}", *genes])
-        for a in range(len(self.F)):
-            w.writerow([a, self.labels.get(a, ""), *(repr(float(v)) for v in (*self.F[a], *self.X[a]))])
-        return out.getvalue()
-
-
-def _plain(value: Any) -> Any:
-    """numpy arrays and scalars as plain Python lists and numbers (for JSON)."""
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    return value
-
-
-def _geometry(ctx: PlanningContext, joints: NDArray[np.float64], poses: NDArray[np.float64]) -> Geometry:
-    scn = ctx.scenario
-    c = scn.camera
-    K = np.array([[c.fx, 0.0, c.cx], [0.0, c.fy, c.cy], [0.0, 0.0, 1.0]])
-    m = len(ctx.features)
-    visible = np.zeros((*poses.shape[:2], m), dtype=bool)
-    if poses.size:
-        vis, _ = ctx.scene.visibility(poses.reshape(-1, 4, 4), K, c.width, c.height)
-        visible = np.asarray(vis, dtype=bool).reshape(*poses.shape[:2], m)
-    base = np.asarray(ctx.base_pose, dtype=float)
-    k, n = joints.shape[:2]
-    links = len(ctx.robot.link_names)
-    frames = np.zeros((k, n, links, 4, 4))
-    for a in range(k):
-        for b in range(n):
-            frames[a, b] = base @ ctx.robot.link_frames(joints[a, b])
-    table = scn.environment.table
-    return Geometry(
-        mesh_vertices=np.asarray(ctx.object_mesh.vertices), mesh_faces=np.asarray(ctx.object_mesh.faces),
-        feature_points=np.asarray(ctx.features.points), sphere_center=np.asarray(ctx.sphere_center, dtype=float),
-        sphere_radius=float(scn.sphere.radius),
-        intrinsics={"fx": c.fx, "fy": c.fy, "cx": c.cx, "cy": c.cy, "width": c.width, "height": c.height},
-        table=table.model_dump() if table.enabled else None,
-        obstacles=[o.model_dump() for o in scn.environment.obstacles],
-        robot_base=base, link_frames=frames, visible=visible)
 
 
 # -- JSON text ------------------------------------------------------------------------------------
@@ -260,14 +61,14 @@ def write_results(result: PlanResult | RunData, outdir: str | Path, *, figures: 
     """Write a run's files into ``outdir`` (replaced atomically). Returns the paths by name."""
     data = result if isinstance(result, RunData) else RunData.from_result(result)
     if timings is None and not isinstance(result, RunData):
-        timings = {k: result.statistics[k] for k in _VOLATILE if k in result.statistics}
+        timings = {k: result.statistics[k] for k in VOLATILE_STATISTICS if k in result.statistics}
     outdir = Path(outdir)
     files: dict[str, bytes] = {
         "front.csv": data.front_csv().encode(),
         "plans.json": dumps(data.to_json()).encode(),
     }
     if timings is not None:
-        files["timings.json"] = dumps(_plain(timings)).encode()
+        files["timings.json"] = dumps(plain(timings)).encode()
     with _staging(outdir) as staging:
         for name, content in files.items():
             (staging / name).write_bytes(content)

@@ -63,7 +63,7 @@ from .kinematics import data_path
 from .scenario import Scenario, ScenarioError, _describe, _overlay, read_toml
 
 if TYPE_CHECKING:
-    from .results import RunData
+    from .run_data import RunData
 
 __all__ = ["Analysis", "Sweep", "SweepError", "SweepResult", "SweepRun", "analyse", "run_sweep"]
 

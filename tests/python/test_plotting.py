@@ -13,7 +13,7 @@ import pytest
 import sensorplan as sp
 from sensorplan import plotting
 from sensorplan.planner import plan
-from sensorplan.results import FIGURES, RunData
+from sensorplan.run_data import FIGURES, RunData
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,8 @@ import pytest
 import sensorplan as sp
 from sensorplan import results
 from sensorplan.planner import PlanResult, plan
-from sensorplan.results import RunData, read_results, write_results
+from sensorplan.results import read_results, write_results
+from sensorplan.run_data import RunData
 
 
 @pytest.fixture(scope="module")
