@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -25,26 +24,15 @@ from .evolution import hypervolume, non_dominated_sort, nsga2
 from .kinematics import BUNDLED_BASE_LINK, BUNDLED_TIP_LINK, Robot
 from .scenario import Scenario, ScenarioError, _is_path
 from .scene import Box, Environment, Features, Mesh, Scene, bundled_object
+from .transforms import pose_matrix, rpy_rotation
 
-__all__ = ["PlanResult", "PlanningContext", "build_problem", "check_reachable", "plan", "pose_matrix"]
+__all__ = ["PlanResult", "PlanningContext", "build_problem", "check_reachable", "plan"]
 
 #: Grid step (deg) of the pre-flight check of the viewing sphere.
 PREFLIGHT_STEP = 5.0
 
 #: Called after every generation: (generation, evaluations, feasible fraction, front F) -> stop?
 ProgressCallback = Callable[[int, int, float, NDArray[np.float64]], Any]
-
-
-def pose_matrix(xyz: Any, rpy: Any) -> NDArray[np.float64]:
-    """4x4 transform from a translation and URDF roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll))."""
-    r, p, y = (float(v) for v in rpy)
-    cr, sr, cp, sp_, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    T = np.eye(4)
-    T[:3, :3] = [[cy * cp, cy * sp_ * sr - sy * cr, cy * sp_ * cr + sy * sr],
-                 [sy * cp, sy * sp_ * sr + cy * cr, sy * sp_ * cr - cy * sr],
-                 [-sp_, cp * sr, cp * cr]]
-    T[:3, 3] = [float(v) for v in xyz]
-    return T
 
 
 @dataclass
@@ -94,7 +82,7 @@ def _environment(scn: Scenario) -> Environment:
     table = None
     if t.enabled:
         table = Box([t.center[0], t.center[1], t.height - t.thickness / 2], [t.size[0], t.size[1], t.thickness])
-    obstacles = [Box(o.center, o.size, pose_matrix([0, 0, 0], o.rpy)[:3, :3]) for o in scn.environment.obstacles]
+    obstacles = [Box(o.center, o.size, rpy_rotation(o.rpy)) for o in scn.environment.obstacles]
     return Environment(table_box=table, obstacles=obstacles)
 
 

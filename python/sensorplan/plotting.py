@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .run_data import FIGURES, LABELS, Geometry, RunData
+from .transforms import rpy_rotation
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -123,12 +124,6 @@ def _draw_box(ax: Any, center: Any, size: Any, rotation: NDArray[np.float64], **
     ax.add_collection3d(Poly3DCollection([corners[f] for f in faces], **style))
 
 
-def _rotation(rpy: Any) -> NDArray[np.float64]:
-    from .planner import pose_matrix
-
-    return pose_matrix([0, 0, 0], rpy)[:3, :3]
-
-
 def _shaded(V: NDArray[np.float64], T: NDArray[np.int64]) -> NDArray[np.float64]:
     """Grey face colours lit from above and in front, so that the object's shape reads in 3-D."""
     n = np.cross(V[T[:, 1]] - V[T[:, 0]], V[T[:, 2]] - V[T[:, 0]])
@@ -152,7 +147,7 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
         _draw_box(ax, [*t["center"], t["height"] - t["thickness"] / 2], [*t["size"], t["thickness"]], np.eye(3),
                   facecolor="tan", edgecolor="none", alpha=0.25)
     for o in geo.obstacles:
-        _draw_box(ax, o["center"], o["size"], _rotation(o["rpy"]), facecolor="tab:brown", edgecolor="k", alpha=0.3)
+        _draw_box(ax, o["center"], o["size"], rpy_rotation(o["rpy"]), facecolor="tab:brown", edgecolor="k", alpha=0.3)
     features = geo.feature_points
     ax.scatter(*features.T, s=4, color="black", depthshade=False)
     depth = 0.25 * geo.sphere_radius
