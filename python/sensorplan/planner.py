@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from . import _core
 from .evolution import hypervolume, non_dominated_sort, nsga2
 from .kinematics import BUNDLED_BASE_LINK, BUNDLED_TIP_LINK, Robot
-from .scenario import Scenario, ScenarioError, _is_path
+from .scenario import Scenario, ScenarioError, is_file_path
 from .scene import Box, Environment, Features, Mesh, Scene, bundled_object
 from .transforms import pose_matrix, rpy_rotation
 
@@ -59,7 +59,7 @@ def _robot(scn: Scenario) -> Robot:
 
 def _object(scn: Scenario) -> tuple[Mesh, Features]:
     o = scn.object
-    if _is_path(o.mesh):
+    if is_file_path(o.mesh):
         mesh = Mesh.load(o.mesh)
         features = None
     else:

@@ -24,7 +24,7 @@ from .transforms import rpy_rotation
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["plot_convergence", "plot_front", "plot_networks", "render_all"]
+__all__ = ["camera_frustum", "plot_convergence", "plot_front", "plot_networks", "render_all"]
 
 ACCURACY_NAMES = {"max_diagonal": "largest covariance diagonal element", "trace": "largest covariance trace",
                   "max_eigenvalue": "largest covariance eigenvalue"}
@@ -97,7 +97,7 @@ def plot_convergence(data: RunData) -> Figure:
     return fig
 
 
-def _frustum(pose: NDArray[np.float64], K: dict[str, float], depth: float) -> NDArray[np.float64]:
+def camera_frustum(pose: NDArray[np.float64], K: dict[str, float], depth: float) -> NDArray[np.float64]:
     """The camera centre and the four image corners at ``depth`` along the optical axis (world)."""
     w, h = K["width"], K["height"]
     corners = np.array([[(u - K["cx"]) / K["fx"], (v - K["cy"]) / K["fy"], 1.0]
@@ -156,7 +156,7 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
     frustum_edges, sight_lines = [], []
     for step, b in enumerate(data.order[i]):
         pose = data.camera_poses[i, b]
-        P = _frustum(pose, geo.intrinsics, depth)
+        P = camera_frustum(pose, geo.intrinsics, depth)
         frustum_edges += [(P[0], P[c]) for c in range(1, 5)]
         frustum_edges += [(P[c], P[c % 4 + 1]) for c in range(1, 5)]
         sight_lines += [(P[0], p) for p in features[geo.visible[i, b]]]

@@ -18,7 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from .kinematics import bundled_robots, data_path
 
-__all__ = ["Scenario", "ScenarioError"]
+__all__ = ["Scenario", "ScenarioError", "describe_validation_error", "is_file_path", "overlay", "read_toml"]
 
 DEFAULT_SCENARIO = "paper"
 
@@ -220,25 +220,25 @@ class Scenario(_Section):
         defaults = tomllib.loads(data_path("scenarios", f"{DEFAULT_SCENARIO}.toml").read_text())
         user = copy.deepcopy(data)
         _resolve_paths(user, base_dir)
-        merged = _overlay(defaults, user, source)
+        merged = overlay(defaults, user, source)
         try:
             scenario = cls.model_validate({**merged, "source": source})
         except ValidationError as e:
-            raise ScenarioError(_describe(e, source)) from None
+            raise ScenarioError(describe_validation_error(e, source)) from None
         scenario._check_files()
         return scenario
 
     def with_overrides(self, **sections: dict[str, Any]) -> Scenario:
         """A copy with some keys changed, e.g. ``scn.with_overrides(nsga2={"generations": 10})``."""
         data = self.model_dump()
-        return Scenario.from_dict(_overlay(data, sections, self.source), source=self.source)
+        return Scenario.from_dict(overlay(data, sections, self.source), source=self.source)
 
     def _check_files(self) -> None:
         for key, value in (("robot.urdf", self.robot.urdf), ("object.features", self.object.features)):
             if value and not Path(value).is_file():
                 raise ScenarioError(f"{self.source}: {key}: file not found: {value}")
         mesh = self.object.mesh
-        if _is_path(mesh) and not Path(mesh).is_file():
+        if is_file_path(mesh) and not Path(mesh).is_file():
             raise ScenarioError(f"{self.source}: object.mesh: file not found: {mesh}")
 
     def to_dict(self) -> dict[str, Any]:
@@ -274,7 +274,7 @@ def _physical_memory() -> int:
         return 0
 
 
-def _is_path(value: str) -> bool:
+def is_file_path(value: str) -> bool:
     """A bundled name is a bare word; anything with a separator or a suffix is a file."""
     return "/" in value or "\\" in value or Path(value).suffix != ""
 
@@ -284,12 +284,12 @@ def _resolve_paths(data: dict[str, Any], base_dir: Path | None) -> None:
         return
     for section, key in (("robot", "urdf"), ("object", "mesh"), ("object", "features")):
         value = data.get(section, {}).get(key) if isinstance(data.get(section), dict) else None
-        if isinstance(value, str) and value and (key != "mesh" or _is_path(value)):
+        if isinstance(value, str) and value and (key != "mesh" or is_file_path(value)):
             p = Path(value).expanduser()
             data[section][key] = str(p if p.is_absolute() else (base_dir / p).resolve())
 
 
-def _overlay(base: dict[str, Any], over: dict[str, Any], source: str, prefix: str = "") -> dict[str, Any]:
+def overlay(base: dict[str, Any], over: dict[str, Any], source: str, prefix: str = "") -> dict[str, Any]:
     """``over`` laid on ``base`` section by section; a key unknown to ``base`` is an error."""
     out = dict(base)
     for key, value in over.items():
@@ -300,7 +300,7 @@ def _overlay(base: dict[str, Any], over: dict[str, Any], source: str, prefix: st
         if isinstance(base[key], dict) and key not in ("base_pose", "pose", "table"):
             if not isinstance(value, dict):
                 raise ScenarioError(f"{source}: {where}: must be a table (section), got {type(value).__name__}")
-            out[key] = _overlay(base[key], value, source, where + ".")
+            out[key] = overlay(base[key], value, source, where + ".")
         elif isinstance(base[key], dict) and isinstance(value, dict):
             out[key] = {**base[key], **value}  # small inline tables: keys merge, pydantic rejects unknown ones
         else:
@@ -308,7 +308,9 @@ def _overlay(base: dict[str, Any], over: dict[str, Any], source: str, prefix: st
     return out
 
 
-def _describe(error: ValidationError, source: str) -> str:
+def describe_validation_error(error: ValidationError, source: str) -> str:
+    """pydantic's first complaint as one line naming the file, the key and the reason (and how many
+    more there are), as every scenario or sweep file error reads."""
     first = error.errors()[0]
     where = ".".join(str(p) for p in first["loc"] if p != "__root__")
     msg = first["msg"].removeprefix("Value error, ")

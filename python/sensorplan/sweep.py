@@ -60,7 +60,7 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from .kinematics import data_path
-from .scenario import Scenario, ScenarioError, _describe, _overlay, read_toml
+from .scenario import Scenario, ScenarioError, describe_validation_error, overlay, read_toml
 
 if TYPE_CHECKING:
     from .run_data import RunData
@@ -188,7 +188,7 @@ class Sweep:
         try:
             spec = _SweepFile.model_validate(data)
         except ValidationError as e:
-            raise SweepError(_describe(e, source)) from None
+            raise SweepError(describe_validation_error(e, source)) from None
         if spec.base:
             p = Path(spec.base).expanduser()
             base_path = p if p.is_absolute() or base_dir is None else base_dir / p
@@ -222,7 +222,7 @@ class Sweep:
             values = dict(zip(self.axes, combo, strict=True))
             source = f"{self.source} (run {name})"
             try:
-                scn = Scenario.from_dict(_overlay(base, _nested(values), source), source=source, base_dir=base_dir)
+                scn = Scenario.from_dict(overlay(base, _nested(values), source), source=source, base_dir=base_dir)
             except ScenarioError as e:
                 raise SweepError(str(e)) from None
             key = scenario_key(scn)

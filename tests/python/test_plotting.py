@@ -87,7 +87,7 @@ def test_networks_has_one_panel_per_chosen_plan_with_the_robot(data: RunData) ->
 def test_frustum_corners_project_to_the_image_corners() -> None:
     K = {"fx": 800.0, "fy": 700.0, "cx": 320.0, "cy": 240.0, "width": 640, "height": 480}
     pose = sp.look_at_pose(30.0, 40.0, [0.6, 0.0, 0.4], 0.45)
-    P = plotting._frustum(pose, K, 0.1)
+    P = plotting.camera_frustum(pose, K, 0.1)
     np.testing.assert_allclose(P[0], pose[:3, 3])
     R, t = pose[:3, :3], pose[:3, 3]
     for corner, (u, v) in zip(P[1:], ((0, 0), (640, 0), (640, 480), (0, 480)), strict=True):
