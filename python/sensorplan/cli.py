@@ -73,15 +73,14 @@ class Progress:
             self.bar.__exit__(*exc)
 
     def hypervolume(self, front: NDArray[np.float64]) -> float:
-        from .evolution import hypervolume
+        from .quality import log10_f1, normalised_hypervolume
 
         if len(front) == 0:
             return 0.0
-        G = np.c_[np.log10(np.maximum(front[:, 0], 1e-300)), front[:, 1]]
+        G = log10_f1(front)
         self.lo = np.minimum(self.lo, G.min(axis=0))
         self.hi = np.maximum(self.hi, G.max(axis=0))
-        G = (G - self.lo) / np.where(self.hi > self.lo, self.hi - self.lo, 1.0)
-        return float(hypervolume(G, [1.1, 1.1]))
+        return normalised_hypervolume(front, self.lo, self.hi, log_f1=True)
 
     def __call__(self, generation: int, evaluations: int, feasible: float, front: NDArray[np.float64]) -> bool:
         self.feasible = feasible

@@ -20,8 +20,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _core
-from .evolution import hypervolume, non_dominated_sort, nsga2
+from .evolution import non_dominated_sort, nsga2
 from .kinematics import BUNDLED_BASE_LINK, BUNDLED_TIP_LINK, Robot
+from .quality import normalised_hypervolume
 from .scenario import Scenario, ScenarioError, is_file_path
 from .scene import Box, Environment, Features, Mesh, Scene, bundled_object
 from .transforms import pose_matrix, rpy_rotation
@@ -217,14 +218,6 @@ def _feasible(F: NDArray[np.float64], violations: NDArray[np.float64], scn: Scen
     return np.asarray(violations) == 0
 
 
-def _normalised_hypervolume(F: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
-    if len(F) == 0:
-        return 0.0
-    G = (F - lo) / np.where(hi > lo, hi - lo, 1.0)
-    G = G[np.all(G < 1.1, axis=1)]
-    return hypervolume(G, [1.1, 1.1]) if len(G) else 0.0
-
-
 def plan(
     scenario: Scenario | None = None,
     seed: int | None = None,
@@ -299,7 +292,7 @@ def plan(
     history = []
     for h in run.history:
         ok = _feasible(h.F, h.violations, scn)
-        hv = _normalised_hypervolume(h.F[ok], lo, hi)
+        hv = normalised_hypervolume(h.F[ok], lo, hi)
         history.append({"generation": h.generation, "evaluations": h.evaluations,
                         "feasible_fraction": float(ok.mean()), "hypervolume": hv})
 

@@ -60,6 +60,7 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from .kinematics import data_path
+from .quality import log10_f1, normalised, normalised_hypervolume
 from .scenario import Scenario, ScenarioError, describe_validation_error, overlay, read_toml
 
 if TYPE_CHECKING:
@@ -71,8 +72,6 @@ __all__ = ["Analysis", "Sweep", "SweepError", "SweepResult", "SweepRun", "analys
 SEED_AXIS = "nsga2.seed"
 #: Attainment levels drawn and written (percent of a setting's runs attaining a point).
 PERCENTILES = (25, 50, 75)
-#: Hypervolume reference point in the sweep's normalised objective space (see :func:`hv_space`).
-HV_REFERENCE = (1.1, 1.1)
 RUN_FILE = "run.json"
 ERROR_FILE = "error.txt"
 SWEEP_FILE = "sweep.json"
@@ -519,19 +518,12 @@ def hv_space(F: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.flo
     range over every front of the sweep is [0, 1]. f1 is taken in log10 because it spans orders of
     magnitude across numbers of cameras; the common normalisation makes the hypervolumes of all
     runs comparable."""
-    return (_log_f1(F) - lo) / np.where(hi > lo, hi - lo, 1.0)
-
-
-def _log_f1(F: NDArray[np.float64]) -> NDArray[np.float64]:
-    return np.c_[np.log10(np.maximum(F[:, 0], 1e-300)), F[:, 1]]
+    return normalised(log10_f1(F), lo, hi)
 
 
 def front_hypervolume(F: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
-    from .evolution import hypervolume
-
-    if len(F) == 0:
-        return 0.0
-    return float(hypervolume(hv_space(F, lo, hi), list(HV_REFERENCE)))
+    """A run's hypervolume as the sweep compares it: in :func:`hv_space`, to (1.1, 1.1)."""
+    return normalised_hypervolume(F, lo, hi, log_f1=True)
 
 
 def attainment_surfaces(fronts: list[NDArray[np.float64]],
@@ -587,7 +579,7 @@ def analyse(outdir: str | Path) -> Analysis:
     fronts, missing = _read_fronts(outdir, record)
     everything = np.concatenate([f.F for f in fronts]) if fronts else np.zeros((0, 2))
     if len(everything):
-        lo, hi = _log_f1(everything).min(axis=0), _log_f1(everything).max(axis=0)
+        lo, hi = log10_f1(everything).min(axis=0), log10_f1(everything).max(axis=0)
     else:
         lo, hi = np.zeros(2), np.ones(2)
     hv = {f.name: front_hypervolume(f.F, lo, hi) for f in fronts}
