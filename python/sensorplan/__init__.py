@@ -33,7 +33,7 @@ from .evolution import (
 from .kinematics import Robot, bundled_robots
 from .motion import motion_cost
 from .planner import PlanResult, plan
-from .scenario import Scenario, ScenarioError
+from .scenario import InfeasibleScenario, Scenario, ScenarioError
 from .scene import Box, Environment, Features, Mesh, RobotCollision, Scene, bundled_object, bundled_objects
 
 __version__: str = _core.__version__
@@ -44,6 +44,7 @@ __all__ = [
     "Environment",
     "Features",
     "GenerationRecord",
+    "InfeasibleScenario",
     "Intrinsics",
     "Mesh",
     "NoiseModel",

@@ -124,7 +124,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .planner import plan
     from .results import CHECKPOINT_NAME, write_results
     from .run_data import RunData
-    from .scenario import Scenario, ScenarioError
+    from .scenario import Scenario
 
     scn = Scenario.load(args.scenario) if args.scenario else Scenario.default()
     overrides = {k: v for k, v in (("seed", args.seed), ("generations", args.generations),
@@ -143,23 +143,12 @@ def cmd_run(args: argparse.Namespace) -> int:
           f"robot {scn.robot.urdf or scn.robot.model}, population {g.population}, {g.generations} generations, "
           f"seed {g.seed}", flush=True)
     terminal = sys.stdout.isatty()
-    infeasible = ScenarioError(
-        f"{scn.source}: no plan meets data sufficiency (every feature seen by network.min_views = "
-        f"{scn.network.min_views} cameras) after {g.generations} generations; check the viewing sphere, "
-        "the obstacles and the features")
+    # A scenario with no feasible plan raises InfeasibleScenario, a ScenarioError: main() gives its
+    # one line and status 2.
     with Progress(g.generations, terminal) as progress:
-        try:
-            result = plan(scn, callback=progress, threads=args.threads,
-                          checkpoint_path=checkpoint if (args.checkpoint_every or args.resume) else None,
-                          checkpoint_every=args.checkpoint_every, resume=args.resume)
-        except ValueError:
-            # plan() cannot assemble an empty front (planner.py): with no feasible plan left in the
-            # population, say so in the scenario's terms.
-            if progress.feasible == 0.0:
-                raise infeasible from None
-            raise
-    if len(result) == 0:
-        raise infeasible
+        result = plan(scn, callback=progress, threads=args.threads,
+                      checkpoint_path=checkpoint if (args.checkpoint_every or args.resume) else None,
+                      checkpoint_every=args.checkpoint_every, resume=args.resume)
     data = RunData.from_result(result)
     files = write_results(data, outdir, timings=_timings(result.statistics, args.threads))
     s = result.statistics

@@ -23,7 +23,7 @@ from . import _core
 from .evolution import non_dominated_sort, nsga2
 from .kinematics import BUNDLED_BASE_LINK, BUNDLED_TIP_LINK, Robot
 from .quality import normalised_hypervolume
-from .scenario import Scenario, ScenarioError, is_file_path
+from .scenario import InfeasibleScenario, Scenario, ScenarioError, is_file_path
 from .scene import Box, Environment, Features, Mesh, Scene, bundled_object
 from .transforms import pose_matrix, rpy_rotation
 
@@ -131,19 +131,19 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
 def check_reachable(problem: _core.PlanningProblem, ctx: PlanningContext, step: float = PREFLIGHT_STEP,
                     threads: int = 0) -> dict[str, Any]:
     """Fail early when the scenario cannot have a feasible plan: decodes a ``step``-degree grid of the
-    viewing sphere from home (no repair) and raises :class:`ScenarioError` when no grid viewpoint is
+    viewing sphere from home (no repair) and raises :class:`InfeasibleScenario` when no grid viewpoint is
     valid, or when some feature is seen from none of them. Returns the survey."""
     survey = problem.survey(step, threads)
     source = ctx.scenario.source
     if survey["valid"] == 0:
-        raise ScenarioError(f"{source}: no viewpoint on the viewing sphere is reachable, collision-free and sees a "
+        raise InfeasibleScenario(f"{source}: no viewpoint on the viewing sphere is reachable, collision-free and sees a "
                             f"feature (checked on a {step:g}-degree grid of {survey['viewpoints']} viewpoints)")
     unseen = np.flatnonzero(np.asarray(survey["seen_from"]) == 0)
     if len(unseen):
         j = int(unseen[0])
         x, y, z = np.asarray(ctx.features.points)[j]
         more = f" (and {len(unseen) - 1} more)" if len(unseen) > 1 else ""
-        raise ScenarioError(f"{source}: feature {j} ({x:.4g}, {y:.4g}, {z:.4g}) is seen from no viewpoint of the sphere "
+        raise InfeasibleScenario(f"{source}: feature {j} ({x:.4g}, {y:.4g}, {z:.4g}) is seen from no viewpoint of the sphere "
                             f"(checked on a {step:g}-degree grid){more}")
     return dict(survey)
 
@@ -235,6 +235,9 @@ def plan(
     ``seed``, ``generations`` and ``population`` override the scenario's ``[nsga2]`` values.
     ``callback(generation, evaluations, feasible_fraction, front_F)`` runs after every generation;
     a truthy return stops the run. The result is the same for any ``threads``.
+
+    Raises :class:`InfeasibleScenario` when the scenario has no feasible plan: before the run when the
+    pre-flight survey (:func:`check_reachable`) refuses it, after it when no plan meets data sufficiency.
     """
     scn = scenario if scenario is not None else Scenario.default()
     overrides = {k: v for k, v in (("seed", seed), ("generations", generations), ("population", population))
@@ -270,6 +273,11 @@ def plan(
     _, first = np.unique(run.F[front], axis=0, return_index=True)
     front = front[np.sort(first)]
     front = front[np.lexsort((run.F[front, 1], run.F[front, 0]))]
+    if len(front) == 0:
+        raise InfeasibleScenario(
+            f"{scn.source}: no plan meets data sufficiency (every feature seen by network.min_views = "
+            f"{scn.network.min_views} cameras) after {g.generations} generations; check the viewing sphere, "
+            "the obstacles and the features")
     chosen = [details[i] for i in front]
 
     dof = ctx.robot.dof

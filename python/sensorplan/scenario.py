@@ -18,7 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from .kinematics import bundled_robots, data_path
 
-__all__ = ["Scenario", "ScenarioError", "describe_validation_error", "is_file_path", "overlay", "read_toml"]
+__all__ = ["InfeasibleScenario", "Scenario", "ScenarioError", "describe_validation_error", "is_file_path", "overlay", "read_toml"]
 
 DEFAULT_SCENARIO = "paper"
 
@@ -31,6 +31,13 @@ Vec2 = Annotated[list[Finite], Field(min_length=2, max_length=2)]
 
 class ScenarioError(ValueError):
     """A scenario that cannot be used: the message names the file, the key and the reason."""
+
+
+class InfeasibleScenario(ScenarioError):
+    """A valid scenario with no feasible plan, raised by :func:`sensorplan.plan`: the pre-flight survey
+    of the viewing sphere finds no usable viewpoint or a feature that no viewpoint sees, or the run
+    ends with no plan meeting data sufficiency. A ScenarioError, since what must change is the
+    scenario (its sphere, obstacles or features), and whoever reports a bad scenario reports this."""
 
 
 class _Section(BaseModel):

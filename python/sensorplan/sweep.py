@@ -320,10 +320,7 @@ def plan_run(scenario: dict[str, Any], source: str, key: str, values: dict[str, 
     if scenario_key(scn) != key:
         raise ScenarioError(f"{source}: the worker resolves the scenario differently from the driver "
                             "(another sensorplan version on the cluster?)")
-    result = plan(scn, threads=threads)
-    if len(result) == 0:
-        raise ScenarioError(f"{source}: no plan meets data sufficiency (every feature seen by network.min_views = "
-                            f"{scn.network.min_views} cameras) after {scn.nsga2.generations} generations")
+    result = plan(scn, threads=threads)  # InfeasibleScenario when it has no feasible plan: a failed run
     write_results(result, directory, figures=figures)
     s = result.statistics
     record = {"format": FORMAT, "key": key, "values": values, "front_size": len(result),

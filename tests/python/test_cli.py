@@ -232,6 +232,18 @@ def test_broken_scenario_gives_one_line_and_status_2(name: str, tmp_path: Path,
     assert not (tmp_path / "out").exists(), "a failed run leaves no output"
 
 
+def test_a_scenario_without_a_feasible_plan_gives_one_line_and_status_2(tmp_path: Path,
+                                                                        capsys: pytest.CaptureFixture[str]) -> None:
+    # Valid, and the pre-flight survey lets it through, but no plan of 4 puts every feature in all 4 cameras.
+    path = tmp_path / "demanding.toml"
+    path.write_text('name = "demanding"\n\n[network]\nmin_views = 4\n\n[nsga2]\npopulation = 4\ngenerations = 1\n')
+    assert cli.main(["run", str(path), "-o", str(tmp_path / "out"), "--threads", "1"]) == 2
+    line = _error_line(capsys)
+    assert line.startswith(f"sensorplan: error: {path}: no plan meets data sufficiency")
+    assert "check the viewing sphere, the obstacles and the features" in line
+    assert not (tmp_path / "out").exists(), "a failed run leaves no output"
+
+
 def test_missing_scenario_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     missing = tmp_path / "no_such_scenario.toml"
     assert cli.main(["run", str(missing)]) == 2

@@ -185,8 +185,9 @@ def test_write_back_puts_the_repairs_into_the_genome():
 
 def test_unreachable_sphere_fails_early_with_a_clear_error():
     scn = sp.Scenario.default().with_overrides(sphere={"radius": 3.0})
-    with pytest.raises(sp.ScenarioError, match="no viewpoint on the viewing sphere is reachable"):
+    with pytest.raises(sp.InfeasibleScenario, match="no viewpoint on the viewing sphere is reachable") as e:
         sp.plan(scn, seed=1)
+    assert isinstance(e.value, sp.ScenarioError) and isinstance(e.value, ValueError)
 
 
 def test_a_feature_no_camera_can_see_fails_early(tmp_path: Path):
@@ -196,14 +197,15 @@ def test_a_feature_no_camera_can_see_fails_early(tmp_path: Path):
     csv = tmp_path / "features.csv"
     csv.write_text(text.rstrip("\n") + "\n0.0,0.0,0.0,0.0,0.0,-1.0\n")
     scn = sp.Scenario.from_dict({"object": {"features": str(csv)}}, source="down.toml")
-    with pytest.raises(sp.ScenarioError, match=rf"down.toml: feature {unseen} \(.*\) is seen from no viewpoint"):
+    with pytest.raises(sp.InfeasibleScenario, match=rf"down.toml: feature {unseen} \(.*\) is seen from no viewpoint"):
         sp.plan(scn, seed=1)
 
 
-def test_a_run_without_a_feasible_plan_returns_an_empty_front():
+def test_a_run_without_a_feasible_plan_raises_infeasible_scenario():
     # Every feature in all four cameras, from four random plans, one generation: none meets it.
     scn = sp.Scenario.default().with_overrides(network={"min_views": 4}, nsga2={"population": 4, "generations": 1})
-    r = sp.plan(scn)
-    assert len(r) == 0 and repr(r) == "PlanResult(no feasible plan)"
-    assert r.F.shape == (0, 2) and r.order.shape == (0, 4) and r.joints.shape == (0, 4, 6)
-    assert r.view_counts.shape == (0, len(r.context.features))
+    fractions: list[float] = []
+    with pytest.raises(sp.InfeasibleScenario, match=r"<default>: no plan meets data sufficiency .*"
+                                                    r"network.min_views = 4 cameras\) after 1 generations"):
+        sp.plan(scn, callback=lambda g, e, feasible, F: fractions.append(feasible))
+    assert fractions and max(fractions) == 0.0  # the run took place: the survey let the scenario through

@@ -265,14 +265,14 @@ def test_a_run_of_another_scenario_in_the_directory_is_redone(swept, tmp_path: P
 
 # -- a failing run --------------------------------------------------------------------------------------
 def test_a_failing_run_is_reported_and_the_others_complete(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    # On a 3 m sphere no viewpoint is reachable: the planner's preflight raises ScenarioError.
+    # On a 3 m sphere no viewpoint is reachable: the planner's preflight raises InfeasibleScenario.
     path = _sweep_file(tmp_path, '"network.cameras" = [4]\n"sphere.radius" = [0.45, 3.0]', "[run]\nfigures = false\n")
     sweep = Sweep.load(path)
     good, bad = (r.name for r in sweep.runs())
     out = tmp_path / "out"
     result = run_sweep(sweep, out, workers=2)
     assert result.done == [good] and list(result.failed) == [bad]
-    assert result.failed[bad].startswith("ScenarioError: ")
+    assert result.failed[bad].startswith("InfeasibleScenario: ")
     assert "no viewpoint on the viewing sphere" in result.failed[bad]
     failures = json.loads((out / "failures.json").read_text())
     assert [f["name"] for f in failures] == [bad] and failures[0]["error"] == result.failed[bad]
