@@ -320,7 +320,7 @@ def test_a_bad_sweep_file_exits_2_with_one_line(tmp_path: Path, body: str, capsy
 
 def test_an_unreachable_scheduler_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                           monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(sp.sweep, "CONNECT_TIMEOUT", 0.5)
+    monkeypatch.setattr(sp.sweep.execution, "CONNECT_TIMEOUT", 0.5)
     path = _sweep_file(tmp_path, '"nsga2.seed" = [1]')
     assert cli.main(["sweep", str(path), "-o", str(tmp_path / "out"), "--scheduler", "tcp://127.0.0.1:9"]) == 2
     err = capsys.readouterr().err.strip().splitlines()

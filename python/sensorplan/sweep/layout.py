@@ -1,0 +1,58 @@
+"""A sweep's output directory: where each run's files go, and when a run counts as done. What the
+execution writes and the analysis reads."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from .spec import SweepRun
+
+if TYPE_CHECKING:
+    from ..run_data import RunData
+
+__all__ = ["ERROR_FILE", "FORMAT", "RUN_FILE", "SWEEP_FILE", "finished_results", "is_done", "run_dir", "write_atomic"]
+
+RUN_FILE = "run.json"
+ERROR_FILE = "error.txt"
+SWEEP_FILE = "sweep.json"
+FORMAT = "sensorplan-sweep/1"
+
+
+def run_dir(outdir: str | Path, run: SweepRun) -> Path:
+    return Path(outdir) / "runs" / run.name
+
+
+def finished_results(directory: Path, key: str) -> RunData | None:
+    """The results in a run directory if they are the finished results of the run with this key:
+    run.json holds the key, and plans.json and front.csv read back."""
+    from ..results import read_results
+
+    try:
+        if json.loads((directory / RUN_FILE).read_text()).get("key") != key or not (directory / "front.csv").is_file():
+            return None
+        return read_results(directory)
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return None
+
+
+def is_done(outdir: str | Path, run: SweepRun) -> bool:
+    """Whether the run's directory holds its finished results (then a sweep skips it)."""
+    return finished_results(run_dir(outdir, run), run.key) is not None
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` into a temporary file beside ``path`` and rename it into place, so that a file
+    at ``path`` is always whole."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "w", newline="") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
