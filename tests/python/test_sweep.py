@@ -16,6 +16,7 @@ import pytest
 import sensorplan as sp
 from distributed import LocalCluster
 from sensorplan import cli
+from sensorplan.progress import SweepProgress
 from sensorplan.sweep import (
     PERCENTILES,
     Sweep,
@@ -414,7 +415,7 @@ def test_progress_on_a_terminal_is_a_bar_and_otherwise_lines() -> None:
 
     for terminal in (True, False):
         out = io.StringIO()
-        with cli.SweepProgress(3, terminal, out) as progress:
+        with SweepProgress(3, terminal, out) as progress:
             progress("a=1", "skipped", 1, 0, 3, "done before")
             progress("a=2", "failed", 2, 1, 3, "ScenarioError: boom")
             progress("a=3", "done", 3, 1, 3, "5 plans, 1.0 s")
