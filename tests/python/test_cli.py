@@ -16,23 +16,18 @@ from sensorplan import cli
 
 BROKEN = Path(__file__).parent / "data" / "broken_scenarios"
 
-SMALL = 'name = "small"\n\n[nsga2]\npopulation = 12\ngenerations = 5\n'
-
-
 @pytest.fixture(scope="module")
-def small_scenario(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    path = tmp_path_factory.mktemp("scenario") / "small.toml"
-    path.write_text(SMALL)
-    return path
-
-
-@pytest.fixture(scope="module")
-def small_run(small_scenario: Path, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
-    """One `sensorplan run` of the small scenario on one thread, with its printed output."""
+def small_run(small_scenario: Path, small_plan: sp.PlanResult,
+              tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    """One `sensorplan run` of the small scenario on one thread, with its printed output: the front of
+    the shared small plan (so, plans)."""
     out = tmp_path_factory.mktemp("run") / "out"
     proc = subprocess.run([sys.executable, "-m", "sensorplan", "run", str(small_scenario), "-o", str(out),
                            "--threads", "1"], capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stderr
+    with open(out / "front.csv", newline="") as f:
+        front = [[float(row["f1_m2"]), float(row["f2_rad"])] for row in csv.DictReader(f)]
+    assert front == small_plan.F.tolist()
     return out, proc.stdout
 
 
@@ -323,7 +318,7 @@ def test_resume_refuses_a_checkpoint_of_another_scenario(tmp_path: Path, small_s
                          "--checkpoint-every", "1"], capture_output=True, text=True)
     assert ok.returncode == 0, ok.stderr
     other = tmp_path / "other.toml"
-    other.write_text(SMALL + "\n[network]\ncameras = 3\n")
+    other.write_text(small_scenario.read_text() + "\n[network]\ncameras = 3\n")
     proc = subprocess.run([sys.executable, "-m", "sensorplan", "run", str(other), "-o", str(out), "--resume"],
                           capture_output=True, text=True)
     assert proc.returncode == 2

@@ -12,14 +12,12 @@ import pytest
 
 import sensorplan as sp
 from sensorplan import plotting
-from sensorplan.planner import plan
 from sensorplan.run_data import FIGURES, RunData
 
 
 @pytest.fixture(scope="module")
-def data() -> RunData:
-    scn = sp.Scenario.default().with_overrides(nsga2={"population": 12, "generations": 5})
-    return RunData.from_result(plan(scn, threads=1))
+def data(small_plan: sp.PlanResult) -> RunData:
+    return RunData.from_result(small_plan)
 
 
 @pytest.fixture(scope="module")

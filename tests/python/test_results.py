@@ -13,57 +13,51 @@ import pytest
 
 import sensorplan as sp
 from sensorplan import results
-from sensorplan.planner import PlanResult, plan
+from sensorplan.planner import PlanResult
 from sensorplan.results import read_results, write_results
 from sensorplan.run_data import RunData
 
 
 @pytest.fixture(scope="module")
-def small() -> PlanResult:
-    scn = sp.Scenario.default().with_overrides(nsga2={"population": 12, "generations": 5})
-    return plan(scn, threads=1)
-
-
-@pytest.fixture(scope="module")
-def written(small: PlanResult, tmp_path_factory: pytest.TempPathFactory) -> Path:
+def written(small_plan: PlanResult, tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("results") / "out"
-    write_results(small, out, figures=False)
+    write_results(small_plan, out, figures=False)
     return out
 
 
-def test_front_csv_holds_the_results_numbers_exactly(small: PlanResult, written: Path) -> None:
+def test_front_csv_holds_the_results_numbers_exactly(small_plan: PlanResult, written: Path) -> None:
     with open(written / "front.csv", newline="") as f:
         rows = list(csv.reader(f))
-    n = small.scenario.network.cameras
+    n = small_plan.scenario.network.cameras
     assert rows[0][:4] == ["plan", "label", "f1_m2", "f2_rad"] and len(rows[0]) == 4 + 2 * n
     body = np.array([[float(v) for v in r[2:]] for r in rows[1:]])
-    np.testing.assert_array_equal(body[:, :2], small.F)
-    np.testing.assert_array_equal(body[:, 2:], small.X)
-    assert [r[1] for r in rows[1:] if r[1]] == list("ABCDEF"[:len(small.pick())])
+    np.testing.assert_array_equal(body[:, :2], small_plan.F)
+    np.testing.assert_array_equal(body[:, 2:], small_plan.X)
+    assert [r[1] for r in rows[1:] if r[1]] == list("ABCDEF"[:len(small_plan.pick())])
 
 
-def test_plans_json_holds_the_result(small: PlanResult, written: Path) -> None:
+def test_plans_json_holds_the_result(small_plan: PlanResult, written: Path) -> None:
     d = json.loads((written / "plans.json").read_text())
-    assert len(d["plans"]) == len(small)
+    assert len(d["plans"]) == len(small_plan)
     for a, p in enumerate(d["plans"]):
-        assert [p["f1"], p["f2"]] == small.F[a].tolist()
-        np.testing.assert_array_equal([[v["alpha"], v["beta"]] for v in p["viewpoints"]], small.viewpoints[a])
-        np.testing.assert_array_equal([v["joints"] for v in p["viewpoints"]], small.joints[a])
-        np.testing.assert_array_equal([v["camera_pose"] for v in p["viewpoints"]], small.camera_poses[a])
-        np.testing.assert_array_equal(p["view_counts"], small.view_counts[a])
-        np.testing.assert_array_equal(p["covariances"], small.covariances[a])
-    assert [c["index"] for c in d["chosen"]] == small.pick()
-    assert d["history"] == small.history
+        assert [p["f1"], p["f2"]] == small_plan.F[a].tolist()
+        np.testing.assert_array_equal([[v["alpha"], v["beta"]] for v in p["viewpoints"]], small_plan.viewpoints[a])
+        np.testing.assert_array_equal([v["joints"] for v in p["viewpoints"]], small_plan.joints[a])
+        np.testing.assert_array_equal([v["camera_pose"] for v in p["viewpoints"]], small_plan.camera_poses[a])
+        np.testing.assert_array_equal(p["view_counts"], small_plan.view_counts[a])
+        np.testing.assert_array_equal(p["covariances"], small_plan.covariances[a])
+    assert [c["index"] for c in d["chosen"]] == small_plan.pick()
+    assert d["history"] == small_plan.history
     assert d["units"]["f2"] == "rad" and d["units"]["f1"] == "m^2"
 
 
-def test_recorded_plans_agree_with_independent_geometry(small: PlanResult, written: Path) -> None:
+def test_recorded_plans_agree_with_independent_geometry(small_plan: PlanResult, written: Path) -> None:
     """Each camera pose is the robot's forward kinematics at the recorded joints, on the viewing sphere,
     looking at its centre; every feature is seen by min_views cameras; f1 is the largest covariance
     diagonal element over the features (Eq. 3)."""
     d = json.loads((written / "plans.json").read_text())
     robot = sp.Robot.bundled("puma560")
-    ctx = small.context
+    ctx = small_plan.context
     for p in d["plans"]:
         for v in p["viewpoints"]:
             pose = np.asarray(v["camera_pose"])
@@ -76,11 +70,11 @@ def test_recorded_plans_agree_with_independent_geometry(small: PlanResult, writt
         assert p["f1"] == pytest.approx(np.diagonal(cov, axis1=1, axis2=2).max(), rel=1e-12)
 
 
-def test_read_results_round_trips(small: PlanResult, written: Path) -> None:
+def test_read_results_round_trips(small_plan: PlanResult, written: Path) -> None:
     data = read_results(written)
     for key in ("F", "X", "viewpoints", "repaired", "joints", "camera_poses", "order", "view_counts", "covariances"):
-        np.testing.assert_array_equal(getattr(data, key), getattr(small, key), err_msg=key)
-    assert data.chosen == small.pick() and data.seed == 1 and data.version == sp.__version__
+        np.testing.assert_array_equal(getattr(data, key), getattr(small_plan, key), err_msg=key)
+    assert data.chosen == small_plan.pick() and data.seed == 1 and data.version == sp.__version__
     # Written again from what was read, the files are the same bytes.
     again = written.parent / "again"
     write_results(data, again, figures=False)
@@ -88,17 +82,18 @@ def test_read_results_round_trips(small: PlanResult, written: Path) -> None:
         assert (again / name).read_bytes() == (written / name).read_bytes()
 
 
-def test_geometry_rebuilt_from_disk_matches_the_run(small: PlanResult, written: Path) -> None:
-    fresh = RunData.from_result(small).geometry
+def test_geometry_rebuilt_from_disk_matches_the_run(small_plan: PlanResult, written: Path) -> None:
+    fresh = RunData.from_result(small_plan).geometry
     rebuilt = read_results(written).ensure_geometry()
     assert fresh is not None
     for key in ("mesh_vertices", "mesh_faces", "feature_points", "sphere_center", "link_frames", "visible"):
         np.testing.assert_array_equal(getattr(rebuilt, key), getattr(fresh, key), err_msg=key)
     # Each chosen camera sees as many features as the plan's view counts add up to.
-    np.testing.assert_array_equal(fresh.visible.sum(axis=1), small.view_counts)
+    np.testing.assert_array_equal(fresh.visible.sum(axis=1), small_plan.view_counts)
 
 
-def test_failed_write_leaves_the_old_set(small: PlanResult, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_failed_write_leaves_the_old_set(small_plan: PlanResult, tmp_path: Path,
+                                         monkeypatch: pytest.MonkeyPatch) -> None:
     out = tmp_path / "out"
     out.mkdir()
     (out / "plans.json").write_text("old")
@@ -108,28 +103,28 @@ def test_failed_write_leaves_the_old_set(small: PlanResult, tmp_path: Path, monk
 
     monkeypatch.setattr("sensorplan.plotting.render_all", broken)
     with pytest.raises(RuntimeError, match="disk full"):
-        write_results(small, out)
+        write_results(small_plan, out)
     assert [p.name for p in out.iterdir()] == ["plans.json"] and (out / "plans.json").read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["out"], "no staging directory left behind"
 
 
-def test_write_removes_what_a_killed_write_left(small: PlanResult, tmp_path: Path) -> None:
+def test_write_removes_what_a_killed_write_left(small_plan: PlanResult, tmp_path: Path) -> None:
     # A write killed half way leaves its staging directory, or the old set parked, beside OUTDIR.
     left = [tmp_path / ".out.new-abc123", tmp_path / ".out.old-def456"]
     others = [tmp_path / ".outer.new-x", tmp_path / "out.new-y"]  # another directory's, and not a stage
     for d in (*left, *others):
         d.mkdir()
         (d / "plans.json").write_text("{")
-    write_results(small, tmp_path / "out")
+    write_results(small_plan, tmp_path / "out")
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["out", *(d.name for d in others)])
 
 
-def test_write_replaces_the_old_set_and_keeps_the_checkpoint(small: PlanResult, tmp_path: Path) -> None:
+def test_write_replaces_the_old_set_and_keeps_the_checkpoint(small_plan: PlanResult, tmp_path: Path) -> None:
     out = tmp_path / "out"
     out.mkdir()
     (out / "stale.txt").write_text("old")
     (out / results.CHECKPOINT_NAME).write_bytes(b"state")
-    write_results(small, out, figures=False)
+    write_results(small_plan, out, figures=False)
     assert sorted(p.name for p in out.iterdir()) == ["checkpoint.bin", "front.csv", "plans.json", "timings.json"]
     assert (out / results.CHECKPOINT_NAME).read_bytes() == b"state"
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
