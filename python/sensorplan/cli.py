@@ -15,87 +15,20 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
-import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from .progress import Progress, SweepProgress
+
 if TYPE_CHECKING:
-    from .results import RunData
+    from .run_data import RunData
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
-#: Plain progress: one line every this many generations when stdout is not a terminal.
-PLAIN_EVERY = 10
-
-
-class Progress:
-    """Per-generation progress: a rich bar on a terminal, plain lines every PLAIN_EVERY generations
-    otherwise. Shows the generation, evaluations per second, the feasible fraction of the population,
-    the hypervolume of its feasible plans and the time left.
-
-    The hypervolume is that of the population's feasible plans with both objectives normalised by
-    the range seen so far in the run (f1 on a log scale, since it spans orders of magnitude), to the
-    reference point (1.1, 1.1): it rises as the front spreads and advances, but the final front's
-    figure (convergence.png) is normalised by the final front and differs.
-    """
-
-    def __init__(self, generations: int, terminal: bool, out: Any = None) -> None:
-        self.generations = generations
-        self.terminal = terminal
-        self.out = out if out is not None else sys.stdout
-        self.started = time.perf_counter()
-        self.lo = np.full(2, np.inf)
-        self.hi = np.full(2, -np.inf)
-        self.bar: Any = None
-        self.task: Any = None
-        self.feasible = math.nan  # of the last generation
-
-    def __enter__(self) -> Progress:
-        if self.terminal:
-            from rich.console import Console
-            from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeRemainingColumn
-            from rich.progress import Progress as RichProgress
-
-            self.bar = RichProgress(TextColumn("generation"), MofNCompleteColumn(), BarColumn(),
-                                    TextColumn("{task.fields[status]}"), TextColumn("left"),
-                                    TimeRemainingColumn(), console=Console(file=self.out), transient=False)
-            self.bar.__enter__()
-            self.task = self.bar.add_task("plan", total=self.generations, status="")
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        if self.bar is not None:
-            self.bar.__exit__(*exc)
-
-    def hypervolume(self, front: NDArray[np.float64]) -> float:
-        from .evolution import hypervolume
-
-        if len(front) == 0:
-            return 0.0
-        G = np.c_[np.log10(np.maximum(front[:, 0], 1e-300)), front[:, 1]]
-        self.lo = np.minimum(self.lo, G.min(axis=0))
-        self.hi = np.maximum(self.hi, G.max(axis=0))
-        G = (G - self.lo) / np.where(self.hi > self.lo, self.hi - self.lo, 1.0)
-        return float(hypervolume(G, [1.1, 1.1]))
-
-    def __call__(self, generation: int, evaluations: int, feasible: float, front: NDArray[np.float64]) -> bool:
-        self.feasible = feasible
-        hv = self.hypervolume(np.asarray(front, dtype=float).reshape(-1, 2))
-        elapsed = time.perf_counter() - self.started
-        rate = evaluations / elapsed if elapsed > 0 else 0.0
-        status = f"{rate:8,.0f} eval/s  feasible {100 * feasible:5.1f}%  HV {hv:.3f}"
-        if self.bar is not None:
-            self.bar.update(self.task, completed=generation, status=status)
-        elif generation % PLAIN_EVERY == 0 or generation == self.generations:
-            left = f"{elapsed / generation * (self.generations - generation):6.1f} s left" if generation else ""
-            line = f"generation {generation:4d}/{self.generations}  {status}  {left}"
-            print(line.rstrip(), file=self.out, flush=True)
-        return False
 
 
 def _format_cameras(viewpoints: NDArray[np.float64], order: NDArray[np.int64]) -> str:
@@ -104,7 +37,7 @@ def _format_cameras(viewpoints: NDArray[np.float64], order: NDArray[np.int64]) -
 
 def summary_table(data: RunData) -> str:
     """The chosen plans A-F: f1, f2 and the cameras (azimuth, elevation in degrees, visiting order)."""
-    from .results import LABELS
+    from .run_data import LABELS
 
     unit = data.motion_unit
     f2 = f"f2 [{unit}]"
@@ -123,8 +56,9 @@ def default_outdir(scenario_name: str) -> Path:
 def cmd_run(args: argparse.Namespace) -> int:
     from . import __version__
     from .planner import plan
-    from .results import CHECKPOINT_NAME, RunData, write_results
-    from .scenario import Scenario, ScenarioError
+    from .results import CHECKPOINT_NAME, write_results
+    from .run_data import RunData
+    from .scenario import Scenario
 
     scn = Scenario.load(args.scenario) if args.scenario else Scenario.default()
     overrides = {k: v for k, v in (("seed", args.seed), ("generations", args.generations),
@@ -143,23 +77,12 @@ def cmd_run(args: argparse.Namespace) -> int:
           f"robot {scn.robot.urdf or scn.robot.model}, population {g.population}, {g.generations} generations, "
           f"seed {g.seed}", flush=True)
     terminal = sys.stdout.isatty()
-    infeasible = ScenarioError(
-        f"{scn.source}: no plan meets data sufficiency (every feature seen by network.min_views = "
-        f"{scn.network.min_views} cameras) after {g.generations} generations; check the viewing sphere, "
-        "the obstacles and the features")
+    # A scenario with no feasible plan raises InfeasibleScenario, a ScenarioError: main() gives its
+    # one line and status 2.
     with Progress(g.generations, terminal) as progress:
-        try:
-            result = plan(scn, callback=progress, threads=args.threads,
-                          checkpoint_path=checkpoint if (args.checkpoint_every or args.resume) else None,
-                          checkpoint_every=args.checkpoint_every, resume=args.resume)
-        except ValueError:
-            # plan() cannot assemble an empty front (planner.py): with no feasible plan left in the
-            # population, say so in the scenario's terms.
-            if progress.feasible == 0.0:
-                raise infeasible from None
-            raise
-    if len(result) == 0:
-        raise infeasible
+        result = plan(scn, callback=progress, threads=args.threads,
+                      checkpoint_path=checkpoint if (args.checkpoint_every or args.resume) else None,
+                      checkpoint_every=args.checkpoint_every, resume=args.resume)
     data = RunData.from_result(result)
     files = write_results(data, outdir, timings=_timings(result.statistics, args.threads))
     s = result.statistics
@@ -173,46 +96,6 @@ def cmd_run(args: argparse.Namespace) -> int:
 def _timings(statistics: dict[str, Any], threads: int) -> dict[str, Any]:
     return {"seconds": statistics.get("seconds"), "engine_seconds": statistics.get("engine_seconds"),
             "threads": threads}
-
-
-class SweepProgress:
-    """Per-run progress of a sweep: a rich bar on a terminal (runs finished of all, failed, elapsed),
-    otherwise one plain line per finished run."""
-
-    def __init__(self, total: int, terminal: bool, out: Any = None) -> None:
-        self.total = total
-        self.terminal = terminal
-        self.out = out if out is not None else sys.stdout
-        self.started = time.perf_counter()
-        self.bar: Any = None
-        self.task: Any = None
-
-    def __enter__(self) -> SweepProgress:
-        if self.terminal:
-            from rich.console import Console
-            from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
-            from rich.progress import Progress as RichProgress
-
-            self.bar = RichProgress(TextColumn("runs"), MofNCompleteColumn(), BarColumn(),
-                                    TextColumn("{task.fields[status]}"), TextColumn("elapsed"),
-                                    TimeElapsedColumn(), console=Console(file=self.out), transient=False)
-            self.bar.__enter__()
-            self.task = self.bar.add_task("sweep", total=self.total, status="")
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        if self.bar is not None:
-            self.bar.__exit__(*exc)
-
-    def __call__(self, name: str, outcome: str, finished: int, failed: int, total: int, message: str) -> None:
-        elapsed = time.perf_counter() - self.started
-        if self.bar is not None:
-            self.bar.update(self.task, completed=finished, status=f"failed {failed}")
-            if outcome == "failed":
-                self.bar.console.print(f"failed: {name}: {message}")
-        else:
-            print(f"run {finished:4d}/{total}  {outcome:7s} {name}  ({message})  failed {failed}  "
-                  f"{elapsed:7.1f} s", file=self.out, flush=True)
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -21,30 +20,20 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _core
-from .evolution import hypervolume, non_dominated_sort, nsga2
+from .evolution import non_dominated_sort, nsga2
 from .kinematics import BUNDLED_BASE_LINK, BUNDLED_TIP_LINK, Robot
-from .scenario import Scenario, ScenarioError, _is_path
+from .quality import normalised_hypervolume
+from .scenario import InfeasibleScenario, Scenario, ScenarioError, is_file_path
 from .scene import Box, Environment, Features, Mesh, Scene, bundled_object
+from .transforms import pose_matrix, rpy_rotation
 
-__all__ = ["PlanResult", "PlanningContext", "build_problem", "check_reachable", "plan", "pose_matrix"]
+__all__ = ["PlanResult", "PlanningContext", "build_problem", "check_reachable", "plan"]
 
 #: Grid step (deg) of the pre-flight check of the viewing sphere.
 PREFLIGHT_STEP = 5.0
 
 #: Called after every generation: (generation, evaluations, feasible fraction, front F) -> stop?
 ProgressCallback = Callable[[int, int, float, NDArray[np.float64]], Any]
-
-
-def pose_matrix(xyz: Any, rpy: Any) -> NDArray[np.float64]:
-    """4x4 transform from a translation and URDF roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll))."""
-    r, p, y = (float(v) for v in rpy)
-    cr, sr, cp, sp_, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    T = np.eye(4)
-    T[:3, :3] = [[cy * cp, cy * sp_ * sr - sy * cr, cy * sp_ * cr + sy * sr],
-                 [sy * cp, sy * sp_ * sr + cy * cr, sy * sp_ * cr - cy * sr],
-                 [-sp_, cp * sr, cp * cr]]
-    T[:3, 3] = [float(v) for v in xyz]
-    return T
 
 
 @dataclass
@@ -71,7 +60,7 @@ def _robot(scn: Scenario) -> Robot:
 
 def _object(scn: Scenario) -> tuple[Mesh, Features]:
     o = scn.object
-    if _is_path(o.mesh):
+    if is_file_path(o.mesh):
         mesh = Mesh.load(o.mesh)
         features = None
     else:
@@ -94,7 +83,7 @@ def _environment(scn: Scenario) -> Environment:
     table = None
     if t.enabled:
         table = Box([t.center[0], t.center[1], t.height - t.thickness / 2], [t.size[0], t.size[1], t.thickness])
-    obstacles = [Box(o.center, o.size, pose_matrix([0, 0, 0], o.rpy)[:3, :3]) for o in scn.environment.obstacles]
+    obstacles = [Box(o.center, o.size, rpy_rotation(o.rpy)) for o in scn.environment.obstacles]
     return Environment(table_box=table, obstacles=obstacles)
 
 
@@ -142,19 +131,19 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
 def check_reachable(problem: _core.PlanningProblem, ctx: PlanningContext, step: float = PREFLIGHT_STEP,
                     threads: int = 0) -> dict[str, Any]:
     """Fail early when the scenario cannot have a feasible plan: decodes a ``step``-degree grid of the
-    viewing sphere from home (no repair) and raises :class:`ScenarioError` when no grid viewpoint is
+    viewing sphere from home (no repair) and raises :class:`InfeasibleScenario` when no grid viewpoint is
     valid, or when some feature is seen from none of them. Returns the survey."""
     survey = problem.survey(step, threads)
     source = ctx.scenario.source
     if survey["valid"] == 0:
-        raise ScenarioError(f"{source}: no viewpoint on the viewing sphere is reachable, collision-free and sees a "
+        raise InfeasibleScenario(f"{source}: no viewpoint on the viewing sphere is reachable, collision-free and sees a "
                             f"feature (checked on a {step:g}-degree grid of {survey['viewpoints']} viewpoints)")
     unseen = np.flatnonzero(np.asarray(survey["seen_from"]) == 0)
     if len(unseen):
         j = int(unseen[0])
         x, y, z = np.asarray(ctx.features.points)[j]
         more = f" (and {len(unseen) - 1} more)" if len(unseen) > 1 else ""
-        raise ScenarioError(f"{source}: feature {j} ({x:.4g}, {y:.4g}, {z:.4g}) is seen from no viewpoint of the sphere "
+        raise InfeasibleScenario(f"{source}: feature {j} ({x:.4g}, {y:.4g}, {z:.4g}) is seen from no viewpoint of the sphere "
                             f"(checked on a {step:g}-degree grid){more}")
     return dict(survey)
 
@@ -229,14 +218,6 @@ def _feasible(F: NDArray[np.float64], violations: NDArray[np.float64], scn: Scen
     return np.asarray(violations) == 0
 
 
-def _normalised_hypervolume(F: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
-    if len(F) == 0:
-        return 0.0
-    G = (F - lo) / np.where(hi > lo, hi - lo, 1.0)
-    G = G[np.all(G < 1.1, axis=1)]
-    return hypervolume(G, [1.1, 1.1]) if len(G) else 0.0
-
-
 def plan(
     scenario: Scenario | None = None,
     seed: int | None = None,
@@ -254,6 +235,9 @@ def plan(
     ``seed``, ``generations`` and ``population`` override the scenario's ``[nsga2]`` values.
     ``callback(generation, evaluations, feasible_fraction, front_F)`` runs after every generation;
     a truthy return stops the run. The result is the same for any ``threads``.
+
+    Raises :class:`InfeasibleScenario` when the scenario has no feasible plan: before the run when the
+    pre-flight survey (:func:`check_reachable`) refuses it, after it when no plan meets data sufficiency.
     """
     scn = scenario if scenario is not None else Scenario.default()
     overrides = {k: v for k, v in (("seed", seed), ("generations", generations), ("population", population))
@@ -289,6 +273,11 @@ def plan(
     _, first = np.unique(run.F[front], axis=0, return_index=True)
     front = front[np.sort(first)]
     front = front[np.lexsort((run.F[front, 1], run.F[front, 0]))]
+    if len(front) == 0:
+        raise InfeasibleScenario(
+            f"{scn.source}: no plan meets data sufficiency (every feature seen by network.min_views = "
+            f"{scn.network.min_views} cameras) after {g.generations} generations; check the viewing sphere, "
+            "the obstacles and the features")
     chosen = [details[i] for i in front]
 
     dof = ctx.robot.dof
@@ -311,7 +300,7 @@ def plan(
     history = []
     for h in run.history:
         ok = _feasible(h.F, h.violations, scn)
-        hv = _normalised_hypervolume(h.F[ok], lo, hi)
+        hv = normalised_hypervolume(h.F[ok], lo, hi)
         history.append({"generation": h.generation, "evaluations": h.evaluations,
                         "feasible_fraction": float(ok.mean()), "hypervolume": hv})
 

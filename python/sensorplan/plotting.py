@@ -5,7 +5,7 @@
                  sight to the features each camera sees, the robot at the first view
     convergence  hypervolume and feasible fraction of the population per generation
 
-Every function takes a :class:`sensorplan.results.RunData` and returns a matplotlib Figure;
+Every function takes a :class:`sensorplan.run_data.RunData` and returns a matplotlib Figure;
 :func:`render_all` writes each as PNG and SVG. matplotlib is imported inside the functions (Agg
 backend), so importing sensorplan never needs a display.
 """
@@ -18,12 +18,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .results import FIGURES, LABELS, Geometry, RunData
+from .run_data import FIGURES, LABELS, Geometry, RunData
+from .transforms import rpy_rotation
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["plot_convergence", "plot_front", "plot_networks", "render_all"]
+__all__ = ["camera_frustum", "plot_convergence", "plot_front", "plot_networks", "render_all"]
 
 ACCURACY_NAMES = {"max_diagonal": "largest covariance diagonal element", "trace": "largest covariance trace",
                   "max_eigenvalue": "largest covariance eigenvalue"}
@@ -96,7 +97,7 @@ def plot_convergence(data: RunData) -> Figure:
     return fig
 
 
-def _frustum(pose: NDArray[np.float64], K: dict[str, float], depth: float) -> NDArray[np.float64]:
+def camera_frustum(pose: NDArray[np.float64], K: dict[str, float], depth: float) -> NDArray[np.float64]:
     """The camera centre and the four image corners at ``depth`` along the optical axis (world)."""
     w, h = K["width"], K["height"]
     corners = np.array([[(u - K["cx"]) / K["fx"], (v - K["cy"]) / K["fy"], 1.0]
@@ -105,7 +106,7 @@ def _frustum(pose: NDArray[np.float64], K: dict[str, float], depth: float) -> ND
 
 
 def _sphere_grid(geo: Geometry, scenario: dict[str, Any]) -> tuple[NDArray[np.float64], ...]:
-    from . import viewing_sphere_point
+    from ._core import viewing_sphere_point
 
     s = scenario["sphere"]
     az = np.linspace(s["azimuth"][0], s["azimuth"][1], 25)
@@ -121,12 +122,6 @@ def _draw_box(ax: Any, center: Any, size: Any, rotation: NDArray[np.float64], **
     corners = (signs * np.asarray(size) / 2) @ rotation.T + np.asarray(center)
     faces = [[0, 1, 3, 2], [4, 5, 7, 6], [0, 1, 5, 4], [2, 3, 7, 6], [0, 2, 6, 4], [1, 3, 7, 5]]
     ax.add_collection3d(Poly3DCollection([corners[f] for f in faces], **style))
-
-
-def _rotation(rpy: Any) -> NDArray[np.float64]:
-    from .planner import pose_matrix
-
-    return pose_matrix([0, 0, 0], rpy)[:3, :3]
 
 
 def _shaded(V: NDArray[np.float64], T: NDArray[np.int64]) -> NDArray[np.float64]:
@@ -152,7 +147,7 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
         _draw_box(ax, [*t["center"], t["height"] - t["thickness"] / 2], [*t["size"], t["thickness"]], np.eye(3),
                   facecolor="tan", edgecolor="none", alpha=0.25)
     for o in geo.obstacles:
-        _draw_box(ax, o["center"], o["size"], _rotation(o["rpy"]), facecolor="tab:brown", edgecolor="k", alpha=0.3)
+        _draw_box(ax, o["center"], o["size"], rpy_rotation(o["rpy"]), facecolor="tab:brown", edgecolor="k", alpha=0.3)
     features = geo.feature_points
     ax.scatter(*features.T, s=4, color="black", depthshade=False)
     depth = 0.25 * geo.sphere_radius
@@ -161,7 +156,7 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
     frustum_edges, sight_lines = [], []
     for step, b in enumerate(data.order[i]):
         pose = data.camera_poses[i, b]
-        P = _frustum(pose, geo.intrinsics, depth)
+        P = camera_frustum(pose, geo.intrinsics, depth)
         frustum_edges += [(P[0], P[c]) for c in range(1, 5)]
         frustum_edges += [(P[c], P[c % 4 + 1]) for c in range(1, 5)]
         sight_lines += [(P[0], p) for p in features[geo.visible[i, b]]]

@@ -16,23 +16,18 @@ from sensorplan import cli
 
 BROKEN = Path(__file__).parent / "data" / "broken_scenarios"
 
-SMALL = 'name = "small"\n\n[nsga2]\npopulation = 12\ngenerations = 5\n'
-
-
 @pytest.fixture(scope="module")
-def small_scenario(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    path = tmp_path_factory.mktemp("scenario") / "small.toml"
-    path.write_text(SMALL)
-    return path
-
-
-@pytest.fixture(scope="module")
-def small_run(small_scenario: Path, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
-    """One `sensorplan run` of the small scenario on one thread, with its printed output."""
+def small_run(small_scenario: Path, small_plan: sp.PlanResult,
+              tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    """One `sensorplan run` of the small scenario on one thread, with its printed output: the front of
+    the shared small plan (so, plans)."""
     out = tmp_path_factory.mktemp("run") / "out"
     proc = subprocess.run([sys.executable, "-m", "sensorplan", "run", str(small_scenario), "-o", str(out),
                            "--threads", "1"], capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stderr
+    with open(out / "front.csv", newline="") as f:
+        front = [[float(row["f1_m2"]), float(row["f2_rad"])] for row in csv.DictReader(f)]
+    assert front == small_plan.F.tolist()
     return out, proc.stdout
 
 
@@ -232,6 +227,18 @@ def test_broken_scenario_gives_one_line_and_status_2(name: str, tmp_path: Path,
     assert not (tmp_path / "out").exists(), "a failed run leaves no output"
 
 
+def test_a_scenario_without_a_feasible_plan_gives_one_line_and_status_2(tmp_path: Path,
+                                                                        capsys: pytest.CaptureFixture[str]) -> None:
+    # Valid, and the pre-flight survey lets it through, but no plan of 4 puts every feature in all 4 cameras.
+    path = tmp_path / "demanding.toml"
+    path.write_text('name = "demanding"\n\n[network]\nmin_views = 4\n\n[nsga2]\npopulation = 4\ngenerations = 1\n')
+    assert cli.main(["run", str(path), "-o", str(tmp_path / "out"), "--threads", "1"]) == 2
+    line = _error_line(capsys)
+    assert line.startswith(f"sensorplan: error: {path}: no plan meets data sufficiency")
+    assert "check the viewing sphere, the obstacles and the features" in line
+    assert not (tmp_path / "out").exists(), "a failed run leaves no output"
+
+
 def test_missing_scenario_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     missing = tmp_path / "no_such_scenario.toml"
     assert cli.main(["run", str(missing)]) == 2
@@ -311,7 +318,7 @@ def test_resume_refuses_a_checkpoint_of_another_scenario(tmp_path: Path, small_s
                          "--checkpoint-every", "1"], capture_output=True, text=True)
     assert ok.returncode == 0, ok.stderr
     other = tmp_path / "other.toml"
-    other.write_text(SMALL + "\n[network]\ncameras = 3\n")
+    other.write_text(small_scenario.read_text() + "\n[network]\ncameras = 3\n")
     proc = subprocess.run([sys.executable, "-m", "sensorplan", "run", str(other), "-o", str(out), "--resume"],
                           capture_output=True, text=True)
     assert proc.returncode == 2

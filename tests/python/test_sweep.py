@@ -16,6 +16,7 @@ import pytest
 import sensorplan as sp
 from distributed import LocalCluster
 from sensorplan import cli
+from sensorplan.progress import SweepProgress
 from sensorplan.sweep import (
     PERCENTILES,
     Sweep,
@@ -265,14 +266,14 @@ def test_a_run_of_another_scenario_in_the_directory_is_redone(swept, tmp_path: P
 
 # -- a failing run --------------------------------------------------------------------------------------
 def test_a_failing_run_is_reported_and_the_others_complete(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    # On a 3 m sphere no viewpoint is reachable: the planner's preflight raises ScenarioError.
+    # On a 3 m sphere no viewpoint is reachable: the planner's preflight raises InfeasibleScenario.
     path = _sweep_file(tmp_path, '"network.cameras" = [4]\n"sphere.radius" = [0.45, 3.0]', "[run]\nfigures = false\n")
     sweep = Sweep.load(path)
     good, bad = (r.name for r in sweep.runs())
     out = tmp_path / "out"
     result = run_sweep(sweep, out, workers=2)
     assert result.done == [good] and list(result.failed) == [bad]
-    assert result.failed[bad].startswith("ScenarioError: ")
+    assert result.failed[bad].startswith("InfeasibleScenario: ")
     assert "no viewpoint on the viewing sphere" in result.failed[bad]
     failures = json.loads((out / "failures.json").read_text())
     assert [f["name"] for f in failures] == [bad] and failures[0]["error"] == result.failed[bad]
@@ -320,7 +321,7 @@ def test_a_bad_sweep_file_exits_2_with_one_line(tmp_path: Path, body: str, capsy
 
 def test_an_unreachable_scheduler_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                           monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(sp.sweep, "CONNECT_TIMEOUT", 0.5)
+    monkeypatch.setattr(sp.sweep.execution, "CONNECT_TIMEOUT", 0.5)
     path = _sweep_file(tmp_path, '"nsga2.seed" = [1]')
     assert cli.main(["sweep", str(path), "-o", str(tmp_path / "out"), "--scheduler", "tcp://127.0.0.1:9"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -414,7 +415,7 @@ def test_progress_on_a_terminal_is_a_bar_and_otherwise_lines() -> None:
 
     for terminal in (True, False):
         out = io.StringIO()
-        with cli.SweepProgress(3, terminal, out) as progress:
+        with SweepProgress(3, terminal, out) as progress:
             progress("a=1", "skipped", 1, 0, 3, "done before")
             progress("a=2", "failed", 2, 1, 3, "ScenarioError: boom")
             progress("a=3", "done", 3, 1, 3, "5 plans, 1.0 s")
