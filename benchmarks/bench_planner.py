@@ -64,7 +64,7 @@ def run_pymoo() -> tuple[float, int, int]:
             super().__init__(n_var=planning.n_var, n_obj=2, n_ieq_constr=1,
                              xl=np.asarray(planning.lower), xu=np.asarray(planning.upper))
 
-        def _evaluate(self, X, out, *args, **kwargs):  # noqa: ANN001, ANN202
+        def _evaluate(self, X, out, *args, **kwargs):
             F, V = planning.evaluate(np.ascontiguousarray(X), threads=0)
             out["F"], out["G"] = F, V[:, None]  # G <= 0 feasible: the total missing views
 
@@ -103,7 +103,8 @@ def main() -> None:
     print("| run | threads | wall [s] | evaluations | evaluations/s (engine) | front |")
     print("|---|---:|---:|---:|---:|---:|")
     for threads, r in rows.items():
-        print(f"| sp.plan | {threads} | {r['wall']:.2f} | {r['evaluations']:.0f} | {r['rate']:,.0f} | {r['front']:.0f} |")
+        print(f"| sp.plan | {threads} | {r['wall']:.2f} | {r['evaluations']:.0f} | {r['rate']:,.0f} | "
+              f"{r['front']:.0f} |")
     print(f"| pymoo NSGA-II + C++ evaluation | {threads_all} | {pymoo_wall:.2f} | {pymoo_evaluations} | "
           f"| {pymoo_front} |")
     print()

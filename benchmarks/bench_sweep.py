@@ -41,7 +41,8 @@ def serial(sweep: Sweep, outdir: Path, figures: bool) -> float:
 def on_dask(sweep: Sweep, outdir: Path, workers: int, figures: bool) -> float:
     t = time.perf_counter()
     result = run_sweep(sweep, outdir, workers=workers, threads=1, figures=figures)
-    assert len(result.done) == len(sweep) and not result.failed, result.failed
+    assert not result.failed, result.failed
+    assert len(result.done) == len(sweep)
     return time.perf_counter() - t
 
 

@@ -7,8 +7,7 @@ sensing plans.
 
 from __future__ import annotations
 
-from . import _core, problems
-from . import sweep
+from . import _core, problems, sweep
 from ._core import (
     Camera,
     Intrinsics,

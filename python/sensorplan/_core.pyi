@@ -1,7 +1,4 @@
 # Hand-written stubs of the C++ extension. Public API lives in the sensorplan package.
-__version__: str
-with_openmp: bool
-
 import os
 from collections.abc import Callable, Sequence
 from typing import Any, Literal, overload
@@ -9,6 +6,9 @@ from typing import Any, Literal, overload
 import numpy as np
 import numpy.typing as npt
 from numpy.typing import ArrayLike, NDArray
+
+__version__: str
+with_openmp: bool
 
 # --- kinematics, motion (bind_kinematics.cpp, bind_motion.cpp) ---
 
@@ -46,7 +46,9 @@ class _Robot:
     def n_collision_shapes(self) -> int: ...
     def fk(self, q: NDArray[np.float64]) -> NDArray[np.float64]: ...
     def link_frames(self, q: NDArray[np.float64]) -> list[NDArray[np.float64]]: ...
-    def ik(self, pose: NDArray[np.float64], seed: NDArray[np.float64], free_roll: bool = True) -> NDArray[np.float64] | None: ...
+    def ik(
+        self, pose: NDArray[np.float64], seed: NDArray[np.float64], free_roll: bool = True
+    ) -> NDArray[np.float64] | None: ...
     def within_limits(self, q: NDArray[np.float64]) -> bool: ...
 
 def motion_cost(robot: _Robot, joints: NDArray[np.float64], metric: str = "joint", order: str = "genome",
@@ -279,7 +281,9 @@ class Scene:
     def position_blocked(self, points: npt.ArrayLike) -> npt.NDArray[np.bool_]: ...
 
 class _RobotCollision:
-    def __init__(self, robot: _Robot, scene: Scene, base_pose: npt.ArrayLike, table_contact_links: list[int]) -> None: ...
+    def __init__(
+        self, robot: _Robot, scene: Scene, base_pose: npt.ArrayLike, table_contact_links: list[int]
+    ) -> None: ...
     @property
     def num_shapes(self) -> int: ...
     def in_collision(self, q: npt.ArrayLike) -> bool: ...

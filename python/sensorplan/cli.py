@@ -239,7 +239,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                            progress=progress, figures=False if args.no_run_figures else None)
     print(f"\n{len(result.done)} runs planned, {len(result.skipped)} done before, {len(result.failed)} failed")
     for law in result.analysis.cameras_law if result.analysis else []:
-        pairs = ", ".join(f"n={n}: {f1:.3g} (c/n {law['c'] / n:.3g})" for n, f1 in zip(law["cameras"], law["best_f1"]))
+        pairs = ", ".join(f"n={n}: {f1:.3g} (c/n {law['c'] / n:.3g})"
+                          for n, f1 in zip(law["cameras"], law["best_f1"], strict=True))
         print(f"best f1 per number of cameras ({law['label']}): {pairs}; log-log slope {law['slope']:.2f}")
     print(f"files in {outdir}/: " + ", ".join(sorted(result.files)))
     for name, message in result.failed.items():

@@ -102,7 +102,8 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
     """The C++ planning problem of a scenario, and what it was built from."""
     robot = _robot(scn)
     if len(scn.robot.home) != robot.dof:
-        raise ScenarioError(f"{scn.source}: robot.home: {len(scn.robot.home)} values for a robot with {robot.dof} joints")
+        raise ScenarioError(f"{scn.source}: robot.home: {len(scn.robot.home)} values for a robot with "
+                            f"{robot.dof} joints")
     home = np.asarray(scn.robot.home, dtype=float)
     if not robot.within_limits(home):
         raise ScenarioError(f"{scn.source}: robot.home: outside the joint limits of {robot}")
@@ -154,8 +155,8 @@ def check_reachable(problem: _core.PlanningProblem, ctx: PlanningContext, step: 
         j = int(unseen[0])
         x, y, z = np.asarray(ctx.features.points)[j]
         more = f" (and {len(unseen) - 1} more)" if len(unseen) > 1 else ""
-        raise ScenarioError(f"{source}: feature {j} ({x:.4g}, {y:.4g}, {z:.4g}) is seen from no viewpoint of the sphere "
-                            f"(checked on a {step:g}-degree grid){more}")
+        raise ScenarioError(f"{source}: feature {j} ({x:.4g}, {y:.4g}, {z:.4g}) is seen from no viewpoint of the "
+                            f"sphere (checked on a {step:g}-degree grid){more}")
     return dict(survey)
 
 

@@ -42,7 +42,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
-    from .planner import PlanResult, PlanningContext
+    from .planner import PlanningContext, PlanResult
 
 __all__ = ["CHECKPOINT_NAME", "FIGURES", "FORMAT", "LABELS", "RunData", "read_results", "write_results"]
 
@@ -136,9 +136,8 @@ class RunData:
     # -- plans.json ------------------------------------------------------------------------------
     def to_json(self) -> dict[str, Any]:
         n = self.viewpoints.shape[1] if self.viewpoints.ndim == 3 else 0
-        plans = []
-        for a in range(len(self.F)):
-            plans.append({
+        plans = [
+            {
                 "index": a,
                 "label": self.labels.get(a, ""),
                 "f1": float(self.F[a, 0]),
@@ -150,7 +149,9 @@ class RunData:
                                 "camera_pose": _plain(self.camera_poses[a, b])} for b in range(n)],
                 "view_counts": _plain(self.view_counts[a]),
                 "covariances": _plain(self.covariances[a]),
-            })
+            }
+            for a in range(len(self.F))
+        ]
         return {
             "format": FORMAT,
             "version": self.version,

@@ -31,7 +31,8 @@ def test_projection_matches_hand_computation(camera):
     pc = (points - t) @ r  # R^T (p - t), row by row
     expected = np.column_stack([700 * pc[:, 0] / pc[:, 2] + 310, 650 * pc[:, 1] / pc[:, 2] + 250])
     in_front = pc[:, 2] > 0
-    assert in_front.any() and not in_front.all()
+    assert in_front.any()
+    assert not in_front.all()
     np.testing.assert_allclose(camera.project(points)[in_front], expected[in_front], rtol=1e-12)
     assert np.all(np.isnan(camera.project(points)[~in_front]))
     np.testing.assert_allclose(camera.depth(points), pc[:, 2], rtol=1e-12)
@@ -76,7 +77,7 @@ def test_in_image():
 
 
 @pytest.mark.parametrize(
-    "k, pose, match",
+    ("k", "pose", "match"),
     [
         (np.eye(2), np.eye(4), "K must have shape"),
         (np.array([[800.0, 1, 320], [0, 800, 240], [0, 0, 1]]), np.eye(4), "skew"),

@@ -72,12 +72,16 @@ def test_front_csv_and_plans_json_agree(small_run: tuple[Path, str]) -> None:
     for row, p in zip(rows, plans["plans"], strict=True):
         assert int(row["plan"]) == p["index"]
         assert row["label"] == labels.get(p["index"], "")
-        assert float(row["f1_m2"]) == p["f1"] and float(row["f2_rad"]) == p["f2"]
+        assert float(row["f1_m2"]) == p["f1"]
+        assert float(row["f2_rad"]) == p["f2"]
         genes = [float(row[f"gene_{ab}_{i + 1}_deg"]) for i in range(len(p["viewpoints"])) for ab in ("alpha", "beta")]
         assert genes == p["genes"]
-    assert plans["version"] == sp.__version__ and plans["seed"] == 1
-    assert plans["scenario"]["name"] == "small" and plans["scenario"]["nsga2"]["generations"] == 5
-    assert "seconds" not in plans["statistics"] and "seconds" in json.loads((out / "timings.json").read_text())
+    assert plans["version"] == sp.__version__
+    assert plans["seed"] == 1
+    assert plans["scenario"]["name"] == "small"
+    assert plans["scenario"]["nsga2"]["generations"] == 5
+    assert "seconds" not in plans["statistics"]
+    assert "seconds" in json.loads((out / "timings.json").read_text())
 
 
 def test_run_is_deterministic_across_thread_counts(small_scenario: Path, small_run: tuple[Path, str],
@@ -123,7 +127,9 @@ def test_resume_without_checkpoint_is_an_error(small_scenario: Path, tmp_path: P
                                                capsys: pytest.CaptureFixture[str]) -> None:
     assert cli.main(["run", str(small_scenario), "-o", str(tmp_path / "none"), "--resume"]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("sensorplan: error: ") and "checkpoint.bin" in err and "no checkpoint" in err
+    assert err.startswith("sensorplan: error: ")
+    assert "checkpoint.bin" in err
+    assert "no checkpoint" in err
 
 
 def test_plot_redraws_the_figures(small_run: tuple[Path, str], tmp_path: Path,
@@ -147,7 +153,8 @@ def test_validate_prints_the_resolved_scenario(small_scenario: Path, capsys: pyt
     assert cli.main(["validate", str(small_scenario)]) == 0
     resolved = json.loads(capsys.readouterr().out)
     default = sp.Scenario.default().to_dict()
-    assert resolved["nsga2"]["population"] == 12 and resolved["name"] == "small"
+    assert resolved["nsga2"]["population"] == 12
+    assert resolved["name"] == "small"
     assert {k: v for k, v in resolved.items() if k not in ("name", "nsga2")} == \
         {k: v for k, v in default.items() if k not in ("name", "nsga2")}
 
@@ -171,12 +178,14 @@ def test_every_command_has_help_with_an_example(command: str, capsys: pytest.Cap
         cli.main([command, "--help"])
     assert e.value.code == 0
     out = capsys.readouterr().out
-    assert "example:" in out and f"sensorplan {command}" in out.split("example:")[1]
+    assert "example:" in out
+    assert f"sensorplan {command}" in out.split("example:")[1]
 
 
 def test_python_dash_m_works() -> None:
     proc = subprocess.run([sys.executable, "-m", "sensorplan", "--help"], capture_output=True, text=True, check=False)
-    assert proc.returncode == 0 and "sensorplan run" in proc.stdout
+    assert proc.returncode == 0
+    assert "sensorplan run" in proc.stdout
 
 
 # -- broken scenarios ------------------------------------------------------------------------------
@@ -248,7 +257,9 @@ def test_validate_rejects_a_broken_scenario(capsys: pytest.CaptureFixture[str]) 
 def test_debug_shows_the_traceback() -> None:
     proc = subprocess.run([sys.executable, "-m", "sensorplan", "run", str(BROKEN / "radius_zero.toml"), "--debug"],
                           capture_output=True, text=True, check=False)
-    assert proc.returncode != 0 and "Traceback" in proc.stderr and "ScenarioError" in proc.stderr
+    assert proc.returncode != 0
+    assert "Traceback" in proc.stderr
+    assert "ScenarioError" in proc.stderr
 
 
 def test_bad_option_values_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
@@ -298,7 +309,8 @@ def test_sigkill_then_resume_matches_an_uninterrupted_run(tmp_path: Path, kill_a
         os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     assert was_running, "the run finished before it could be killed; make KILLABLE longer"
-    assert checkpoint.is_file() and not (killed / "plans.json").exists()  # nothing half-written
+    assert checkpoint.is_file()
+    assert not (killed / "plans.json").exists()
 
     resumed = subprocess.run(run + ["-o", str(killed), "--resume"], capture_output=True, text=True)
     assert resumed.returncode == 0, resumed.stderr
@@ -315,4 +327,5 @@ def test_resume_refuses_a_checkpoint_of_another_scenario(tmp_path: Path, small_s
     proc = subprocess.run([sys.executable, "-m", "sensorplan", "run", str(other), "-o", str(out), "--resume"],
                           capture_output=True, text=True)
     assert proc.returncode == 2
-    assert proc.stderr.startswith("sensorplan: error:") and "checkpoint" in proc.stderr
+    assert proc.stderr.startswith("sensorplan: error:")
+    assert "checkpoint" in proc.stderr

@@ -101,7 +101,8 @@ def scenario_dicts() -> st.SearchStrategy:
         d: dict = {}
         for section in draw(st.lists(st.sampled_from(sections + ["bogus"]), max_size=4, unique=True)):
             keys = list(defaults.get(section, {"x": 0}).keys()) + ["unknown_key"]
-            d[section] = {k: draw(scalar_values()) for k in draw(st.lists(st.sampled_from(keys), max_size=3, unique=True))}
+            chosen = draw(st.lists(st.sampled_from(keys), max_size=3, unique=True))
+            d[section] = {k: draw(scalar_values()) for k in chosen}
         return d
 
     return build()

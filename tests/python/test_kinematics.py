@@ -35,7 +35,7 @@ def dh_reference(spec, q):
     """Camera optical pose from the robot's published DH table (the JSON), independently of the URDF."""
     r, p, y = spec["base"]["rpy"]
     T = trans(*spec["base"]["xyz"]) @ rz(y) @ ry(p) @ rx(r)
-    for qi, row in zip(q, spec["joints"]):
+    for qi, row in zip(q, spec["joints"], strict=True):
         T = T @ rz(qi + row["theta_offset"]) @ trans(0, 0, row["d"]) @ trans(row["a"], 0, 0) @ rx(row["alpha"])
     T = T @ trans(*spec["flange"]["xyz"])
     # camera body: x forward along the flange z; optical frame: OpenCV axes, z along the flange z
@@ -94,7 +94,8 @@ def test_ik_round_trip_with_free_roll(name):
         cos_axis = np.clip(reached[:3, 2] @ goal[:3, 2], -1, 1)
         assert math.acos(cos_axis) <= 1e-6 + 1e-8  # acos loses precision near 1
         assert robot.within_limits(q)
-        assert np.all(q >= robot.lower - 1e-12) and np.all(q <= robot.upper + 1e-12)
+        assert np.all(q >= robot.lower - 1e-12)
+        assert np.all(q <= robot.upper + 1e-12)
     assert solved >= 0.995 * n
 
 
@@ -106,11 +107,11 @@ def test_ik_is_deterministic_and_unreachable_is_none():
 
 
 def test_missing_and_malformed_files(tmp_path):
-    with pytest.raises(FileNotFoundError, match="nope.urdf"):
+    with pytest.raises(FileNotFoundError, match=r"nope\.urdf"):
         sp.Robot.from_urdf(tmp_path / "nope.urdf")
     bad = tmp_path / "bad.urdf"
     bad.write_text("<robot name='x'><link name='a'>")
-    with pytest.raises(ValueError, match="bad.urdf"):
+    with pytest.raises(ValueError, match=r"bad\.urdf"):
         sp.Robot.from_urdf(bad)
     floating = tmp_path / "floating.urdf"
     floating.write_text("<robot name='x'><link name='a'/><link name='b'/><joint name='free' type='floating'>"

@@ -37,7 +37,8 @@ def test_constrained_tnk_reaches_its_front_all_feasible():
     assert np.all(result.violations == 0)
     front = problem.pareto_front(5000)
     nearest = np.min(np.linalg.norm(result.F[:, None, :] - front[None, :, :], axis=2), axis=1)
-    assert np.median(nearest) < 1e-3 and nearest.max() < 0.02
+    assert np.median(nearest) < 1e-3
+    assert nearest.max() < 0.02
     ref = [1.2, 1.2]
     assert sp.hypervolume(result.F, ref) >= 0.98 * sp.hypervolume(front, ref)
 
@@ -70,7 +71,8 @@ def test_periodic_variable_wraps_around():
     x = result.X[:, 0]
     assert np.all((x >= 0) & (x < 360))
     assert np.all((x >= 354.999) | (x <= 5.001))
-    assert np.any(x > 355) and np.any(x < 5)
+    assert np.any(x > 355)
+    assert np.any(x < 5)
 
 
 def _digest(result):
@@ -101,7 +103,9 @@ def test_callback_sees_every_generation_and_stops_at_five():
     seen = []
 
     def callback(generation, X, F, violations, evaluations):
-        assert X.shape == (20, 10) and F.shape == (20, 2) and violations.shape == (20,)
+        assert X.shape == (20, 10)
+        assert F.shape == (20, 2)
+        assert violations.shape == (20,)
         seen.append((generation, evaluations))
         return generation == 5
 
@@ -151,10 +155,12 @@ def test_resumed_run_ends_bit_identical(tmp_path):
         checkpoint_every=4,
         callback=lambda g, *_: g == 10,
     )
-    assert stopped.generations == 10 and path.exists()
+    assert stopped.generations == 10
+    assert path.exists()
     resumed = sp.nsga2(problem, generations=25, seed=5, record_history=True, checkpoint_path=path,
                        resume=True)
-    assert resumed.generations == 25 and resumed.evaluations == whole.evaluations
+    assert resumed.generations == 25
+    assert resumed.evaluations == whole.evaluations
     assert _digest(resumed) == _digest(whole)
     assert len(resumed.history) == 26
     np.testing.assert_array_equal(resumed.history[7].F, whole.history[7].F)
@@ -177,7 +183,7 @@ def test_checkpoint_of_another_run_is_refused(tmp_path):
 
 def test_front_is_the_feasible_non_dominated_subset_in_order():
     result = sp.nsga2(sp.problems.tnk(), pop_size=40, generations=3, seed=9)
-    X, F = result.front()
+    _X, F = result.front()
     mask = (result.violations == 0) & (sp.non_dominated_sort(result.F, result.violations) == 0)
     assert len(F) == mask.sum()
     assert np.all(np.diff(F[:, 0]) >= 0)
@@ -239,4 +245,5 @@ def test_sorting_and_crowding_against_brute_force():
     order = np.argsort(F[:, 0])
     gaps = (F[order[2:], 0] - F[order[:-2], 0]) / np.ptp(F[:, 0])
     np.testing.assert_allclose(d[order[1:-1]], gaps)
-    assert np.isinf(d[order[0]]) and np.isinf(d[order[-1]])
+    assert np.isinf(d[order[0]])
+    assert np.isinf(d[order[-1]])

@@ -40,7 +40,8 @@ def test_front_has_many_distinct_non_dominated_plans(default_run):
     # Brute force: no returned plan is weakly dominated by another.
     for i, j in itertools.permutations(range(len(F)), 2):
         assert not (np.all(F[j] <= F[i]) and np.any(F[j] < F[i])), (i, j)
-    assert np.all(np.diff(F[:, 0]) > 0) and np.all(np.diff(F[:, 1]) < 0)  # sorted by f1
+    assert np.all(np.diff(F[:, 0]) > 0)
+    assert np.all(np.diff(F[:, 1]) < 0)
 
 
 def test_both_objectives_span_an_order_of_magnitude(default_run):
@@ -87,8 +88,11 @@ def test_statistics_and_history(default_run):
 
 def test_pick_takes_the_extremes_and_plans_between(default_run):
     chosen = default_run.pick(6)
-    assert len(chosen) == 6 and len(set(chosen)) == 6 and chosen == sorted(chosen)
-    assert chosen[0] == 0 and chosen[-1] == len(default_run) - 1
+    assert len(chosen) == 6
+    assert len(set(chosen)) == 6
+    assert chosen == sorted(chosen)
+    assert chosen[0] == 0
+    assert chosen[-1] == len(default_run) - 1
 
 
 # ---------------------------------------------------------------------- independent re-checks
@@ -127,8 +131,8 @@ def test_f1_recomputed_from_point_covariance(default_run):
         cameras = [sp.Camera(ctx.settings.intrinsics, pose) for pose in default_run.camera_poses[k]]
         visible, _ = ctx.scene.visibility(cameras)
         worst = 0.0
-        for j, (p, n) in enumerate(zip(points, normals)):
-            seeing = [c for c, v in zip(cameras, visible[:, j]) if v]
+        for j, (p, n) in enumerate(zip(points, normals, strict=True)):
+            seeing = [c for c, v in zip(cameras, visible[:, j], strict=True) if v]
             for c in seeing:
                 assert sp.incidence_angle(c.position, p, n) <= max_incidence
             cov = sp.point_covariance(seeing, p, n)
@@ -161,7 +165,8 @@ def test_repair_is_deterministic():
                    if problem.decode_viewpoint(a, b)["repaired"])
     r1 = problem.decode_viewpoint(*invalid)
     r2 = again.decode_viewpoint(*invalid)
-    assert r1["valid"] and (r1["alpha"], r1["beta"]) != invalid
+    assert r1["valid"]
+    assert (r1["alpha"], r1["beta"]) != invalid
     assert (r1["alpha"], r1["beta"]) == (r2["alpha"], r2["beta"])
     np.testing.assert_array_equal(r1["joints"], r2["joints"])
 
@@ -204,6 +209,9 @@ def test_a_run_without_a_feasible_plan_returns_an_empty_front():
     # Every feature in all four cameras, from four random plans, one generation: none meets it.
     scn = sp.Scenario.default().with_overrides(network={"min_views": 4}, nsga2={"population": 4, "generations": 1})
     r = sp.plan(scn)
-    assert len(r) == 0 and repr(r) == "PlanResult(no feasible plan)"
-    assert r.F.shape == (0, 2) and r.order.shape == (0, 4) and r.joints.shape == (0, 4, 6)
+    assert len(r) == 0
+    assert repr(r) == "PlanResult(no feasible plan)"
+    assert r.F.shape == (0, 2)
+    assert r.order.shape == (0, 4)
+    assert r.joints.shape == (0, 4, 6)
     assert r.view_counts.shape == (0, len(r.context.features))

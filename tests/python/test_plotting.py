@@ -31,7 +31,9 @@ def rendered(data: RunData, tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def _png_size(path: Path) -> tuple[int, int]:
     raw = path.read_bytes()
-    assert raw[:8] == b"\x89PNG\r\n\x1a\n" and raw[12:16] == b"IHDR" and raw[-8:-4] == b"IEND"
+    assert raw[:8] == b"\x89PNG\r\n\x1a\n"
+    assert raw[12:16] == b"IHDR"
+    assert raw[-8:-4] == b"IEND"
     width, height = struct.unpack(">II", raw[16:24])
     return width, height
 
@@ -57,7 +59,8 @@ def test_front_has_units_log_f1_and_labels(data: RunData) -> None:
     fig = plotting.plot_front(data)
     ax = fig.axes[0]
     assert ax.get_xscale() == "log"
-    assert "[m$^2$]" in ax.get_xlabel() and "log scale" in ax.get_xlabel()
+    assert "[m$^2$]" in ax.get_xlabel()
+    assert "log scale" in ax.get_xlabel()
     assert "[rad]" in ax.get_ylabel()
     labels = {t.get_text(): t.xy for t in ax.texts}
     assert sorted(labels) == list("ABCDEF"[:len(data.chosen)])
@@ -93,7 +96,8 @@ def test_frustum_corners_project_to_the_image_corners() -> None:
     for corner, (u, v) in zip(P[1:], ((0, 0), (640, 0), (640, 480), (0, 480)), strict=True):
         c = R.T @ (corner - t)  # in the camera frame
         assert c[2] == pytest.approx(0.1)
-        assert 800 * c[0] / c[2] + 320 == pytest.approx(u) and 700 * c[1] / c[2] + 240 == pytest.approx(v)
+        assert 800 * c[0] / c[2] + 320 == pytest.approx(u)
+        assert 700 * c[1] / c[2] + 240 == pytest.approx(v)
 
 
 def test_convergence_plots_the_history(data: RunData) -> None:

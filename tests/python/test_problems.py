@@ -38,7 +38,9 @@ def test_fronts_have_the_published_shape():
 def test_problem_shapes_and_bounds():
     zdt4 = sp.problems.zdt4()
     assert (zdt4.n_var, zdt4.n_obj) == (10, 2)
-    assert zdt4.lower[0] == 0 and zdt4.lower[1] == -5 and zdt4.upper[1] == 5
+    assert zdt4.lower[0] == 0
+    assert zdt4.lower[1] == -5
+    assert zdt4.upper[1] == 5
     dtlz2 = sp.problems.dtlz2()
     assert (dtlz2.n_var, dtlz2.n_obj) == (12, 3)
     assert sp.problems.dtlz1(n_obj=5).n_var == 9
@@ -62,9 +64,9 @@ def test_dtlz_hypervolume_of_the_front_matches_the_analytic_volume():
 
 
 def test_bad_problem_definitions_raise():
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="n_var >= 2"):
         sp.problems.zdt1(n_var=1)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="n_var >= n_obj"):
         sp.problems.dtlz1(n_obj=3, n_var=2)
     with pytest.raises(ValueError, match="columns"):
         sp.problems.zdt1().evaluate(np.zeros((3, 4)))

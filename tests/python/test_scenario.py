@@ -16,7 +16,8 @@ def test_default_is_the_papers_experiment():
     assert (s.nsga2.crossover_prob, s.nsga2.crossover_eta) == (0.8, 2.0)
     assert (s.nsga2.mutation_prob, s.nsga2.mutation_eta) == (0.012, 2.0)
     assert s.robot.model == "puma560"
-    assert s.network.min_views == 2 and s.network.cameras == 4
+    assert s.network.min_views == 2
+    assert s.network.cameras == 4
     assert s.constraints.penalty == 2.0
 
 
@@ -25,7 +26,8 @@ def test_a_file_overrides_only_what_it_states(tmp_path):
     f.write_text('name = "mine"\n[network]\ncameras = 6\n[nsga2]\nseed = 7\n')
     s = Scenario.load(f)
     assert (s.name, s.network.cameras, s.nsga2.seed) == ("mine", 6, 7)
-    assert s.network.min_views == 2 and s.nsga2.population == 100
+    assert s.network.min_views == 2
+    assert s.nsga2.population == 100
 
 
 def test_paths_are_relative_to_the_file(tmp_path):
@@ -75,7 +77,7 @@ BAD = [
 ]
 
 
-@pytest.mark.parametrize("text, expected", BAD)
+@pytest.mark.parametrize(("text", "expected"), BAD)
 def test_bad_scenarios_name_file_key_and_reason(tmp_path, text, expected):
     f = tmp_path / "bad.toml"
     f.write_text(text)
@@ -86,14 +88,14 @@ def test_bad_scenarios_name_file_key_and_reason(tmp_path, text, expected):
 
 
 def test_missing_scenario_file(tmp_path):
-    with pytest.raises(FileNotFoundError, match="nope.toml"):
+    with pytest.raises(FileNotFoundError, match=r"nope\.toml"):
         Scenario.load(tmp_path / "nope.toml")
 
 
 def test_overrides_are_validated():
     s = Scenario.default().with_overrides(nsga2={"generations": 5})
     assert s.nsga2.generations == 5
-    with pytest.raises(ScenarioError, match="nsga2.generations"):
+    with pytest.raises(ScenarioError, match=r"nsga2\.generations"):
         Scenario.default().with_overrides(nsga2={"generations": 0})
     assert isinstance(ScenarioError("x"), ValueError)
     assert sp.Robot.bundled(s.robot.model).dof == len(s.robot.home)

@@ -41,7 +41,7 @@ def look_at(eye, target):
 
 def sphere_poses(azimuths, elevations, radius):
     eyes = [CENTER + radius * np.array([np.cos(b) * np.cos(a), np.cos(b) * np.sin(a), np.sin(b)])
-            for a, b in zip(np.radians(azimuths), np.radians(elevations))]
+            for a, b in zip(np.radians(azimuths), np.radians(elevations), strict=True)]
     return np.array([look_at(e, CENTER) for e in eyes])
 
 
@@ -53,7 +53,7 @@ def segments_cross(origins, ends, triangles):
         return np.einsum("...i,...i->...", np.cross(x - w, y - w), z - w)
 
     out = np.zeros(len(origins), bool)
-    for i, (p, q) in enumerate(zip(origins, ends)):
+    for i, (p, q) in enumerate(zip(origins, ends, strict=True)):
         vp, vq = vol(a, b, c, p), vol(a, b, c, q)
         straddle = (vp * vq <= 0) & ~((vp == 0) & (vq == 0))
         s1, s2, s3 = vol(p, q, a, b), vol(p, q, b, c), vol(p, q, c, a)
@@ -116,18 +116,19 @@ def test_mesh_rejects_wrong_shapes():
 
 
 def test_mesh_load_errors_name_the_file(tmp_path: Path):
-    with pytest.raises(FileNotFoundError, match="nothere.stl"):
+    with pytest.raises(FileNotFoundError, match=r"nothere\.stl"):
         sp.Mesh.load(tmp_path / "nothere.stl")
     garbage = tmp_path / "garbage.ply"
     garbage.write_text("not a mesh\n")
-    with pytest.raises(ValueError, match="garbage.ply"):
+    with pytest.raises(ValueError, match=r"garbage\.ply"):
         sp.Mesh.load(garbage)
 
 
 def test_mesh_load_obj_with_scale(tmp_path: Path):
     v, f = box([0, 0, 0], [1, 1, 1])
     path = tmp_path / "cube.obj"
-    path.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in v) + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in f))
+    path.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in v)
+                    + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in f))
     mesh = sp.Mesh.load(path, scale=[0.1, 0.2, 0.3])
     assert mesh.num_triangles == 12
     np.testing.assert_allclose(mesh.bounds, [[0, 0, 0], [0.1, 0.2, 0.3]])
@@ -142,7 +143,8 @@ def test_occluded_matches_a_numpy_segment_triangle_test(bracket):
     targets = centre + half * rng.uniform(-1, 1, (600, 3))
     expected = segments_cross(origins, shortened(origins, targets), mesh.vertices[mesh.faces])
     got = mesh.occluded(origins, targets)
-    assert got.dtype == bool and got.shape == (600,)
+    assert got.dtype == bool
+    assert got.shape == (600,)
     assert 100 < expected.sum() < 500  # both outcomes represented
     # No false negatives; a false positive only for a grazing segment (rare at random).
     assert not np.any(expected & ~got)
@@ -187,7 +189,7 @@ def test_features_from_arrays_normalise_and_reject_zero_normals(tmp_path: Path):
         sp.Features(np.zeros((1, 3)), np.zeros((1, 3)))
     bad = tmp_path / "f.csv"
     bad.write_text("x,y,z,nx,ny,nz\n0,0,0,0,0,0\n")
-    with pytest.raises(ValueError, match="f.csv"):
+    with pytest.raises(ValueError, match=r"f\.csv"):
         sp.Features.load(bad)
     with pytest.raises(FileNotFoundError):
         sp.Features.load(tmp_path / "missing.csv")
@@ -210,7 +212,9 @@ def test_environment_table_and_obstacles():
     env = sp.Environment(table_height=0.0, obstacles=[wall])
     np.testing.assert_array_equal(env.contains([[0, 0, -0.1], [0, 0, 1], [1, 0, 1]]), [True, True, False])
     np.testing.assert_array_equal(env.occluded([[-1, 0, 1], [-1, 0, 2.5]], [[1, 0, 1], [1, 0, 2.5]]), [True, False])
-    assert env.table_height == 0.0 and env.table_box is None and len(env.obstacles) == 1
+    assert env.table_height == 0.0
+    assert env.table_box is None
+    assert len(env.obstacles) == 1
     with pytest.raises(ValueError, match="not both"):
         sp.Environment(table_height=0.0, table_box=wall)
     with pytest.raises(ValueError, match="sizes > 0"):
@@ -238,7 +242,8 @@ def test_visibility_hand_built_cases():
     assert visible.shape == incidence.shape == (3, 3)
     # Camera 0: visible; hidden by the wall; back-facing.
     np.testing.assert_array_equal(visible[0], [True, False, False])
-    np.testing.assert_allclose(incidence[0, [0, 2]], [np.degrees(np.arctan2(0.5, 0.25)), 180 - np.degrees(np.arctan2(0.25, 0.5))])
+    np.testing.assert_allclose(incidence[0, [0, 2]],
+                               [np.degrees(np.arctan2(0.5, 0.25)), 180 - np.degrees(np.arctan2(0.25, 0.5))])
     assert not visible[1].any()  # everything behind the camera
     assert incidence[2, 0] == pytest.approx(85.0)  # grazing: beyond max_incidence = 80
     assert not visible[2, 0]
@@ -314,7 +319,7 @@ def test_reference_features_lie_on_faces_with_their_normals(bracket):
     mesh, features = bracket
     tri = mesh.vertices[mesh.faces]
     normals = mesh.face_normals
-    for j, (p, n) in enumerate(zip(features.points, features.normals)):
+    for j, (p, n) in enumerate(zip(features.points, features.normals, strict=True)):
         # Triangles in the feature's plane with the feature's normal, containing it (barycentric);
         # the tolerance is assimp's single precision.
         same = (np.abs(np.einsum("ij,ij->i", p - tri[:, 0], normals)) < 1e-7) & np.all(np.isclose(normals, n), axis=1)
@@ -323,9 +328,10 @@ def test_reference_features_lie_on_faces_with_their_normals(bracket):
         w1, w2 = (w * e1).sum(1), (w * e2).sum(1)
         den = d11 * d22 - d12**2
         s, t = (d22 * w1 - d12 * w2) / den, (d11 * w2 - d12 * w1) / den
-        assert np.any((s >= -1e-6) & (t >= -1e-6) & (s + t <= 1 + 1e-6)), f"feature {j} is not on a face with its normal"
+        on_face = (s >= -1e-6) & (t >= -1e-6) & (s + t <= 1 + 1e-6)
+        assert np.any(on_face), f"feature {j} is not on a face with its normal"
     # On several faces: at least eight distinct planes.
-    planes = {(tuple(n), round(float(n @ p), 6)) for p, n in zip(features.points, features.normals)}
+    planes = {(tuple(n), round(float(n @ p), 6)) for p, n in zip(features.points, features.normals, strict=True)}
     assert len(planes) >= 8
 
 
@@ -345,7 +351,8 @@ def test_reference_object_self_occlusion_and_a_common_view_region(bracket, radiu
     # directions, so that a plan can take all its pictures from nearly one place.
     everything = visible.all(axis=1)
     assert everything.sum() >= 10
-    assert np.ptp(az[everything]) <= 60 and np.ptp(el[everything]) <= 40
+    assert np.ptp(az[everything]) <= 60
+    assert np.ptp(el[everything]) <= 40
     # ... and no direction sees everything outside it (the features are not all on one face).
     assert visible.sum(axis=1).min() < 10
 
@@ -424,13 +431,14 @@ def test_robot_collision_batch_and_errors(bracket):
     collision = sp.RobotCollision(puma, scene)
     qs = np.random.default_rng(2).uniform(puma.lower, puma.upper, (200, puma.dof))
     batch = collision.in_collision(qs)
-    assert batch.shape == (200,) and 0 < batch.sum() < 200
+    assert batch.shape == (200,)
+    assert 0 < batch.sum() < 200
     np.testing.assert_array_equal(batch, [collision.in_collision(q) for q in qs])
     np.testing.assert_array_equal(collision.in_collision(qs, threads=1), batch)
     np.testing.assert_array_equal(batch, [collision.in_collision_frames(puma.link_frames(q)) for q in qs])
     with pytest.raises(ValueError, match="configurations must have shape"):
         collision.in_collision(np.zeros((3, 5)))
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="5 values, the robot has 6 joints"):
         collision.in_collision(np.zeros(5))
     with pytest.raises(ValueError, match="link frames"):
         collision.in_collision_frames(np.zeros((3, 4)))

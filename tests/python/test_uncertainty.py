@@ -38,7 +38,7 @@ def relative_frobenius(a, b):
 # --- Eq. 2 ---
 
 
-@pytest.mark.parametrize("x, published", [(0, 0.014355), (30, 0.015494), (60, 0.028920), (80, 3.8149)])
+@pytest.mark.parametrize(("x", "published"), [(0, 0.014355), (30, 0.015494), (60, 0.028920), (80, 3.8149)])
 def test_image_noise_golden_values(x, published):
     # The published values are rounded to 5 significant digits: check them to that precision, and
     # Eq. 2 itself to relative 1e-5.
@@ -70,7 +70,7 @@ def test_image_noise_parameters():
 def test_image_noise_out_of_range_is_value_error(x):
     with pytest.raises(ValueError, match="incidence"):
         sp.image_noise(x)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="incidence"):
         sp.image_noise(np.array([10.0, x]))
 
 
@@ -95,7 +95,7 @@ def test_incidence_angle():
 # --- Monte Carlo: the key validation of Eq. 1 ---
 
 
-@pytest.mark.parametrize("seed, n", [(1, 2), (2, 3), (3, 4), (4, 6), (5, 8)])
+@pytest.mark.parametrize(("seed", "n"), [(1, 2), (2, 3), (3, 4), (4, 6), (5, 8)])
 def test_covariance_matches_monte_carlo(seed, n):
     rng = np.random.default_rng(seed)
     point, normal = rng.uniform(-0.2, 0.2, 3), random_unit(rng)
