@@ -18,6 +18,7 @@ import json
 import math
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -306,7 +307,8 @@ def _positive(text: str) -> int:
     return value
 
 
-def _command(sub: Any, name: str, help: str, example: str, func: Any) -> argparse.ArgumentParser:
+def _command(sub: argparse._SubParsersAction[argparse.ArgumentParser], name: str, help: str, example: str,
+             func: Callable[[argparse.Namespace], int]) -> argparse.ArgumentParser:
     p = sub.add_parser(name, help=help, description=f"{help[0].upper()}{help[1:]}.",
                        epilog=f"example:\n  {example}", formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--debug", action="store_true", help="show the traceback of an error")

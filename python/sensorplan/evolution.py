@@ -113,7 +113,8 @@ class Nsga2Result:
     @property
     def feasible(self) -> NDArray[np.bool_]:
         """Mask of the feasible individuals (violation 0)."""
-        return self.violations == 0
+        feasible: NDArray[np.bool_] = self.violations == 0
+        return feasible
 
     def front(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(X, F)`` of the feasible non-dominated individuals, ordered by the first objective."""

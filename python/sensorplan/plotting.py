@@ -90,7 +90,7 @@ def plot_convergence(data: RunData) -> Figure:
     ax2.set_ylim(-0.02, 1.02)
     ax2.tick_params(axis="y", labelcolor="tab:green")
     lines = ax.get_lines() + ax2.get_lines()
-    ax.legend(lines, [ln.get_label() for ln in lines], loc="lower right")
+    ax.legend(lines, [str(ln.get_label()) for ln in lines], loc="lower right")
     ax.set_title("Convergence")
     fig.tight_layout()
     return fig
@@ -135,7 +135,8 @@ def _shaded(V: NDArray[np.float64], T: NDArray[np.int64]) -> NDArray[np.float64]
     n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
     light = np.array([-0.4, -0.5, 0.77])
     grey = 0.35 + 0.5 * np.clip(n @ (light / np.linalg.norm(light)), 0.0, 1.0)
-    return np.c_[grey, grey, grey, np.ones_like(grey)]
+    colours: NDArray[np.float64] = np.c_[grey, grey, grey, np.ones_like(grey)]
+    return colours
 
 
 def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds: NDArray[np.float64]) -> None:

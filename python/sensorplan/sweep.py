@@ -217,7 +217,8 @@ class Sweep:
             _check_axis_key(base, key, self.source)
         combos = list(itertools.product(*self.axes.values()))
         names = _run_names(list(self.axes), combos)
-        runs, keys = [], {}
+        runs: list[SweepRun] = []
+        keys: dict[str, str] = {}
         for name, combo in zip(names, combos, strict=True):
             values = dict(zip(self.axes, combo, strict=True))
             source = f"{self.source} (run {name})"
@@ -523,7 +524,8 @@ def hv_space(F: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.flo
 
 
 def _log_f1(F: NDArray[np.float64]) -> NDArray[np.float64]:
-    return np.c_[np.log10(np.maximum(F[:, 0], 1e-300)), F[:, 1]]
+    G: NDArray[np.float64] = np.c_[np.log10(np.maximum(F[:, 0], 1e-300)), F[:, 1]]
+    return G
 
 
 def front_hypervolume(F: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
@@ -625,11 +627,11 @@ def _cameras_law(fronts: list[RunFront], axes: dict[str, list[Any]]) -> list[dic
         best[n] = min(best.get(n, math.inf), float(f.F[:, 0].min()))
     law = []
     for g, best in groups.items():
-        n = np.array(sorted(best), dtype=float)
-        f1 = np.array([best[int(k)] for k in n])
-        c = float(np.median(n * f1))
-        slope = float(np.polyfit(np.log(n), np.log(f1), 1)[0]) if len(n) > 1 else math.nan
-        law.append({"values": values_of[g], "label": _label(values_of[g]), "cameras": n.astype(int).tolist(),
+        cameras = np.array(sorted(best), dtype=float)
+        f1 = np.array([best[int(k)] for k in cameras])
+        c = float(np.median(cameras * f1))
+        slope = float(np.polyfit(np.log(cameras), np.log(f1), 1)[0]) if len(cameras) > 1 else math.nan
+        law.append({"values": values_of[g], "label": _label(values_of[g]), "cameras": cameras.astype(int).tolist(),
                     "best_f1": f1.tolist(), "c": c, "slope": slope})
     return law
 
@@ -678,7 +680,8 @@ def _write_analysis(outdir: Path, analysis: Analysis, record: dict[str, Any], hv
         state, k = status.get(r["name"], ("failed" if r["name"] in failures else "missing", ""))
         run_rows.append([r["name"], r["key"], *(_cell(r["values"][a]) for a in axes), state, k,
                          _cell(hv[r["name"]]) if r["name"] in hv else ""])
-    hv_rows, at_rows = [], []
+    hv_rows: list[list[Any]] = []
+    at_rows: list[list[Any]] = []
     for s in analysis.settings:
         summary = s.summary()
         cells = [_cell(s.values[a]) for a in set_axes]
@@ -706,8 +709,8 @@ def _write_analysis(outdir: Path, analysis: Analysis, record: dict[str, Any], hv
     if analysis.fronts:
         from .plotting import render_sweep
 
-        for p in render_sweep(analysis, outdir):
-            files[p.name] = p
+        for path in render_sweep(analysis, outdir):
+            files[path.name] = path
     return files
 
 
