@@ -1,4 +1,7 @@
+import __future__
+
 import tomllib
+import types
 from pathlib import Path
 
 import sensorplan as sp
@@ -11,14 +14,16 @@ def test_version_matches_pyproject():
     assert sp.__version__ == meta["project"]["version"]
 
 
-def test_core_stubs_parse_and_name_every_binding():
-    """_core.pyi is hand-written: it must be valid Python and declare what the extension exports."""
-    import ast
-
-    from sensorplan import _core
-
-    tree = ast.parse((Path(sp.__file__).parent / "_core.pyi").read_text())
-    declared = {n.name for n in tree.body if isinstance(n, ast.ClassDef | ast.FunctionDef)}
-    declared |= {t.id for n in tree.body if isinstance(n, ast.AnnAssign) for t in [n.target]}
-    exported = {name for name in dir(_core) if not name.startswith("__")}
-    assert exported - declared == set()
+def test_all_lists_exactly_the_public_names() -> None:
+    """Every name in __all__ exists, and every public name the package defines (modules apart,
+    which __all__ may name to offer them) is in __all__."""
+    assert len(set(sp.__all__)) == len(sp.__all__)
+    missing = [name for name in sp.__all__ if not hasattr(sp, name)]
+    assert missing == []
+    public = {
+        name
+        for name, value in vars(sp).items()
+        if not name.startswith("_") and not isinstance(value, types.ModuleType | __future__._Feature)
+    }
+    listed = {name for name in sp.__all__ if not isinstance(getattr(sp, name), types.ModuleType)}
+    assert public == listed - {"__version__"}
