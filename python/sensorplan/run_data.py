@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
-    from .planner import PlanResult, PlanningContext
+    from .planner import PlanningContext, PlanResult
 
 __all__ = ["FIGURES", "FORMAT", "LABELS", "MOTION_UNITS", "VOLATILE_STATISTICS", "Geometry", "RunData", "plain"]
 

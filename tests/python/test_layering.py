@@ -146,7 +146,8 @@ def test_the_graph_sees_every_kind_of_import() -> None:
 
 def test_the_package_imports_without_a_cycle() -> None:
     graph = import_graph()
-    assert len(graph) > 10 and "sensorplan.results" in graph["sensorplan.cli"]
+    assert len(graph) > 10
+    assert "sensorplan.results" in graph["sensorplan.cli"]
     assert find_cycles(graph) == []
 
 

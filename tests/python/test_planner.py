@@ -40,7 +40,8 @@ def test_front_has_many_distinct_non_dominated_plans(default_run):
     # Brute force: no returned plan is weakly dominated by another.
     for i, j in itertools.permutations(range(len(F)), 2):
         assert not (np.all(F[j] <= F[i]) and np.any(F[j] < F[i])), (i, j)
-    assert np.all(np.diff(F[:, 0]) > 0) and np.all(np.diff(F[:, 1]) < 0)  # sorted by f1
+    assert np.all(np.diff(F[:, 0]) > 0)
+    assert np.all(np.diff(F[:, 1]) < 0)
 
 
 def test_both_objectives_span_an_order_of_magnitude(default_run):
@@ -87,8 +88,11 @@ def test_statistics_and_history(default_run):
 
 def test_pick_takes_the_extremes_and_plans_between(default_run):
     chosen = default_run.pick(6)
-    assert len(chosen) == 6 and len(set(chosen)) == 6 and chosen == sorted(chosen)
-    assert chosen[0] == 0 and chosen[-1] == len(default_run) - 1
+    assert len(chosen) == 6
+    assert len(set(chosen)) == 6
+    assert chosen == sorted(chosen)
+    assert chosen[0] == 0
+    assert chosen[-1] == len(default_run) - 1
 
 
 # ---------------------------------------------------------------------- independent re-checks
@@ -161,7 +165,8 @@ def test_repair_is_deterministic():
                    if problem.decode_viewpoint(a, b)["repaired"])
     r1 = problem.decode_viewpoint(*invalid)
     r2 = again.decode_viewpoint(*invalid)
-    assert r1["valid"] and (r1["alpha"], r1["beta"]) != invalid
+    assert r1["valid"]
+    assert (r1["alpha"], r1["beta"]) != invalid
     assert (r1["alpha"], r1["beta"]) == (r2["alpha"], r2["beta"])
     np.testing.assert_array_equal(r1["joints"], r2["joints"])
 
@@ -187,7 +192,8 @@ def test_unreachable_sphere_fails_early_with_a_clear_error():
     scn = sp.Scenario.default().with_overrides(sphere={"radius": 3.0})
     with pytest.raises(sp.InfeasibleScenario, match="no viewpoint on the viewing sphere is reachable") as e:
         sp.plan(scn, seed=1)
-    assert isinstance(e.value, sp.ScenarioError) and isinstance(e.value, ValueError)
+    assert isinstance(e.value, sp.ScenarioError)
+    assert isinstance(e.value, ValueError)
 
 
 def test_a_feature_no_camera_can_see_fails_early(tmp_path: Path):
@@ -208,4 +214,5 @@ def test_a_run_without_a_feasible_plan_raises_infeasible_scenario():
     with pytest.raises(sp.InfeasibleScenario, match=r"<default>: no plan meets data sufficiency .*"
                                                     r"network.min_views = 4 cameras\) after 1 generations"):
         sp.plan(scn, callback=lambda g, e, feasible, F: fractions.append(feasible))
-    assert fractions and max(fractions) == 0.0  # the run took place: the survey let the scenario through
+    assert fractions
+    assert max(fractions) == 0.0

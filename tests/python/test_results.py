@@ -29,7 +29,8 @@ def test_front_csv_holds_the_results_numbers_exactly(small_plan: PlanResult, wri
     with open(written / "front.csv", newline="") as f:
         rows = list(csv.reader(f))
     n = small_plan.scenario.network.cameras
-    assert rows[0][:4] == ["plan", "label", "f1_m2", "f2_rad"] and len(rows[0]) == 4 + 2 * n
+    assert rows[0][:4] == ["plan", "label", "f1_m2", "f2_rad"]
+    assert len(rows[0]) == 4 + 2 * n
     body = np.array([[float(v) for v in r[2:]] for r in rows[1:]])
     np.testing.assert_array_equal(body[:, :2], small_plan.F)
     np.testing.assert_array_equal(body[:, 2:], small_plan.X)
@@ -48,7 +49,8 @@ def test_plans_json_holds_the_result(small_plan: PlanResult, written: Path) -> N
         np.testing.assert_array_equal(p["covariances"], small_plan.covariances[a])
     assert [c["index"] for c in d["chosen"]] == small_plan.pick()
     assert d["history"] == small_plan.history
-    assert d["units"]["f2"] == "rad" and d["units"]["f1"] == "m^2"
+    assert d["units"]["f2"] == "rad"
+    assert d["units"]["f1"] == "m^2"
 
 
 def test_recorded_plans_agree_with_independent_geometry(small_plan: PlanResult, written: Path) -> None:
@@ -74,7 +76,9 @@ def test_read_results_round_trips(small_plan: PlanResult, written: Path) -> None
     data = read_results(written)
     for key in ("F", "X", "viewpoints", "repaired", "joints", "camera_poses", "order", "view_counts", "covariances"):
         np.testing.assert_array_equal(getattr(data, key), getattr(small_plan, key), err_msg=key)
-    assert data.chosen == small_plan.pick() and data.seed == 1 and data.version == sp.__version__
+    assert data.chosen == small_plan.pick()
+    assert data.seed == 1
+    assert data.version == sp.__version__
     # Written again from what was read, the files are the same bytes.
     again = written.parent / "again"
     write_results(data, again, figures=False)
@@ -104,7 +108,8 @@ def test_failed_write_leaves_the_old_set(small_plan: PlanResult, tmp_path: Path,
     monkeypatch.setattr("sensorplan.plotting.render_all", broken)
     with pytest.raises(RuntimeError, match="disk full"):
         write_results(small_plan, out)
-    assert [p.name for p in out.iterdir()] == ["plans.json"] and (out / "plans.json").read_text() == "old"
+    assert [p.name for p in out.iterdir()] == ["plans.json"]
+    assert (out / "plans.json").read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["out"], "no staging directory left behind"
 
 
@@ -137,7 +142,8 @@ def test_exchange_swaps_two_directories(tmp_path: Path) -> None:
     (a / "x").write_text("a")
     (b / "x").write_text("b")
     assert results._exchange(a, b)
-    assert (a / "x").read_text() == "b" and (b / "x").read_text() == "a"
+    assert (a / "x").read_text() == "b"
+    assert (b / "x").read_text() == "a"
 
 
 def test_read_results_refuses_other_files(tmp_path: Path) -> None:
@@ -154,4 +160,5 @@ def test_read_results_refuses_other_files(tmp_path: Path) -> None:
 def test_json_keeps_number_lists_on_one_line() -> None:
     text = results.dumps({"a": [[1.0, 2.5], [3, -4e-05]], "b": "x"})
     assert json.loads(text) == {"a": [[1.0, 2.5], [3, -4e-05]], "b": "x"}
-    assert "[1.0, 2.5]" in text and "[3, -4e-05]" in text
+    assert "[1.0, 2.5]" in text
+    assert "[3, -4e-05]" in text

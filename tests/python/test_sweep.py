@@ -13,8 +13,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import sensorplan as sp
 from distributed import LocalCluster
+
+import sensorplan as sp
 from sensorplan import cli
 from sensorplan.progress import SweepProgress
 from sensorplan.sweep import (
@@ -75,7 +76,8 @@ def test_run_names_are_filesystem_safe_and_unique() -> None:
     # "a b" and "a/b" both read a-b: the names collide and take a hash of the values.
     sweep = Sweep.from_dict({"name": "n", "axes": {"name": ["a b", "a/b"]}})
     names = [r.name for r in sweep.runs()]
-    assert len(set(names)) == 2 and all(n.startswith("name=a-b_") and "/" not in n and " " not in n for n in names)
+    assert len(set(names)) == 2
+    assert all(n.startswith("name=a-b_") and "/" not in n and " " not in n for n in names)
     # Two axes ending in the same word are named in full.
     sweep = Sweep.from_dict({"name": "c", "axes": {"sphere.center": [[0.6, 0.0, 0.4]],
                                                      "environment.table.center": [[0.6, 0.0], [0.5, 0.1]]}})
@@ -134,24 +136,29 @@ def test_a_missing_base_scenario_is_named(tmp_path: Path) -> None:
 def test_the_bundled_sweep_loads_by_name() -> None:
     sweep = Sweep.load("cameras")
     assert sweep.axes == {"network.cameras": [2, 4, 6, 8, 12], "nsga2.seed": [1, 2, 3, 4, 5]}
-    assert len(sweep) == 25 and sweep.threads == 1
+    assert len(sweep) == 25
+    assert sweep.threads == 1
 
 
 # -- a real sweep --------------------------------------------------------------------------------------
 def test_every_run_directory_holds_what_sensorplan_run_writes(swept) -> None:
     sweep, out, result = swept
-    assert sorted(result.done) == sorted(r.name for r in sweep.runs()) and not result.failed and not result.skipped
+    assert sorted(result.done) == sorted(r.name for r in sweep.runs())
+    assert not result.failed
+    assert not result.skipped
     for run in sweep.runs():
         d = out / "runs" / run.name
         assert {p.name for p in d.iterdir()} == RUN_FILES | {"run.json"}
         record = json.loads((d / "run.json").read_text())
-        assert record["key"] == run.key and record["values"] == run.values
+        assert record["key"] == run.key
+        assert record["values"] == run.values
         assert json.loads((d / "plans.json").read_text())["scenario"] == run.scenario.to_dict()
     assert not [p for p in (out / "runs").iterdir() if p.name.startswith(".")], "staging left behind"
     assert json.loads((out / "failures.json").read_text()) == []
     for name in ("fronts.csv", "runs.csv", "attainment.csv", "hypervolume.csv", "cameras_law.csv",
                  "fronts.png", "fronts.svg", "hypervolume.png", "hypervolume.svg"):
-        assert (out / name).is_file() and result.files[name] == out / name
+        assert (out / name).is_file()
+        assert result.files[name] == out / name
 
 
 def test_the_workers_planned_in_other_processes(swept) -> None:
@@ -180,7 +187,8 @@ def test_the_combined_table_is_the_union_of_the_run_fronts(swept) -> None:
         assert all(row[f"{ab}_{i + 1}_deg"] == "" for i in range(n, 4) for ab in ("alpha", "beta"))
         got.append((row["run"], row["key"], row["network.cameras"], row["nsga2.seed"], row["plan"], row["label"],
                     float(row["f1_m2"]), float(row["f2"]), views))
-    assert sorted(got, key=str) == sorted(expected, key=str) and len(got) > 0
+    assert sorted(got, key=str) == sorted(expected, key=str)
+    assert len(got) > 0
 
 
 def test_a_sweep_run_gives_the_front_of_an_in_process_plan(swept) -> None:
@@ -233,7 +241,9 @@ def test_resume_does_no_finished_run_again(swept, tmp_path: Path) -> None:
 
     before = stamps()
     again = run_sweep(sweep, out, workers=1)
-    assert sorted(again.skipped) == sorted(before) and again.done == [] and again.failed == {}
+    assert sorted(again.skipped) == sorted(before)
+    assert again.done == []
+    assert again.failed == {}
     assert stamps() == before
     redo = sweep.runs()[1].name
     shutil.rmtree(out / "runs" / redo)
@@ -246,11 +256,13 @@ def test_resume_does_no_finished_run_again(swept, tmp_path: Path) -> None:
     # This time on an existing cluster, by its scheduler's address.
     with LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None, silence_logs=logging.CRITICAL) as c:
         third = run_sweep(sweep, out, scheduler=c.scheduler_address)
-    assert third.done == [redo] and sorted(third.skipped) == sorted(set(before) - {redo})
+    assert third.done == [redo]
+    assert sorted(third.skipped) == sorted(set(before) - {redo})
     after = stamps()
     assert {k: v for k, v in after.items() if k != redo} == {k: v for k, v in before.items() if k != redo}
     assert (out / "runs" / redo / "plans.json").read_bytes() == (first / "runs" / redo / "plans.json").read_bytes()
-    assert not any(d.exists() for d in left) and kept.is_dir()
+    assert not any(d.exists() for d in left)
+    assert kept.is_dir()
 
 
 def test_a_run_of_another_scenario_in_the_directory_is_redone(swept, tmp_path: Path) -> None:
@@ -261,7 +273,8 @@ def test_a_run_of_another_scenario_in_the_directory_is_redone(swept, tmp_path: P
     record = json.loads((out / "runs" / run.name / "run.json").read_text())
     (out / "runs" / run.name / "run.json").write_text(json.dumps({**record, "key": "0" * 64}))
     states = {r.name: s for r, s in sp.sweep.describe_runs(sweep, out)}
-    assert states[run.name] == "to do" and list(states.values()).count("done") == len(sweep) - 1
+    assert states[run.name] == "to do"
+    assert list(states.values()).count("done") == len(sweep) - 1
 
 
 # -- a failing run --------------------------------------------------------------------------------------
@@ -272,11 +285,13 @@ def test_a_failing_run_is_reported_and_the_others_complete(tmp_path: Path, capsy
     good, bad = (r.name for r in sweep.runs())
     out = tmp_path / "out"
     result = run_sweep(sweep, out, workers=2)
-    assert result.done == [good] and list(result.failed) == [bad]
+    assert result.done == [good]
+    assert list(result.failed) == [bad]
     assert result.failed[bad].startswith("InfeasibleScenario: ")
     assert "no viewpoint on the viewing sphere" in result.failed[bad]
     failures = json.loads((out / "failures.json").read_text())
-    assert [f["name"] for f in failures] == [bad] and failures[0]["error"] == result.failed[bad]
+    assert [f["name"] for f in failures] == [bad]
+    assert failures[0]["error"] == result.failed[bad]
     assert "Traceback" in (out / "runs" / bad / "error.txt").read_text()
     # [run] figures = false: the run's files but its figures
     assert {p.name for p in (out / "runs" / good).iterdir()} == {"front.csv", "plans.json", "timings.json", "run.json"}
@@ -286,10 +301,13 @@ def test_a_failing_run_is_reported_and_the_others_complete(tmp_path: Path, capsy
     capsys.readouterr()
     assert cli.main(["sweep", str(path), "-o", str(out), "--workers", "1"]) == 1
     captured = capsys.readouterr()
-    assert f"skipped {good}" in captured.out and f"failed  {bad}" in captured.out
+    assert f"skipped {good}" in captured.out
+    assert f"failed  {bad}" in captured.out
     assert "0 runs planned, 1 done before, 1 failed" in captured.out
     err = captured.err.strip().splitlines()
-    assert len(err) == 1 and bad in err[0] and "no viewpoint on the viewing sphere" in err[0]
+    assert len(err) == 1
+    assert bad in err[0]
+    assert "no viewpoint on the viewing sphere" in err[0]
 
 
 # -- the command line --------------------------------------------------------------------------------------
@@ -315,7 +333,8 @@ def test_a_bad_sweep_file_exits_2_with_one_line(tmp_path: Path, body: str, capsy
     path = _write(tmp_path / "bad.toml", f'name = "bad"\n{body}' if body != "name = " else body)
     assert cli.main(["sweep", str(path), "-o", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith(f"sensorplan: error: {path}")
+    assert len(err) == 1
+    assert err[0].startswith(f"sensorplan: error: {path}")
     assert not (tmp_path / "out").exists()
 
 
@@ -325,7 +344,8 @@ def test_an_unreachable_scheduler_exits_2(tmp_path: Path, capsys: pytest.Capture
     path = _sweep_file(tmp_path, '"nsga2.seed" = [1]')
     assert cli.main(["sweep", str(path), "-o", str(tmp_path / "out"), "--scheduler", "tcp://127.0.0.1:9"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "--scheduler tcp://127.0.0.1:9: cannot connect to a Dask scheduler" in err[0]
+    assert len(err) == 1
+    assert "--scheduler tcp://127.0.0.1:9: cannot connect to a Dask scheduler" in err[0]
 
 
 def test_a_missing_sweep_file_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -421,7 +441,9 @@ def test_progress_on_a_terminal_is_a_bar_and_otherwise_lines() -> None:
             progress("a=3", "done", 3, 1, 3, "5 plans, 1.0 s")
         text = out.getvalue()
         if terminal:
-            assert "runs" in text and "3/3" in text and "failed 1" in text
+            assert "runs" in text
+            assert "3/3" in text
+            assert "failed 1" in text
             assert "failed: a=2: ScenarioError: boom" in text
         else:
             rows = [line.split()[:4] for line in text.splitlines()]
