@@ -40,8 +40,17 @@ def profiled_split() -> tuple[dict[str, float], dict[str, float], int]:
     problem, _ = build_problem(scn)
     problem.set_profiling(True)
     g = scn.nsga2
-    run = sp.nsga2(problem, g.population, g.generations, SEED, g.crossover_prob, g.crossover_eta,
-                   g.mutation_prob, g.mutation_eta, threads=1)
+    run = sp.nsga2(
+        problem,
+        g.population,
+        g.generations,
+        SEED,
+        g.crossover_prob,
+        g.crossover_eta,
+        g.mutation_prob,
+        g.mutation_eta,
+        threads=1,
+    )
     stats = problem.statistics()
     return dict(stats["seconds"]), dict(run.timings), int(stats["evaluations"])
 
@@ -61,15 +70,23 @@ def run_pymoo() -> tuple[float, int, int]:
 
     class Planning(Problem):  # type: ignore[misc]
         def __init__(self) -> None:
-            super().__init__(n_var=planning.n_var, n_obj=2, n_ieq_constr=1,
-                             xl=np.asarray(planning.lower), xu=np.asarray(planning.upper))
+            super().__init__(
+                n_var=planning.n_var,
+                n_obj=2,
+                n_ieq_constr=1,
+                xl=np.asarray(planning.lower),
+                xu=np.asarray(planning.upper),
+            )
 
         def _evaluate(self, X, out, *args, **kwargs):
             F, V = planning.evaluate(np.ascontiguousarray(X), threads=0)
             out["F"], out["G"] = F, V[:, None]  # G <= 0 feasible: the total missing views
 
-    algorithm = NSGA2(pop_size=g.population, crossover=SBX(prob=g.crossover_prob, eta=g.crossover_eta),
-                      mutation=PM(prob=1.0, prob_var=g.mutation_prob, eta=g.mutation_eta))
+    algorithm = NSGA2(
+        pop_size=g.population,
+        crossover=SBX(prob=g.crossover_prob, eta=g.crossover_eta),
+        mutation=PM(prob=1.0, prob_var=g.mutation_prob, eta=g.mutation_eta),
+    )
     # pymoo counts the initial population as generation 1.
     result = minimize(Planning(), algorithm, ("n_gen", g.generations + 1), seed=SEED, verbose=False)
     wall = time.perf_counter() - t
@@ -91,26 +108,36 @@ def main() -> None:
             walls.append(wall)
             rates.append(last.statistics["evaluations"] / last.statistics["engine_seconds"]["evaluation"])
         assert last is not None
-        rows[threads] = {"wall": statistics.median(walls), "rate": statistics.median(rates),
-                         "evaluations": last.statistics["evaluations"], "front": len(last)}
+        rows[threads] = {
+            "wall": statistics.median(walls),
+            "rate": statistics.median(rates),
+            "evaluations": last.statistics["evaluations"],
+            "front": len(last),
+        }
     parts, engine, evaluations = profiled_split()
     pymoo_wall, pymoo_evaluations, pymoo_front = run_pymoo()
 
-    print(f"The paper's experiment (default scenario), seed {SEED}, median of {args.runs} runs; "
-          f"{platform.processor() or platform.machine()}, {threads_all} threads available, "
-          f"load average {os.getloadavg()[0]:.1f} (timings are only meaningful well below {threads_all})")
+    print(
+        f"The paper's experiment (default scenario), seed {SEED}, median of {args.runs} runs; "
+        f"{platform.processor() or platform.machine()}, {threads_all} threads available, "
+        f"load average {os.getloadavg()[0]:.1f} (timings are only meaningful well below {threads_all})"
+    )
     print()
     print("| run | threads | wall [s] | evaluations | evaluations/s (engine) | front |")
     print("|---|---:|---:|---:|---:|---:|")
     for threads, r in rows.items():
-        print(f"| sp.plan | {threads} | {r['wall']:.2f} | {r['evaluations']:.0f} | {r['rate']:,.0f} | "
-              f"{r['front']:.0f} |")
-    print(f"| pymoo NSGA-II + C++ evaluation | {threads_all} | {pymoo_wall:.2f} | {pymoo_evaluations} | "
-          f"| {pymoo_front} |")
+        print(
+            f"| sp.plan | {threads} | {r['wall']:.2f} | {r['evaluations']:.0f} | {r['rate']:,.0f} | {r['front']:.0f} |"
+        )
+    print(
+        f"| pymoo NSGA-II + C++ evaluation | {threads_all} | {pymoo_wall:.2f} | {pymoo_evaluations} | | {pymoo_front} |"
+    )
     print()
     one, many = rows[1], rows[threads_all]
-    print(f"speed-up 1 -> {threads_all} threads: wall {one['wall'] / many['wall']:.2f}x, "
-          f"evaluation {many['rate'] / one['rate']:.2f}x")
+    print(
+        f"speed-up 1 -> {threads_all} threads: wall {one['wall'] / many['wall']:.2f}x, "
+        f"evaluation {many['rate'] / one['rate']:.2f}x"
+    )
     print(f"pymoo / sensorplan wall ({threads_all} threads): {pymoo_wall / many['wall']:.2f}x")
     print()
     total = engine.get("total", 0.0)

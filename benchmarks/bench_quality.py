@@ -91,8 +91,9 @@ def make_reference(name: str, scn: sp.Scenario, key: str, path: Path) -> NDArray
     fronts = []
     for seed in REFERENCE_RUNS["seeds"]:
         t = time.perf_counter()
-        result = sp.plan(scn, seed=seed, population=REFERENCE_RUNS["population"],
-                         generations=REFERENCE_RUNS["generations"])
+        result = sp.plan(
+            scn, seed=seed, population=REFERENCE_RUNS["population"], generations=REFERENCE_RUNS["generations"]
+        )
         print(f"  reference {name} seed {seed}: {len(result)} plans, {time.perf_counter() - t:.1f} s", flush=True)
         fronts.append(result.F)
     front = non_dominated(np.vstack(fronts))
@@ -162,15 +163,23 @@ def run_pymoo(scn: sp.Scenario, seed: int) -> tuple[NDArray[np.float64], float]:
 
     class Planning(Problem):  # type: ignore[misc]
         def __init__(self) -> None:
-            super().__init__(n_var=planning.n_var, n_obj=2, n_ieq_constr=1,
-                             xl=np.asarray(planning.lower), xu=np.asarray(planning.upper))
+            super().__init__(
+                n_var=planning.n_var,
+                n_obj=2,
+                n_ieq_constr=1,
+                xl=np.asarray(planning.lower),
+                xu=np.asarray(planning.upper),
+            )
 
         def _evaluate(self, X: Any, out: dict[str, Any], *args: Any, **kwargs: Any) -> None:
             F, V = planning.evaluate(np.ascontiguousarray(X), threads=0)
             out["F"], out["G"] = F, V[:, None]
 
-    algorithm = NSGA2(pop_size=g.population, crossover=SBX(prob=g.crossover_prob, eta=g.crossover_eta),
-                      mutation=PM(prob=1.0, prob_var=g.mutation_prob, eta=g.mutation_eta))
+    algorithm = NSGA2(
+        pop_size=g.population,
+        crossover=SBX(prob=g.crossover_prob, eta=g.crossover_eta),
+        mutation=PM(prob=1.0, prob_var=g.mutation_prob, eta=g.mutation_eta),
+    )
     # pymoo counts the initial population as generation 1.
     result = minimize(Planning(), algorithm, ("n_gen", g.generations + 1), seed=seed, verbose=False)
     wall = time.perf_counter() - t
@@ -184,8 +193,7 @@ def summarise(rows: list[dict[str, float]]) -> dict[str, dict[str, float]]:
     out: dict[str, dict[str, float]] = {}
     for metric, worst in (("hv_ratio", min), ("f1_gap", max), ("f2_gap", max), ("wall", max)):
         values = [r[metric] for r in rows]
-        out[metric] = {"median": statistics.median(values), "worst": worst(values),
-                       "spread": max(values) - min(values)}
+        out[metric] = {"median": statistics.median(values), "worst": worst(values), "spread": max(values) - min(values)}
     return out
 
 
@@ -204,12 +212,16 @@ def main() -> None:
     if unknown:
         parser.error(f"unknown scenario(s) {unknown}; known: {sorted(available)}")
     planners: dict[str, Callable[[sp.Scenario, int], tuple[NDArray[np.float64], float]]] = {
-        "sensorplan": run_sensorplan}
+        "sensorplan": run_sensorplan
+    }
     if not args.no_pymoo:
         planners["pymoo NSGA-II"] = run_pymoo
 
-    report: dict[str, Any] = {"machine": platform.processor() or platform.machine(),
-                              "cpus": os.cpu_count(), "scenarios": {}}
+    report: dict[str, Any] = {
+        "machine": platform.processor() or platform.machine(),
+        "cpus": os.cpu_count(),
+        "scenarios": {},
+    }
     for name in names:
         scn = available[name]
         key = scenario_key(scn)
@@ -230,19 +242,25 @@ def main() -> None:
 
     g = sp.Scenario.default().nsga2
     print()
-    print(f"Front quality at each scenario's own budget (population {g.population}, {g.generations} generations), "
-          f"seeds 1-{args.seeds}, {report['cpus']} threads; load average {os.getloadavg()[0]:.1f}")
+    print(
+        f"Front quality at each scenario's own budget (population {g.population}, {g.generations} generations), "
+        f"seeds 1-{args.seeds}, {report['cpus']} threads; load average {os.getloadavg()[0]:.1f}"
+    )
     print()
-    print("| scenario | planner | HV ratio median | worst | spread | best f1 / ref median | worst "
-          "| best f2 / ref median | worst | wall [s] median | worst |")
+    print(
+        "| scenario | planner | HV ratio median | worst | spread | best f1 / ref median | worst "
+        "| best f2 / ref median | worst | wall [s] median | worst |"
+    )
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name, entry in report["scenarios"].items():
         for label, p in entry["planners"].items():
             s = p["summary"]
-            print(f"| {name} | {label} | {s['hv_ratio']['median']:.3f} | {s['hv_ratio']['worst']:.3f} "
-                  f"| {s['hv_ratio']['spread']:.3f} | {s['f1_gap']['median']:.2f} | {s['f1_gap']['worst']:.2f} "
-                  f"| {s['f2_gap']['median']:.2f} | {s['f2_gap']['worst']:.2f} | {s['wall']['median']:.2f} "
-                  f"| {s['wall']['worst']:.2f} |")
+            print(
+                f"| {name} | {label} | {s['hv_ratio']['median']:.3f} | {s['hv_ratio']['worst']:.3f} "
+                f"| {s['hv_ratio']['spread']:.3f} | {s['f1_gap']['median']:.2f} | {s['f1_gap']['worst']:.2f} "
+                f"| {s['f2_gap']['median']:.2f} | {s['f2_gap']['worst']:.2f} | {s['wall']['median']:.2f} "
+                f"| {s['wall']['worst']:.2f} |"
+            )
     if args.json:
         args.json.write_text(json.dumps(report, indent=1))
 

@@ -49,19 +49,26 @@ def main() -> int:
         csv = Path(tmp) / "features.csv"
         np.savetxt(csv, features, delimiter=",", header="x,y,z,nx,ny,nz", comments="")
         scn = sp.Scenario.default().with_overrides(
-            name="scale10", object={"features": str(csv)}, network={"cameras": 8},
-            nsga2={"population": 1000, "generations": args.generations})
-        print(f"scenario: population {scn.nsga2.population}, {scn.nsga2.generations} generations, "
-              f"{scn.network.cameras} cameras, {len(features)} features; memory estimate "
-              f"{scn.memory_estimate() / 2**20:.0f} MiB; load average {os.getloadavg()[0]:.1f}")
+            name="scale10",
+            object={"features": str(csv)},
+            network={"cameras": 8},
+            nsga2={"population": 1000, "generations": args.generations},
+        )
+        print(
+            f"scenario: population {scn.nsga2.population}, {scn.nsga2.generations} generations, "
+            f"{scn.network.cameras} cameras, {len(features)} features; memory estimate "
+            f"{scn.memory_estimate() / 2**20:.0f} MiB; load average {os.getloadavg()[0]:.1f}"
+        )
         before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
         t = time.perf_counter()
         result = sp.plan(scn, threads=args.threads)
         seconds = time.perf_counter() - t
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
     s = result.statistics
-    print(f"{len(result)} plans on the front, {s['evaluations']} evaluations in {seconds:.1f} s "
-          f"({s['evaluations'] / seconds:,.0f} evaluations/s), {s['repaired_viewpoints']} repaired viewpoints")
+    print(
+        f"{len(result)} plans on the front, {s['evaluations']} evaluations in {seconds:.1f} s "
+        f"({s['evaluations'] / seconds:,.0f} evaluations/s), {s['repaired_viewpoints']} repaired viewpoints"
+    )
     print(f"peak resident memory {peak / 1024:.0f} MiB (before the run {before / 1024:.0f} MiB)")
     return 0
 

@@ -32,8 +32,9 @@ def serial(sweep: Sweep, outdir: Path, figures: bool) -> float:
     t = time.perf_counter()
     write_sweep_record(sweep, outdir)
     for run in sweep.runs():
-        plan_run(run.scenario.to_dict(), run.scenario.source, run.key, run.values, str(run_dir(outdir, run)),
-                 1, figures)
+        plan_run(
+            run.scenario.to_dict(), run.scenario.source, run.key, run.values, str(run_dir(outdir, run)), 1, figures
+        )
     analyse(outdir)
     return time.perf_counter() - t
 
@@ -67,10 +68,12 @@ def main() -> None:
         rows.append(("Dask LocalCluster, 1 worker", on_dask(sweep, Path(tmp) / "dask1", 1, figures)))
         rows.append(("Dask LocalCluster, 2 workers", on_dask(sweep, Path(tmp) / "dask2", 2, figures)))
     load = os.getloadavg()
-    print(f"sensorplan {sp.__version__} sweep benchmark: {n} runs of the default scenario (seeds 1..{n}), "
-          f"1 thread per plan, run figures {'on' if figures else 'off'}; {os.cpu_count()} cores, "
-          f"{platform.processor() or platform.machine()}; "
-          f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} (1, 5, 15 min) after the runs")
+    print(
+        f"sensorplan {sp.__version__} sweep benchmark: {n} runs of the default scenario (seeds 1..{n}), "
+        f"1 thread per plan, run figures {'on' if figures else 'off'}; {os.cpu_count()} cores, "
+        f"{platform.processor() or platform.machine()}; "
+        f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} (1, 5, 15 min) after the runs"
+    )
     print(f"sp.plan alone (no files), median of {len(plan_only)}: {statistics.median(plan_only):.2f} s per run")
     print()
     print(f"| {'how':30s} | {'wall [s]':>8s} | {'s/run':>6s} | {'runs/min':>8s} |")

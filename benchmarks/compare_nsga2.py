@@ -35,9 +35,7 @@ def run_pygmo(seed: int) -> tuple[float, np.ndarray]:
     import pygmo as pg
 
     problem = pg.problem(pg.zdt(prob_id=1, param=N_VAR))
-    algorithm = pg.algorithm(
-        pg.nsga2(gen=GENERATIONS, cr=0.9, eta_c=20.0, m=1 / N_VAR, eta_m=20.0, seed=seed)
-    )
+    algorithm = pg.algorithm(pg.nsga2(gen=GENERATIONS, cr=0.9, eta_c=20.0, m=1 / N_VAR, eta_m=20.0, seed=seed))
     t = time.perf_counter()
     population = algorithm.evolve(pg.population(problem, POP, seed=seed))
     return time.perf_counter() - t, population.get_f()
@@ -51,9 +49,7 @@ def run_pymoo(seed: int) -> tuple[float, np.ndarray]:
     from pymoo.problems import get_problem
 
     problem = get_problem("zdt1", n_var=N_VAR)
-    algorithm = NSGA2(
-        pop_size=POP, crossover=SBX(prob=0.9, eta=20), mutation=PM(prob_var=1 / N_VAR, eta=20)
-    )
+    algorithm = NSGA2(pop_size=POP, crossover=SBX(prob=0.9, eta=20), mutation=PM(prob_var=1 / N_VAR, eta=20))
     t = time.perf_counter()
     # pymoo counts the initial population as generation 1.
     result = minimize(problem, algorithm, ("n_gen", GENERATIONS + 1), seed=seed, verbose=False)
@@ -77,19 +73,21 @@ def main() -> None:
 
     t = {name: float(np.median(v)) for name, v in times.items()}
     hv = {name: float(np.median(v)) for name, v in hvs.items()}
-    print(f"ZDT1, n_var={N_VAR}, N={POP}, {GENERATIONS} generations, SBX 0.9/20, PM 1/{N_VAR}/20,"
-          f" {args.seeds} seeds, one thread; {platform.processor() or platform.machine()},"
-          f" Python {platform.python_version()}")
-    print(f"{'library':<12}{'median time [s]':>17}{'time / sensorplan':>19}"
-          f"{'median HV':>12}{'HV - sensorplan':>17}")
+    print(
+        f"ZDT1, n_var={N_VAR}, N={POP}, {GENERATIONS} generations, SBX 0.9/20, PM 1/{N_VAR}/20,"
+        f" {args.seeds} seeds, one thread; {platform.processor() or platform.machine()},"
+        f" Python {platform.python_version()}"
+    )
+    print(f"{'library':<12}{'median time [s]':>17}{'time / sensorplan':>19}{'median HV':>12}{'HV - sensorplan':>17}")
     for name in runners:
-        print(f"{name:<12}{t[name]:>17.4f}{t[name] / t['sensorplan']:>19.1f}"
-              f"{hv[name]:>12.5f}{hv[name] - hv['sensorplan']:>+17.5f}")
+        print(
+            f"{name:<12}{t[name]:>17.4f}{t[name] / t['sensorplan']:>19.1f}"
+            f"{hv[name]:>12.5f}{hv[name] - hv['sensorplan']:>+17.5f}"
+        )
     print()
     print(f"sensorplan / pygmo time: {t['sensorplan'] / t['pygmo']:.2f}x  (target <= 0.5x)")
     print(f"pymoo / sensorplan time: {t['pymoo'] / t['sensorplan']:.0f}x faster  (target >= 20x)")
-    print(f"sensorplan HV - pymoo median HV: {hv['sensorplan'] - hv['pymoo']:+.5f}"
-          "  (target >= -0.001)")
+    print(f"sensorplan HV - pymoo median HV: {hv['sensorplan'] - hv['pymoo']:+.5f}  (target >= -0.001)")
 
 
 if __name__ == "__main__":

@@ -99,8 +99,22 @@ def features() -> np.ndarray:
     face([(-0.10, y, UPRIGHT_TOP) for y in (-0.05, 0.0, 0.05)], up)  # top of the upright
     face([(-0.08, y, z) for y in (-0.05, 0.04) for z in (0.07, 0.12, 0.17)], plus_x)  # its inner face
     face([(-0.10, -0.08, z) for z in (0.03, 0.10, 0.17)], minus_y)  # its front face
-    face([(x, y, BASE_TOP) for x, y in ((-0.065, -0.055), (-0.065, 0.0), (-0.065, 0.055), (-0.02, -0.06),
-                                         (-0.02, 0.06), (0.03, -0.055), (0.03, 0.0), (0.03, 0.055))], up)
+    face(
+        [
+            (x, y, BASE_TOP)
+            for x, y in (
+                (-0.065, -0.055),
+                (-0.065, 0.0),
+                (-0.065, 0.055),
+                (-0.02, -0.06),
+                (-0.02, 0.06),
+                (0.03, -0.055),
+                (0.03, 0.0),
+                (0.03, 0.055),
+            )
+        ],
+        up,
+    )
     face([(x, -0.08, 0.025) for x in (-0.06, -0.02, 0.02, 0.04)], minus_y)  # front face of the base
     # The pocket floor, toward its far corner (-x, +y): seen over the near walls from up, +x and -y.
     face([(x, y, POCKET_FLOOR) for x in (-0.03, -0.015) for y in (0.005, 0.02)], up)

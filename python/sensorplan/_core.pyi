@@ -13,15 +13,24 @@ with_openmp: bool
 # --- kinematics, motion (bind_kinematics.cpp, bind_motion.cpp) ---
 
 class DhRow:
-    def __init__(self, a: float, alpha: float, d: float, theta_offset: float = 0.0, lower: float = ...,
-                 upper: float = ..., max_velocity: float = 1.0) -> None: ...
+    def __init__(
+        self,
+        a: float,
+        alpha: float,
+        d: float,
+        theta_offset: float = 0.0,
+        lower: float = ...,
+        upper: float = ...,
+        max_velocity: float = 1.0,
+    ) -> None: ...
 
 class _Robot:
     @staticmethod
     def from_urdf_file(path: str, base_link: str = "", tip_link: str = "") -> _Robot: ...
     @staticmethod
-    def from_urdf_string(xml: str, base_link: str = "", tip_link: str = "", source: str = "<string>",
-                         mesh_dir: str = "") -> _Robot: ...
+    def from_urdf_string(
+        xml: str, base_link: str = "", tip_link: str = "", source: str = "<string>", mesh_dir: str = ""
+    ) -> _Robot: ...
     @staticmethod
     def from_dh(rows: Sequence[DhRow], tool: NDArray[np.float64]) -> _Robot: ...
     @property
@@ -51,8 +60,13 @@ class _Robot:
     ) -> NDArray[np.float64] | None: ...
     def within_limits(self, q: NDArray[np.float64], /) -> bool: ...  # bound without an argument name
 
-def motion_cost(robot: _Robot, joints: NDArray[np.float64], metric: str = "joint", order: str = "genome",
-                weights: NDArray[np.float64] = ...) -> tuple[float, list[int]]: ...
+def motion_cost(
+    robot: _Robot,
+    joints: NDArray[np.float64],
+    metric: str = "joint",
+    order: str = "genome",
+    weights: NDArray[np.float64] = ...,
+) -> tuple[float, list[int]]: ...
 def shortest_order(psi: NDArray[np.float64]) -> list[int]: ...
 
 # --- problems, nsga2 (bind_problems.cpp, bind_nsga2.cpp) ---
@@ -68,9 +82,7 @@ class Problem:
     def upper(self) -> NDArray[np.float64]: ...
     @property
     def periodic(self) -> list[bool]: ...
-    def evaluate(
-        self, X: NDArray[np.float64], threads: int = 0
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
+    def evaluate(self, X: NDArray[np.float64], threads: int = 0) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
 
 class ParallelProblem(Problem):
     parallel_grain: int
@@ -112,12 +124,18 @@ def nsga2(
 ) -> dict[str, Any]: ...
 def non_dominated_sort(F: NDArray[np.float64], violation: NDArray[np.float64]) -> NDArray[np.int32]: ...
 def crowding_distance(F: NDArray[np.float64]) -> NDArray[np.float64]: ...
+
 # --- camera (bind_camera.cpp) ---
 
 class Intrinsics:
     def __init__(
-        self, fx: float = 800.0, fy: float = 800.0, cx: float = 320.0, cy: float = 240.0,
-        width: int = 640, height: int = 480,
+        self,
+        fx: float = 800.0,
+        fy: float = 800.0,
+        cx: float = 320.0,
+        cy: float = 240.0,
+        width: int = 640,
+        height: int = 480,
     ) -> None: ...
     @property
     def fx(self) -> float: ...
@@ -217,8 +235,9 @@ class Mesh:
     @property
     def bounds(self) -> npt.NDArray[np.float64]: ...
     def transformed(self, pose: npt.ArrayLike) -> Mesh: ...
-    def occluded(self, origins: npt.ArrayLike, targets: npt.ArrayLike, end_epsilon: float = 1e-4,
-                 threads: int = 0) -> npt.NDArray[np.bool_]: ...
+    def occluded(
+        self, origins: npt.ArrayLike, targets: npt.ArrayLike, end_epsilon: float = 1e-4, threads: int = 0
+    ) -> npt.NDArray[np.bool_]: ...
     def contains(self, points: npt.ArrayLike) -> npt.NDArray[np.bool_]: ...
 
 class Features:
@@ -244,8 +263,9 @@ class Box:
     def rotation(self) -> npt.NDArray[np.float64]: ...
 
 class Environment:
-    def __init__(self, table_height: float | None = None, table_box: Box | None = None,
-                 obstacles: Sequence[Box] = ...) -> None: ...
+    def __init__(
+        self, table_height: float | None = None, table_box: Box | None = None, obstacles: Sequence[Box] = ...
+    ) -> None: ...
     @property
     def table_height(self) -> float | None: ...
     @property
@@ -253,12 +273,20 @@ class Environment:
     @property
     def obstacles(self) -> list[Box]: ...
     def contains(self, points: npt.ArrayLike) -> npt.NDArray[np.bool_]: ...
-    def occluded(self, origins: npt.ArrayLike, targets: npt.ArrayLike,
-                 end_epsilon: float = 1e-4) -> npt.NDArray[np.bool_]: ...
+    def occluded(
+        self, origins: npt.ArrayLike, targets: npt.ArrayLike, end_epsilon: float = 1e-4
+    ) -> npt.NDArray[np.bool_]: ...
 
 class Scene:
-    def __init__(self, object: Mesh, features: Features, environment: Environment | None = None,
-                 max_incidence: float = 80.0, image_margin: float = 0.0, end_epsilon: float = 1e-4) -> None: ...
+    def __init__(
+        self,
+        object: Mesh,
+        features: Features,
+        environment: Environment | None = None,
+        max_incidence: float = 80.0,
+        image_margin: float = 0.0,
+        end_epsilon: float = 1e-4,
+    ) -> None: ...
     @property
     def object(self) -> Mesh: ...
     @property
@@ -272,11 +300,13 @@ class Scene:
     @property
     def end_epsilon(self) -> float: ...
     @overload
-    def visibility(self, poses: npt.ArrayLike, K: npt.ArrayLike, width: int, height: int,
-                   threads: int = 0) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.float64]]: ...
+    def visibility(
+        self, poses: npt.ArrayLike, K: npt.ArrayLike, width: int, height: int, threads: int = 0
+    ) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.float64]]: ...
     @overload
-    def visibility(self, cameras: Sequence[Camera],
-                   threads: int = 0) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.float64]]: ...
+    def visibility(
+        self, cameras: Sequence[Camera], threads: int = 0
+    ) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.float64]]: ...
     def occluded(self, origins: npt.ArrayLike, targets: npt.ArrayLike, threads: int = 0) -> npt.NDArray[np.bool_]: ...
     def position_blocked(self, points: npt.ArrayLike) -> npt.NDArray[np.bool_]: ...
 

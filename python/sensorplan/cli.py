@@ -44,8 +44,10 @@ def summary_table(data: RunData) -> str:
     head = f"{'plan':4s}  {'f1 [m^2]':>10s}  {f2:>10s}  cameras (azimuth, elevation) [deg] in visiting order"
     rows = [head, "-" * len(head)]
     for a, i in enumerate(data.chosen):
-        rows.append(f"{LABELS[a]:4s}  {data.F[i, 0]:10.3e}  {data.F[i, 1]:10.4g}  "
-                    f"{_format_cameras(data.viewpoints[i], data.order[i])}")
+        rows.append(
+            f"{LABELS[a]:4s}  {data.F[i, 0]:10.3e}  {data.F[i, 1]:10.4g}  "
+            f"{_format_cameras(data.viewpoints[i], data.order[i])}"
+        )
     return "\n".join(rows)
 
 
@@ -61,8 +63,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .scenario import Scenario
 
     scn = Scenario.load(args.scenario) if args.scenario else Scenario.default()
-    overrides = {k: v for k, v in (("seed", args.seed), ("generations", args.generations),
-                                   ("population", args.population)) if v is not None}
+    overrides = {
+        k: v
+        for k, v in (("seed", args.seed), ("generations", args.generations), ("population", args.population))
+        if v is not None
+    }
     if overrides:
         scn = scn.with_overrides(nsga2=overrides)
     outdir = Path(args.output) if args.output else default_outdir(scn.name)
@@ -73,29 +78,42 @@ def cmd_run(args: argparse.Namespace) -> int:
         outdir.mkdir(parents=True, exist_ok=True)
     g = scn.nsga2
     source = args.scenario or "the bundled paper experiment"
-    print(f"sensorplan {__version__}: planning {scn.name!r} ({source}): {scn.network.cameras} cameras, "
-          f"robot {scn.robot.urdf or scn.robot.model}, population {g.population}, {g.generations} generations, "
-          f"seed {g.seed}", flush=True)
+    print(
+        f"sensorplan {__version__}: planning {scn.name!r} ({source}): {scn.network.cameras} cameras, "
+        f"robot {scn.robot.urdf or scn.robot.model}, population {g.population}, {g.generations} generations, "
+        f"seed {g.seed}",
+        flush=True,
+    )
     terminal = sys.stdout.isatty()
     # A scenario with no feasible plan raises InfeasibleScenario, a ScenarioError: main() gives its
     # one line and status 2.
     with Progress(g.generations, terminal) as progress:
-        result = plan(scn, callback=progress, threads=args.threads,
-                      checkpoint_path=checkpoint if (args.checkpoint_every or args.resume) else None,
-                      checkpoint_every=args.checkpoint_every, resume=args.resume)
+        result = plan(
+            scn,
+            callback=progress,
+            threads=args.threads,
+            checkpoint_path=checkpoint if (args.checkpoint_every or args.resume) else None,
+            checkpoint_every=args.checkpoint_every,
+            resume=args.resume,
+        )
     data = RunData.from_result(result)
     files = write_results(data, outdir, timings=_timings(result.statistics, args.threads))
     s = result.statistics
-    print(f"\n{len(result)} plans on the front after {s['generations']} generations, "
-          f"{s['evaluations']:,} evaluations, {s['seconds']:.1f} s")
+    print(
+        f"\n{len(result)} plans on the front after {s['generations']} generations, "
+        f"{s['evaluations']:,} evaluations, {s['seconds']:.1f} s"
+    )
     print(summary_table(data))
     print(f"\nfiles in {outdir}/: " + ", ".join(sorted(p.name for p in files.values())))
     return 0
 
 
 def _timings(statistics: dict[str, Any], threads: int) -> dict[str, Any]:
-    return {"seconds": statistics.get("seconds"), "engine_seconds": statistics.get("engine_seconds"),
-            "threads": threads}
+    return {
+        "seconds": statistics.get("seconds"),
+        "engine_seconds": statistics.get("engine_seconds"),
+        "threads": threads,
+    }
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
@@ -113,21 +131,36 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         todo = sum(state != "done" for _, state in states)
         print(f"{len(states)} runs over {axes}: {len(states) - todo} done, {todo} to run, in {outdir}/")
         return 0
-    where = (f"scheduler {args.scheduler}" if args.scheduler
-             else f"a local cluster of {args.workers or default_workers()} worker processes")
-    print(f"sensorplan {__version__}: sweep {sweep.name!r} ({args.sweep}): {len(sweep)} runs over {axes}, on {where}, "
-          f"{threads} thread(s) per plan, into {outdir}/", flush=True)
+    where = (
+        f"scheduler {args.scheduler}"
+        if args.scheduler
+        else f"a local cluster of {args.workers or default_workers()} worker processes"
+    )
+    print(
+        f"sensorplan {__version__}: sweep {sweep.name!r} ({args.sweep}): {len(sweep)} runs over {axes}, on {where}, "
+        f"{threads} thread(s) per plan, into {outdir}/",
+        flush=True,
+    )
     with SweepProgress(len(sweep), sys.stdout.isatty()) as progress:
-        result = run_sweep(sweep, outdir, scheduler=args.scheduler, workers=args.workers, threads=threads,
-                           progress=progress, figures=False if args.no_run_figures else None)
+        result = run_sweep(
+            sweep,
+            outdir,
+            scheduler=args.scheduler,
+            workers=args.workers,
+            threads=threads,
+            progress=progress,
+            figures=False if args.no_run_figures else None,
+        )
     print(f"\n{len(result.done)} runs planned, {len(result.skipped)} done before, {len(result.failed)} failed")
     for law in result.analysis.cameras_law if result.analysis else []:
         pairs = ", ".join(f"n={n}: {f1:.3g} (c/n {law['c'] / n:.3g})" for n, f1 in zip(law["cameras"], law["best_f1"]))
         print(f"best f1 per number of cameras ({law['label']}): {pairs}; log-log slope {law['slope']:.2f}")
     print(f"files in {outdir}/: " + ", ".join(sorted(result.files)))
     for name, message in result.failed.items():
-        print(f"sensorplan: failed run {name}: {message} (traceback in {outdir / 'runs' / name / 'error.txt'})",
-              file=sys.stderr)
+        print(
+            f"sensorplan: failed run {name}: {message} (traceback in {outdir / 'runs' / name / 'error.txt'})",
+            file=sys.stderr,
+        )
     return 1 if result.failed else 0
 
 
@@ -169,8 +202,10 @@ def cmd_objects(args: argparse.Namespace) -> int:
     for name in bundled_objects():
         mesh, features = bundled_object(name)
         size = np.ptp(np.asarray(mesh.bounds), axis=0)
-        print(f"{name:10s} {mesh.num_triangles} triangles, {len(features)} features, "
-              f"{size[0]:.3f} x {size[1]:.3f} x {size[2]:.3f} m  ({OBJECTS_DIR / (name + '.obj')})")
+        print(
+            f"{name:10s} {mesh.num_triangles} triangles, {len(features)} features, "
+            f"{size[0]:.3f} x {size[1]:.3f} x {size[2]:.3f} m  ({OBJECTS_DIR / (name + '.obj')})"
+        )
     return 0
 
 
@@ -189,8 +224,13 @@ def _positive(text: str) -> int:
 
 
 def _command(sub: Any, name: str, help: str, example: str, func: Any) -> argparse.ArgumentParser:
-    p = sub.add_parser(name, help=help, description=f"{help[0].upper()}{help[1:]}.",
-                       epilog=f"example:\n  {example}", formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        name,
+        help=help,
+        description=f"{help[0].upper()}{help[1:]}.",
+        epilog=f"example:\n  {example}",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("--debug", action="store_true", help="show the traceback of an error")
     p.set_defaults(func=func)
     return p
@@ -199,50 +239,98 @@ def _command(sub: Any, name: str, help: str, example: str, func: Any) -> argpars
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
-    parser = argparse.ArgumentParser(prog="sensorplan", description=__doc__,
-                                     epilog="example:\n  sensorplan run -o out --generations 20",
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="sensorplan",
+        description=__doc__,
+        epilog="example:\n  sensorplan run -o out --generations 20",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("--version", action="version", version=f"sensorplan {__version__}")
     parser.add_argument("--debug", action="store_true", dest="debug_top", help="show the traceback of an error")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
-    run = _command(sub, "run", "plan a scenario and write its front, plans and figures",
-                   "sensorplan run my_cell.toml -o out/my_cell --seed 3 --generations 50", cmd_run)
-    run.add_argument("scenario", nargs="?", metavar="SCENARIO.toml",
-                     help="scenario file (default: the bundled paper experiment)")
-    run.add_argument("-o", "--output", metavar="OUTDIR",
-                     help="output directory (default: ./sensorplan-out/<scenario name>)")
+    run = _command(
+        sub,
+        "run",
+        "plan a scenario and write its front, plans and figures",
+        "sensorplan run my_cell.toml -o out/my_cell --seed 3 --generations 50",
+        cmd_run,
+    )
+    run.add_argument(
+        "scenario", nargs="?", metavar="SCENARIO.toml", help="scenario file (default: the bundled paper experiment)"
+    )
+    run.add_argument(
+        "-o", "--output", metavar="OUTDIR", help="output directory (default: ./sensorplan-out/<scenario name>)"
+    )
     run.add_argument("--seed", type=_nonnegative, help="random seed (default: the scenario's nsga2.seed)")
     run.add_argument("--generations", type=_positive, help="generations (default: the scenario's)")
     run.add_argument("--population", type=_positive, help="population size (default: the scenario's)")
-    run.add_argument("--threads", type=_nonnegative, default=0,
-                     help="worker threads, 0 = all cores (the result is the same for any number)")
-    run.add_argument("--checkpoint-every", type=_nonnegative, default=0, metavar="K",
-                     help="write OUTDIR/checkpoint.bin every K generations (default 0: never)")
+    run.add_argument(
+        "--threads",
+        type=_nonnegative,
+        default=0,
+        help="worker threads, 0 = all cores (the result is the same for any number)",
+    )
+    run.add_argument(
+        "--checkpoint-every",
+        type=_nonnegative,
+        default=0,
+        metavar="K",
+        help="write OUTDIR/checkpoint.bin every K generations (default 0: never)",
+    )
     run.add_argument("--resume", action="store_true", help="continue the run from OUTDIR/checkpoint.bin")
 
-    plot = _command(sub, "plot", "redraw the figures of a run from its plans.json",
-                    "sensorplan plot sensorplan-out/paper", cmd_plot)
+    plot = _command(
+        sub, "plot", "redraw the figures of a run from its plans.json", "sensorplan plot sensorplan-out/paper", cmd_plot
+    )
     plot.add_argument("outdir", metavar="OUTDIR", help="output directory of `sensorplan run`")
 
-    validate = _command(sub, "validate", "check a scenario file and print it as resolved (every key)",
-                        "sensorplan validate my_cell.toml", cmd_validate)
+    validate = _command(
+        sub,
+        "validate",
+        "check a scenario file and print it as resolved (every key)",
+        "sensorplan validate my_cell.toml",
+        cmd_validate,
+    )
     validate.add_argument("scenario", metavar="SCENARIO.toml")
 
-    sweep = _command(sub, "sweep", "plan every run of a sweep file on Dask and compare the settings over seeds",
-                     "sensorplan sweep cameras.toml -o out/cameras --workers 2", cmd_sweep)
-    sweep.add_argument("sweep", metavar="SWEEP.toml",
-                       help="sweep file: a base scenario and the axes to vary (or a bundled sweep's name: cameras)")
-    sweep.add_argument("-o", "--output", metavar="OUTDIR",
-                       help="output directory (default: ./sensorplan-out/<sweep name>); a rerun resumes it")
-    sweep.add_argument("--scheduler", metavar="ADDRESS",
-                       help="address of a running Dask scheduler (default: a local cluster on this machine)")
-    sweep.add_argument("--workers", type=_positive,
-                       help="worker processes of the local cluster (default: one per core)")
-    sweep.add_argument("--threads-per-run", type=_nonnegative, metavar="T",
-                       help="threads of each plan, 0 = all cores (default: the sweep file's [run].threads)")
-    sweep.add_argument("--no-run-figures", action="store_true",
-                       help="skip each run's figures (about 2.5 s a run); the sweep's own figures are drawn")
+    sweep = _command(
+        sub,
+        "sweep",
+        "plan every run of a sweep file on Dask and compare the settings over seeds",
+        "sensorplan sweep cameras.toml -o out/cameras --workers 2",
+        cmd_sweep,
+    )
+    sweep.add_argument(
+        "sweep",
+        metavar="SWEEP.toml",
+        help="sweep file: a base scenario and the axes to vary (or a bundled sweep's name: cameras)",
+    )
+    sweep.add_argument(
+        "-o",
+        "--output",
+        metavar="OUTDIR",
+        help="output directory (default: ./sensorplan-out/<sweep name>); a rerun resumes it",
+    )
+    sweep.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="address of a running Dask scheduler (default: a local cluster on this machine)",
+    )
+    sweep.add_argument(
+        "--workers", type=_positive, help="worker processes of the local cluster (default: one per core)"
+    )
+    sweep.add_argument(
+        "--threads-per-run",
+        type=_nonnegative,
+        metavar="T",
+        help="threads of each plan, 0 = all cores (default: the sweep file's [run].threads)",
+    )
+    sweep.add_argument(
+        "--no-run-figures",
+        action="store_true",
+        help="skip each run's figures (about 2.5 s a run); the sweep's own figures are drawn",
+    )
     sweep.add_argument("--dry-run", action="store_true", help="list the runs and which are done, plan nothing")
 
     _command(sub, "robots", "list the bundled robots", "sensorplan robots", cmd_robots)

@@ -104,14 +104,21 @@ class Robot:
         """
         n = len(a)
         cols = {"a": a, "alpha": alpha, "d": d}
-        defaults = {"theta_offset": (theta_offset, 0.0), "lower": (lower, -np.pi), "upper": (upper, np.pi),
-                    "max_velocity": (max_velocity, 1.0)}
+        defaults = {
+            "theta_offset": (theta_offset, 0.0),
+            "lower": (lower, -np.pi),
+            "upper": (upper, np.pi),
+            "max_velocity": (max_velocity, 1.0),
+        }
         for key, (value, default) in defaults.items():
             cols[key] = [default] * n if value is None else value
         arrays = {k: _vector(v, n, f"DH column {k!r}") for k, v in cols.items()}
-        rows = [_core.DhRow(*(float(arrays[k][i]) for k in
-                              ("a", "alpha", "d", "theta_offset", "lower", "upper", "max_velocity")))
-                for i in range(n)]
+        rows = [
+            _core.DhRow(
+                *(float(arrays[k][i]) for k in ("a", "alpha", "d", "theta_offset", "lower", "upper", "max_velocity"))
+            )
+            for i in range(n)
+        ]
         return cls(_core._Robot.from_dh(rows, np.eye(4) if tool is None else _pose(tool, "tool")))
 
     # -- description -------------------------------------------------------------------------------

@@ -14,8 +14,9 @@ MOTION_METRICS = ("joint", "weighted", "time", "cartesian")
 VISITING_ORDERS = ("genome", "shortest")
 
 
-def motion_cost(robot: Robot, joints: ArrayLike, metric: str = "joint", order: str = "genome",
-                weights: ArrayLike | None = None) -> tuple[float, list[int]]:
+def motion_cost(
+    robot: Robot, joints: ArrayLike, metric: str = "joint", order: str = "genome", weights: ArrayLike | None = None
+) -> tuple[float, list[int]]:
     """f2 = sum of Psi(Q(t), Q(t+1)) over the configurations ``joints`` (n, dof), and the order used.
 
     ``metric``: "joint" (Euclidean joint distance, the paper's), "weighted" (with per-joint

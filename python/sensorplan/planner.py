@@ -54,8 +54,13 @@ def _robot(scn: Scenario) -> Robot:
     r = scn.robot
     if r.urdf:
         return Robot.from_urdf(r.urdf, r.base_link, r.tip_link)
-    return Robot.bundled(r.model) if not (r.base_link or r.tip_link) else Robot.from_urdf(
-        Robot.bundled(r.model).urdf_path, r.base_link or BUNDLED_BASE_LINK, r.tip_link or BUNDLED_TIP_LINK)
+    return (
+        Robot.bundled(r.model)
+        if not (r.base_link or r.tip_link)
+        else Robot.from_urdf(
+            Robot.bundled(r.model).urdf_path, r.base_link or BUNDLED_BASE_LINK, r.tip_link or BUNDLED_TIP_LINK
+        )
+    )
 
 
 def _object(scn: Scenario) -> tuple[Mesh, Features]:
@@ -91,7 +96,9 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
     """The C++ planning problem of a scenario, and what it was built from."""
     robot = _robot(scn)
     if len(scn.robot.home) != robot.dof:
-        raise ScenarioError(f"{scn.source}: robot.home: {len(scn.robot.home)} values for a robot with {robot.dof} joints")
+        raise ScenarioError(
+            f"{scn.source}: robot.home: {len(scn.robot.home)} values for a robot with {robot.dof} joints"
+        )
     home = np.asarray(scn.robot.home, dtype=float)
     if not robot.within_limits(home):
         raise ScenarioError(f"{scn.source}: robot.home: outside the joint limits of {robot}")
@@ -128,23 +135,28 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
     return problem, ctx
 
 
-def check_reachable(problem: _core.PlanningProblem, ctx: PlanningContext, step: float = PREFLIGHT_STEP,
-                    threads: int = 0) -> dict[str, Any]:
+def check_reachable(
+    problem: _core.PlanningProblem, ctx: PlanningContext, step: float = PREFLIGHT_STEP, threads: int = 0
+) -> dict[str, Any]:
     """Fail early when the scenario cannot have a feasible plan: decodes a ``step``-degree grid of the
     viewing sphere from home (no repair) and raises :class:`InfeasibleScenario` when no grid viewpoint is
     valid, or when some feature is seen from none of them. Returns the survey."""
     survey = problem.survey(step, threads)
     source = ctx.scenario.source
     if survey["valid"] == 0:
-        raise InfeasibleScenario(f"{source}: no viewpoint on the viewing sphere is reachable, collision-free and sees a "
-                            f"feature (checked on a {step:g}-degree grid of {survey['viewpoints']} viewpoints)")
+        raise InfeasibleScenario(
+            f"{source}: no viewpoint on the viewing sphere is reachable, collision-free and sees a "
+            f"feature (checked on a {step:g}-degree grid of {survey['viewpoints']} viewpoints)"
+        )
     unseen = np.flatnonzero(np.asarray(survey["seen_from"]) == 0)
     if len(unseen):
         j = int(unseen[0])
         x, y, z = np.asarray(ctx.features.points)[j]
         more = f" (and {len(unseen) - 1} more)" if len(unseen) > 1 else ""
-        raise InfeasibleScenario(f"{source}: feature {j} ({x:.4g}, {y:.4g}, {z:.4g}) is seen from no viewpoint of the sphere "
-                            f"(checked on a {step:g}-degree grid){more}")
+        raise InfeasibleScenario(
+            f"{source}: feature {j} ({x:.4g}, {y:.4g}, {z:.4g}) is seen from no viewpoint of the sphere "
+            f"(checked on a {step:g}-degree grid){more}"
+        )
     return dict(survey)
 
 
@@ -180,9 +192,15 @@ class PlanResult:
 
     def __repr__(self) -> str:
         s = self.statistics
-        return (f"PlanResult({len(self)} plans, f1 {self.F[:, 0].min():.3g}..{self.F[:, 0].max():.3g}, "
+        return (
+            (
+                f"PlanResult({len(self)} plans, f1 {self.F[:, 0].min():.3g}..{self.F[:, 0].max():.3g}, "
                 f"f2 {self.F[:, 1].min():.3g}..{self.F[:, 1].max():.3g}, {s['evaluations']} evaluations, "
-                f"{s['seconds']:.2f} s)") if len(self) else "PlanResult(no feasible plan)"
+                f"{s['seconds']:.2f} s)"
+            )
+            if len(self)
+            else "PlanResult(no feasible plan)"
+        )
 
     def pick(self, count: int = 6) -> list[int]:
         """Indices of ``count`` plans along the front like the paper's A-F (Fig. 2, 3): the two
@@ -240,8 +258,9 @@ def plan(
     pre-flight survey (:func:`check_reachable`) refuses it, after it when no plan meets data sufficiency.
     """
     scn = scenario if scenario is not None else Scenario.default()
-    overrides = {k: v for k, v in (("seed", seed), ("generations", generations), ("population", population))
-                 if v is not None}
+    overrides = {
+        k: v for k, v in (("seed", seed), ("generations", generations), ("population", population)) if v is not None
+    }
     if overrides:
         scn = scn.with_overrides(nsga2=overrides)
     problem, ctx = build_problem(scn)
@@ -256,11 +275,23 @@ def plan(
         return bool(callback(generation, evaluations, float(feasible.mean()), np.asarray(F)[feasible]))
 
     g = scn.nsga2
-    run = nsga2(problem, pop_size=g.population, generations=g.generations, seed=g.seed,
-                crossover_prob=g.crossover_prob, crossover_eta=g.crossover_eta, mutation_prob=g.mutation_prob,
-                mutation_eta=g.mutation_eta, callback=on_generation, threads=threads, record_history=True,
-                checkpoint_path=checkpoint_path, checkpoint_every=checkpoint_every, resume=resume,
-                checkpoint_tag=_scenario_tag(scn))
+    run = nsga2(
+        problem,
+        pop_size=g.population,
+        generations=g.generations,
+        seed=g.seed,
+        crossover_prob=g.crossover_prob,
+        crossover_eta=g.crossover_eta,
+        mutation_prob=g.mutation_prob,
+        mutation_eta=g.mutation_eta,
+        callback=on_generation,
+        threads=threads,
+        record_history=True,
+        checkpoint_path=checkpoint_path,
+        checkpoint_every=checkpoint_every,
+        resume=resume,
+        checkpoint_tag=_scenario_tag(scn),
+    )
     seconds = time.perf_counter() - started
 
     # The final front: the feasible (by data sufficiency, whatever the handling) non-dominated plans,
@@ -277,7 +308,8 @@ def plan(
         raise InfeasibleScenario(
             f"{scn.source}: no plan meets data sufficiency (every feature seen by network.min_views = "
             f"{scn.network.min_views} cameras) after {g.generations} generations; check the viewing sphere, "
-            "the obstacles and the features")
+            "the obstacles and the features"
+        )
     chosen = [details[i] for i in front]
 
     dof = ctx.robot.dof
@@ -301,19 +333,40 @@ def plan(
     for h in run.history:
         ok = _feasible(h.F, h.violations, scn)
         hv = normalised_hypervolume(h.F[ok], lo, hi)
-        history.append({"generation": h.generation, "evaluations": h.evaluations,
-                        "feasible_fraction": float(ok.mean()), "hypervolume": hv})
+        history.append(
+            {
+                "generation": h.generation,
+                "evaluations": h.evaluations,
+                "feasible_fraction": float(ok.mean()),
+                "hypervolume": hv,
+            }
+        )
 
     stats = dict(problem.statistics())
-    stats.update({"seconds": seconds, "generations": run.generations, "threads": threads,
-                  "front_size": k, "population": g.population, "seed": g.seed,
-                  "engine_seconds": run.timings})
+    stats.update(
+        {
+            "seconds": seconds,
+            "generations": run.generations,
+            "threads": threads,
+            "front_size": k,
+            "population": g.population,
+            "seed": g.seed,
+            "engine_seconds": run.timings,
+        }
+    )
     return PlanResult(
-        scenario=scn, context=ctx, F=F_front, X=run.X[front], viewpoints=viewpoints,
-        joints=stack("joints", (dof,)), camera_poses=stack("camera_pose", (4, 4)),
+        scenario=scn,
+        context=ctx,
+        F=F_front,
+        X=run.X[front],
+        viewpoints=viewpoints,
+        joints=stack("joints", (dof,)),
+        camera_poses=stack("camera_pose", (4, 4)),
         order=np.array([d["order"] for d in chosen], dtype=np.int64).reshape(k, n),
         view_counts=np.array([d["view_counts"] for d in chosen], dtype=np.int64).reshape(k, m),
         covariances=np.array([d["covariances"] for d in chosen]).reshape(k, m, 3, 3),
-        repaired=stack("repaired", (), bool), statistics=stats, history=history,
+        repaired=stack("repaired", (), bool),
+        statistics=stats,
+        history=history,
         population={"X": run.X, "F": run.F, "violations": run.violations},
     )

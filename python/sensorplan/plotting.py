@@ -26,10 +26,17 @@ if TYPE_CHECKING:
 
 __all__ = ["camera_frustum", "plot_convergence", "plot_front", "plot_networks", "render_all"]
 
-ACCURACY_NAMES = {"max_diagonal": "largest covariance diagonal element", "trace": "largest covariance trace",
-                  "max_eigenvalue": "largest covariance eigenvalue"}
-MOTION_NAMES = {"joint": "joint-space distance", "weighted": "weighted joint-space distance",
-                "time": "travel time", "cartesian": "camera path length"}
+ACCURACY_NAMES = {
+    "max_diagonal": "largest covariance diagonal element",
+    "trace": "largest covariance trace",
+    "max_eigenvalue": "largest covariance eigenvalue",
+}
+MOTION_NAMES = {
+    "joint": "joint-space distance",
+    "weighted": "weighted joint-space distance",
+    "time": "travel time",
+    "cartesian": "camera path length",
+}
 #: Fig. 2 and 3 colours: one per chosen plan, the same in both figures.
 _COLOURS = ("tab:red", "tab:orange", "tab:olive", "tab:green", "tab:blue", "tab:purple")
 _DPI = 100
@@ -59,8 +66,15 @@ def plot_front(data: RunData) -> Figure:
         ax.scatter(F[:, 0], F[:, 1], s=18, color="0.35", zorder=2, label=f"front ({len(F)} plans)")
     for a, i in enumerate(data.chosen):
         ax.scatter(F[i, 0], F[i, 1], s=70, color=_colour(a), edgecolor="black", zorder=3)
-        ax.annotate(LABELS[a], (F[i, 0], F[i, 1]), xytext=(7, 6), textcoords="offset points",
-                    fontsize=13, fontweight="bold", color=_colour(a))
+        ax.annotate(
+            LABELS[a],
+            (F[i, 0], F[i, 1]),
+            xytext=(7, 6),
+            textcoords="offset points",
+            fontsize=13,
+            fontweight="bold",
+            color=_colour(a),
+        )
     ax.set_xscale("log")
     ax.set_xlabel(f"f1: reconstruction uncertainty, {ACCURACY_NAMES[accuracy]} [m$^2$] (log scale)")
     ax.set_ylabel(f"f2: robot motion, {MOTION_NAMES[motion]} [{data.motion_unit}]")
@@ -81,8 +95,10 @@ def plot_convergence(data: RunData) -> Figure:
     feasible = [h["feasible_fraction"] for h in data.history]
     ax.plot(g, hv, color="tab:blue", lw=2, label="hypervolume")
     ax.set_xlabel("generation")
-    ax.set_ylabel("hypervolume of the feasible front\n(objectives normalised by the final front, reference 1.1, 1.1)",
-                  color="tab:blue")
+    ax.set_ylabel(
+        "hypervolume of the feasible front\n(objectives normalised by the final front, reference 1.1, 1.1)",
+        color="tab:blue",
+    )
     ax.tick_params(axis="y", labelcolor="tab:blue")
     ax.grid(True, alpha=0.3)
     ax2 = ax.twinx()
@@ -100,8 +116,10 @@ def plot_convergence(data: RunData) -> Figure:
 def camera_frustum(pose: NDArray[np.float64], K: dict[str, float], depth: float) -> NDArray[np.float64]:
     """The camera centre and the four image corners at ``depth`` along the optical axis (world)."""
     w, h = K["width"], K["height"]
-    corners = np.array([[(u - K["cx"]) / K["fx"], (v - K["cy"]) / K["fy"], 1.0]
-                        for u, v in ((0, 0), (w, 0), (w, h), (0, h))]) * depth
+    corners = (
+        np.array([[(u - K["cx"]) / K["fx"], (v - K["cy"]) / K["fy"], 1.0] for u, v in ((0, 0), (w, 0), (w, h), (0, h))])
+        * depth
+    )
     return np.vstack([pose[:3, 3], corners @ pose[:3, :3].T + pose[:3, 3]])
 
 
@@ -145,8 +163,15 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
     ax.plot_wireframe(*_sphere_grid(geo, data.scenario), color="0.6", lw=0.4, alpha=0.6)
     if geo.table is not None:
         t = geo.table
-        _draw_box(ax, [*t["center"], t["height"] - t["thickness"] / 2], [*t["size"], t["thickness"]], np.eye(3),
-                  facecolor="tan", edgecolor="none", alpha=0.25)
+        _draw_box(
+            ax,
+            [*t["center"], t["height"] - t["thickness"] / 2],
+            [*t["size"], t["thickness"]],
+            np.eye(3),
+            facecolor="tan",
+            edgecolor="none",
+            alpha=0.25,
+        )
     for o in geo.obstacles:
         _draw_box(ax, o["center"], o["size"], rpy_rotation(o["rpy"]), facecolor="tab:brown", edgecolor="k", alpha=0.3)
     features = geo.feature_points
@@ -178,8 +203,12 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
     ax.set_ylabel("y [m]", fontsize=8, labelpad=-2)
     ax.set_zlabel("z [m]", fontsize=8, labelpad=-2)
     ax.tick_params(labelsize=7, pad=0)
-    ax.set_title(f"{LABELS[a]}: f1 {data.F[i, 0]:.3g} m$^2$, f2 {data.F[i, 1]:.3g} {data.motion_unit}",
-                 color=colour, fontsize=11, fontweight="bold")
+    ax.set_title(
+        f"{LABELS[a]}: f1 {data.F[i, 0]:.3g} m$^2$, f2 {data.F[i, 1]:.3g} {data.motion_unit}",
+        color=colour,
+        fontsize=11,
+        fontweight="bold",
+    )
 
 
 def plot_networks(data: RunData) -> Figure:
@@ -201,8 +230,11 @@ def plot_networks(data: RunData) -> Figure:
     for a, i in enumerate(chosen):
         ax = fig.add_subplot(rows, cols, a + 1, projection="3d")
         _network_panel(ax, data, geo, a, i, bounds)
-    fig.suptitle(f"Camera networks of the chosen plans ({data.scenario['name']}): object, viewing sphere, "
-                 "camera frustums and lines of sight; the robot at the first view", fontsize=12)
+    fig.suptitle(
+        f"Camera networks of the chosen plans ({data.scenario['name']}): object, viewing sphere, "
+        "camera frustums and lines of sight; the robot at the first view",
+        fontsize=12,
+    )
     fig.subplots_adjust(left=0.01, right=0.99, bottom=0.02, top=0.92, wspace=0.02, hspace=0.12)
     return fig
 
@@ -278,14 +310,21 @@ def plot_sweep_fronts(analysis: Any) -> Figure:
     for s, colour in zip(settings, _setting_colours(len(settings)), strict=True):
         low, median, high = (s.attainment.get(p, np.zeros((0, 2))) for p in (25, 50, 75))
         if len(median):
-            ax.step(median[:, 0], median[:, 1], where="post", color=colour, lw=2,
-                    label=f"{s.label} ({len(s.runs)} run{'s' if len(s.runs) > 1 else ''})")
+            ax.step(
+                median[:, 0],
+                median[:, 1],
+                where="post",
+                color=colour,
+                lw=2,
+                label=f"{s.label} ({len(s.runs)} run{'s' if len(s.runs) > 1 else ''})",
+            )
         if len(low) and len(s.runs) > 1:
             x = np.unique(np.r_[low[:, 0], high[:, 0] if len(high) else []])
             y_low, y_high = _step_values(low, x), _step_values(high, x)
             top = np.nanmax(np.r_[y_low, y_high]) * 1.5 if np.isfinite(np.nanmax(y_low)) else 1.0
-            ax.fill_between(x, y_low, np.where(np.isnan(y_high), top, y_high), step="post", color=colour,
-                            alpha=0.18, lw=0)
+            ax.fill_between(
+                x, y_low, np.where(np.isnan(y_high), top, y_high), step="post", color=colour, alpha=0.18, lw=0
+            )
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("f1: reconstruction uncertainty [m$^2$] (log scale)")
@@ -301,8 +340,13 @@ def plot_sweep_fronts(analysis: Any) -> Figure:
             n = np.asarray(g["cameras"], dtype=float)
             ax2.plot(n, g["best_f1"], "o", color=colour, label=f"best f1 ({g['label']})")
             grid = np.linspace(n.min(), n.max(), 50)
-            ax2.plot(grid, g["c"] / grid, "--", color=colour,
-                     label=f"c/n, c = median of n f1 = {g['c']:.3g} (free log-log slope {g['slope']:.2f})")
+            ax2.plot(
+                grid,
+                g["c"] / grid,
+                "--",
+                color=colour,
+                label=f"c/n, c = median of n f1 = {g['c']:.3g} (free log-log slope {g['slope']:.2f})",
+            )
         ax2.set_xscale("log")
         ax2.set_yscale("log")
         ax2.set_xlabel("number of cameras n (log scale)")
@@ -323,15 +367,23 @@ def plot_sweep_hypervolume(analysis: Any) -> Figure:
     ax = fig.add_subplot()
     settings = analysis.settings
     axes = analysis.setting_axes
-    numeric = len(axes) == 1 and all(isinstance(s.values[axes[0]], int | float)
-                                     and not isinstance(s.values[axes[0]], bool) for s in settings)
+    numeric = len(axes) == 1 and all(
+        isinstance(s.values[axes[0]], int | float) and not isinstance(s.values[axes[0]], bool) for s in settings
+    )
     x = np.array([float(s.values[axes[0]]) for s in settings]) if numeric else np.arange(len(settings), dtype=float)
     summaries = [s.summary() for s in settings]
     median = np.array([m["median"] for m in summaries])
     err = np.array([[m["median"] - m["q25"] for m in summaries], [m["q75"] - m["median"] for m in summaries]])
     order = np.argsort(x, kind="stable")
-    ax.errorbar(x[order], median[order], yerr=err[:, order], fmt="o-", color="tab:blue", capsize=4,
-                label="median, error bars to the quartiles")
+    ax.errorbar(
+        x[order],
+        median[order],
+        yerr=err[:, order],
+        fmt="o-",
+        color="tab:blue",
+        capsize=4,
+        label="median, error bars to the quartiles",
+    )
     ax.plot(x[order], [summaries[i]["mean"] for i in order], "s", color="tab:orange", ms=5, label="mean")
     if numeric:
         ax.set_xlabel(axes[0])

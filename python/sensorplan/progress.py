@@ -47,9 +47,16 @@ class Progress:
             from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeRemainingColumn
             from rich.progress import Progress as RichProgress
 
-            self.bar = RichProgress(TextColumn("generation"), MofNCompleteColumn(), BarColumn(),
-                                    TextColumn("{task.fields[status]}"), TextColumn("left"),
-                                    TimeRemainingColumn(), console=Console(file=self.out), transient=False)
+            self.bar = RichProgress(
+                TextColumn("generation"),
+                MofNCompleteColumn(),
+                BarColumn(),
+                TextColumn("{task.fields[status]}"),
+                TextColumn("left"),
+                TimeRemainingColumn(),
+                console=Console(file=self.out),
+                transient=False,
+            )
             self.bar.__enter__()
             self.task = self.bar.add_task("plan", total=self.generations, status="")
         return self
@@ -101,9 +108,16 @@ class SweepProgress:
             from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
             from rich.progress import Progress as RichProgress
 
-            self.bar = RichProgress(TextColumn("runs"), MofNCompleteColumn(), BarColumn(),
-                                    TextColumn("{task.fields[status]}"), TextColumn("elapsed"),
-                                    TimeElapsedColumn(), console=Console(file=self.out), transient=False)
+            self.bar = RichProgress(
+                TextColumn("runs"),
+                MofNCompleteColumn(),
+                BarColumn(),
+                TextColumn("{task.fields[status]}"),
+                TextColumn("elapsed"),
+                TimeElapsedColumn(),
+                console=Console(file=self.out),
+                transient=False,
+            )
             self.bar.__enter__()
             self.task = self.bar.add_task("sweep", total=self.total, status="")
         return self
@@ -119,5 +133,8 @@ class SweepProgress:
             if outcome == "failed":
                 self.bar.console.print(f"failed: {name}: {message}")
         else:
-            print(f"run {finished:4d}/{total}  {outcome:7s} {name}  ({message})  failed {failed}  "
-                  f"{elapsed:7.1f} s", file=self.out, flush=True)
+            print(
+                f"run {finished:4d}/{total}  {outcome:7s} {name}  ({message})  failed {failed}  {elapsed:7.1f} s",
+                file=self.out,
+                flush=True,
+            )

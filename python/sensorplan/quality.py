@@ -30,8 +30,14 @@ def normalised(G: NDArray[np.float64], lower: NDArray[np.float64], upper: NDArra
     return (G - lower) / np.where(upper > lower, upper - lower, 1.0)
 
 
-def normalised_hypervolume(F: NDArray[np.float64], lower: NDArray[np.float64], upper: NDArray[np.float64], *,
-                           log_f1: bool = False, reference: ArrayLike = HV_REFERENCE) -> float:
+def normalised_hypervolume(
+    F: NDArray[np.float64],
+    lower: NDArray[np.float64],
+    upper: NDArray[np.float64],
+    *,
+    log_f1: bool = False,
+    reference: ArrayLike = HV_REFERENCE,
+) -> float:
     """Hypervolume of the plans ``F`` (k, 2) = (f1, f2) in the normalised objective space, to ``reference``.
 
     ``lower`` and ``upper`` bound the objectives of that space: (f1, f2), or (log10 f1, f2) with

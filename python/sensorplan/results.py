@@ -56,8 +56,9 @@ def dumps(obj: Any) -> str:
 
 
 # -- the output directory -------------------------------------------------------------------------
-def write_results(result: PlanResult | RunData, outdir: str | Path, *, figures: bool = True,
-                  timings: dict[str, Any] | None = None) -> dict[str, Path]:
+def write_results(
+    result: PlanResult | RunData, outdir: str | Path, *, figures: bool = True, timings: dict[str, Any] | None = None
+) -> dict[str, Path]:
     """Write a run's files into ``outdir`` (replaced atomically). Returns the paths by name."""
     data = result if isinstance(result, RunData) else RunData.from_result(result)
     if timings is None and not isinstance(result, RunData):

@@ -88,11 +88,23 @@ class RunData:
         from ._core import __version__
 
         stats = {k: v for k, v in result.statistics.items() if k not in VOLATILE_STATISTICS}
-        data = cls(scenario=result.scenario.to_dict(), version=__version__, seed=int(result.scenario.nsga2.seed),
-                   F=result.F, X=result.X, viewpoints=result.viewpoints, repaired=result.repaired,
-                   joints=result.joints, camera_poses=result.camera_poses, order=result.order,
-                   view_counts=result.view_counts, covariances=result.covariances,
-                   chosen=list(result.pick(count)), history=list(result.history), statistics=plain(stats))
+        data = cls(
+            scenario=result.scenario.to_dict(),
+            version=__version__,
+            seed=int(result.scenario.nsga2.seed),
+            F=result.F,
+            X=result.X,
+            viewpoints=result.viewpoints,
+            repaired=result.repaired,
+            joints=result.joints,
+            camera_poses=result.camera_poses,
+            order=result.order,
+            view_counts=result.view_counts,
+            covariances=result.covariances,
+            chosen=list(result.pick(count)),
+            history=list(result.history),
+            statistics=plain(stats),
+        )
         data.geometry = _geometry(result.context, data.joints, data.camera_poses)
         return data
 
@@ -112,25 +124,40 @@ class RunData:
         n = self.viewpoints.shape[1] if self.viewpoints.ndim == 3 else 0
         plans = []
         for a in range(len(self.F)):
-            plans.append({
-                "index": a,
-                "label": self.labels.get(a, ""),
-                "f1": float(self.F[a, 0]),
-                "f2": float(self.F[a, 1]),
-                "genes": plain(self.X[a]),
-                "order": plain(self.order[a]),
-                "viewpoints": [{"alpha": float(self.viewpoints[a, b, 0]), "beta": float(self.viewpoints[a, b, 1]),
-                                "repaired": bool(self.repaired[a, b]), "joints": plain(self.joints[a, b]),
-                                "camera_pose": plain(self.camera_poses[a, b])} for b in range(n)],
-                "view_counts": plain(self.view_counts[a]),
-                "covariances": plain(self.covariances[a]),
-            })
+            plans.append(
+                {
+                    "index": a,
+                    "label": self.labels.get(a, ""),
+                    "f1": float(self.F[a, 0]),
+                    "f2": float(self.F[a, 1]),
+                    "genes": plain(self.X[a]),
+                    "order": plain(self.order[a]),
+                    "viewpoints": [
+                        {
+                            "alpha": float(self.viewpoints[a, b, 0]),
+                            "beta": float(self.viewpoints[a, b, 1]),
+                            "repaired": bool(self.repaired[a, b]),
+                            "joints": plain(self.joints[a, b]),
+                            "camera_pose": plain(self.camera_poses[a, b]),
+                        }
+                        for b in range(n)
+                    ],
+                    "view_counts": plain(self.view_counts[a]),
+                    "covariances": plain(self.covariances[a]),
+                }
+            )
         return {
             "format": FORMAT,
             "version": self.version,
             "seed": self.seed,
-            "units": {"f1": "m^2", "f2": self.motion_unit, "angles": "deg", "joints": "rad", "lengths": "m",
-                      "covariances": "m^2"},
+            "units": {
+                "f1": "m^2",
+                "f2": self.motion_unit,
+                "angles": "deg",
+                "joints": "rad",
+                "lengths": "m",
+                "covariances": "m^2",
+            },
             "chosen": [{"label": LABELS[a], "index": i} for a, i in enumerate(self.chosen)],
             "plans": plans,
             "history": plain(self.history),
@@ -151,11 +178,14 @@ class RunData:
 
         m = len(plans[0]["view_counts"]) if k else 0
         return cls(
-            scenario=d["scenario"], version=d["version"], seed=int(d["seed"]),
+            scenario=d["scenario"],
+            version=d["version"],
+            seed=int(d["seed"]),
             F=np.array([[p["f1"], p["f2"]] for p in plans], dtype=float).reshape(k, 2),
             X=np.array([p["genes"] for p in plans], dtype=float).reshape(k, 2 * n),
-            viewpoints=np.array([[[v["alpha"], v["beta"]] for v in p["viewpoints"]] for p in plans],
-                                dtype=float).reshape(k, n, 2),
+            viewpoints=np.array(
+                [[[v["alpha"], v["beta"]] for v in p["viewpoints"]] for p in plans], dtype=float
+            ).reshape(k, n, 2),
             repaired=views("repaired", bool).reshape(k, n),
             joints=views("joints").reshape(k, n, -1),
             camera_poses=views("camera_pose").reshape(k, n, 4, 4),
@@ -163,7 +193,8 @@ class RunData:
             view_counts=np.array([p["view_counts"] for p in plans], dtype=np.int64).reshape(k, m),
             covariances=np.array([p["covariances"] for p in plans], dtype=float).reshape(k, m, 3, 3),
             chosen=[int(c["index"]) for c in d["chosen"]],
-            history=list(d["history"]), statistics=dict(d["statistics"]),
+            history=list(d["history"]),
+            statistics=dict(d["statistics"]),
         )
 
     # -- front.csv -------------------------------------------------------------------------------
@@ -209,10 +240,15 @@ def _geometry(ctx: PlanningContext, joints: NDArray[np.float64], poses: NDArray[
             frames[a, b] = base @ ctx.robot.link_frames(joints[a, b])
     table = scn.environment.table
     return Geometry(
-        mesh_vertices=np.asarray(ctx.object_mesh.vertices), mesh_faces=np.asarray(ctx.object_mesh.faces),
-        feature_points=np.asarray(ctx.features.points), sphere_center=np.asarray(ctx.sphere_center, dtype=float),
+        mesh_vertices=np.asarray(ctx.object_mesh.vertices),
+        mesh_faces=np.asarray(ctx.object_mesh.faces),
+        feature_points=np.asarray(ctx.features.points),
+        sphere_center=np.asarray(ctx.sphere_center, dtype=float),
         sphere_radius=float(scn.sphere.radius),
         intrinsics={"fx": c.fx, "fy": c.fy, "cx": c.cx, "cy": c.cy, "width": c.width, "height": c.height},
         table=table.model_dump() if table.enabled else None,
         obstacles=[o.model_dump() for o in scn.environment.obstacles],
-        robot_base=base, link_frames=frames, visible=visible)
+        robot_base=base,
+        link_frames=frames,
+        visible=visible,
+    )

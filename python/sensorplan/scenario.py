@@ -18,7 +18,15 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from .kinematics import bundled_robots, data_path
 
-__all__ = ["InfeasibleScenario", "Scenario", "ScenarioError", "describe_validation_error", "is_file_path", "overlay", "read_toml"]
+__all__ = [
+    "InfeasibleScenario",
+    "Scenario",
+    "ScenarioError",
+    "describe_validation_error",
+    "is_file_path",
+    "overlay",
+    "read_toml",
+]
 
 DEFAULT_SCENARIO = "paper"
 
@@ -190,7 +198,8 @@ class Scenario(_Section):
             raise ValueError(
                 f"nsga2: a run of population {self.nsga2.population} x {self.nsga2.generations} generations with "
                 f"{self.network.cameras} cameras needs about {need / 2**30:.1f} GiB, more than half of this "
-                f"machine's {have / 2**30:.1f} GiB; lower population, generations or cameras")
+                f"machine's {have / 2**30:.1f} GiB; lower population, generations or cameras"
+            )
         return self
 
     def memory_estimate(self) -> int:

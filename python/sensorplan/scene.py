@@ -18,8 +18,17 @@ from ._core import Box, Environment, Features, Mesh, Scene
 if TYPE_CHECKING:
     from .kinematics import Robot
 
-__all__ = ["OBJECTS_DIR", "Box", "Environment", "Features", "Mesh", "RobotCollision", "Scene", "bundled_object",
-           "bundled_objects"]
+__all__ = [
+    "OBJECTS_DIR",
+    "Box",
+    "Environment",
+    "Features",
+    "Mesh",
+    "RobotCollision",
+    "Scene",
+    "bundled_object",
+    "bundled_objects",
+]
 
 #: Directory of the bundled objects: ``<name>.obj`` and ``<name>_features.csv`` for each.
 OBJECTS_DIR = Path(__file__).resolve().parent / "data" / "objects"
@@ -59,8 +68,9 @@ class RobotCollision:
         Their contacts with the object and the obstacles still count.
     """
 
-    def __init__(self, robot: Robot, scene: Scene, base_pose: ArrayLike | None = None,
-                 table_contact_links: Sequence[int] = (0,)) -> None:
+    def __init__(
+        self, robot: Robot, scene: Scene, base_pose: ArrayLike | None = None, table_contact_links: Sequence[int] = (0,)
+    ) -> None:
         pose = np.eye(4) if base_pose is None else np.asarray(base_pose, dtype=float)
         self._core = _core._RobotCollision(robot._core, scene, pose, [int(k) for k in table_contact_links])
 

@@ -18,9 +18,11 @@ def pose_matrix(xyz: Any, rpy: Any) -> NDArray[np.float64]:
     r, p, y = (float(v) for v in rpy)
     cr, sr, cp, sp_, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
     T = np.eye(4)
-    T[:3, :3] = [[cy * cp, cy * sp_ * sr - sy * cr, cy * sp_ * cr + sy * sr],
-                 [sy * cp, sy * sp_ * sr + cy * cr, sy * sp_ * cr - cy * sr],
-                 [-sp_, cp * sr, cp * cr]]
+    T[:3, :3] = [
+        [cy * cp, cy * sp_ * sr - sy * cr, cy * sp_ * cr + sy * sr],
+        [sy * cp, sy * sp_ * sr + cy * cr, sy * sp_ * cr - cy * sr],
+        [-sp_, cp * sr, cp * cr],
+    ]
     T[:3, 3] = [float(v) for v in xyz]
     return T
 

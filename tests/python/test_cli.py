@@ -16,14 +16,20 @@ from sensorplan import cli
 
 BROKEN = Path(__file__).parent / "data" / "broken_scenarios"
 
+
 @pytest.fixture(scope="module")
-def small_run(small_scenario: Path, small_plan: sp.PlanResult,
-              tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+def small_run(
+    small_scenario: Path, small_plan: sp.PlanResult, tmp_path_factory: pytest.TempPathFactory
+) -> tuple[Path, str]:
     """One `sensorplan run` of the small scenario on one thread, with its printed output: the front of
     the shared small plan (so, plans)."""
     out = tmp_path_factory.mktemp("run") / "out"
-    proc = subprocess.run([sys.executable, "-m", "sensorplan", "run", str(small_scenario), "-o", str(out),
-                           "--threads", "1"], capture_output=True, text=True, check=False)
+    proc = subprocess.run(
+        [sys.executable, "-m", "sensorplan", "run", str(small_scenario), "-o", str(out), "--threads", "1"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert proc.returncode == 0, proc.stderr
     with open(out / "front.csv", newline="") as f:
         front = [[float(row["f1_m2"]), float(row["f2_rad"])] for row in csv.DictReader(f)]
@@ -34,8 +40,9 @@ def small_run(small_scenario: Path, small_plan: sp.PlanResult,
 def test_run_writes_every_file(small_run: tuple[Path, str]) -> None:
     out, _ = small_run
     names = {p.name for p in out.iterdir()}
-    expected = {"front.csv", "plans.json", "timings.json"} | {f"{f}.{e}" for f in ("front", "networks", "convergence")
-                                                              for e in ("png", "svg")}
+    expected = {"front.csv", "plans.json", "timings.json"} | {
+        f"{f}.{e}" for f in ("front", "networks", "convergence") for e in ("png", "svg")
+    }
     assert names == expected
     assert not [p for p in out.parent.iterdir() if p.name.startswith(".")], "staging directories left behind"
 
@@ -44,8 +51,10 @@ def test_run_prints_progress_table_and_files(small_run: tuple[Path, str]) -> Non
     out, stdout = small_run
     lines = stdout.splitlines()
     # Not a terminal: plain progress lines, the last generation included.
-    assert any(line.startswith("generation    5/5") and "eval/s" in line and "feasible" in line and "HV" in line
-               for line in lines)
+    assert any(
+        line.startswith("generation    5/5") and "eval/s" in line and "feasible" in line and "HV" in line
+        for line in lines
+    )
     plans = json.loads((out / "plans.json").read_text())
     for c in plans["chosen"]:
         p = plans["plans"][c["index"]]
@@ -79,8 +88,9 @@ def test_front_csv_and_plans_json_agree(small_run: tuple[Path, str]) -> None:
     assert "seconds" in json.loads((out / "timings.json").read_text())
 
 
-def test_run_is_deterministic_across_thread_counts(small_scenario: Path, small_run: tuple[Path, str],
-                                                   tmp_path: Path) -> None:
+def test_run_is_deterministic_across_thread_counts(
+    small_scenario: Path, small_run: tuple[Path, str], tmp_path: Path
+) -> None:
     # small_run ran in its own process on 1 thread; here 2 and 4 threads in this process, and 4
     # threads in another process.
     out1, _ = small_run
@@ -89,8 +99,11 @@ def test_run_is_deterministic_across_thread_counts(small_scenario: Path, small_r
         outs.append(tmp_path / f"threads{threads}")
         assert cli.main(["run", str(small_scenario), "-o", str(outs[-1]), "--threads", str(threads)]) == 0
     outs.append(tmp_path / "process4")
-    subprocess.run([sys.executable, "-m", "sensorplan", "run", str(small_scenario), "-o", str(outs[-1]),
-                    "--threads", "4"], capture_output=True, check=True)
+    subprocess.run(
+        [sys.executable, "-m", "sensorplan", "run", str(small_scenario), "-o", str(outs[-1]), "--threads", "4"],
+        capture_output=True,
+        check=True,
+    )
     for out in outs:
         for name in ("front.csv", "plans.json"):
             assert (out1 / name).read_bytes() == (out / name).read_bytes(), (out.name, name)
@@ -105,8 +118,9 @@ def test_run_replaces_an_existing_outdir_whole(small_scenario: Path, tmp_path: P
     assert json.loads((out / "plans.json").read_text())["scenario"]["nsga2"]["generations"] == 2
 
 
-def test_checkpoint_and_resume_continue_the_same_run(small_scenario: Path, small_run: tuple[Path, str],
-                                                     tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_checkpoint_and_resume_continue_the_same_run(
+    small_scenario: Path, small_run: tuple[Path, str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "resumed"
     assert cli.main(["run", str(small_scenario), "-o", str(out), "--generations", "3", "--checkpoint-every", "1"]) == 0
     assert (out / "checkpoint.bin").is_file()
@@ -118,8 +132,9 @@ def test_checkpoint_and_resume_continue_the_same_run(small_scenario: Path, small
     assert (out / "checkpoint.bin").is_file(), "the checkpoint is carried into the new set"
 
 
-def test_resume_without_checkpoint_is_an_error(small_scenario: Path, tmp_path: Path,
-                                               capsys: pytest.CaptureFixture[str]) -> None:
+def test_resume_without_checkpoint_is_an_error(
+    small_scenario: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     assert cli.main(["run", str(small_scenario), "-o", str(tmp_path / "none"), "--resume"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("sensorplan: error: ")
@@ -127,8 +142,9 @@ def test_resume_without_checkpoint_is_an_error(small_scenario: Path, tmp_path: P
     assert "no checkpoint" in err
 
 
-def test_plot_redraws_the_figures(small_run: tuple[Path, str], tmp_path: Path,
-                                  capsys: pytest.CaptureFixture[str]) -> None:
+def test_plot_redraws_the_figures(
+    small_run: tuple[Path, str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     import shutil
 
     out = tmp_path / "copy"
@@ -150,8 +166,9 @@ def test_validate_prints_the_resolved_scenario(small_scenario: Path, capsys: pyt
     default = sp.Scenario.default().to_dict()
     assert resolved["nsga2"]["population"] == 12
     assert resolved["name"] == "small"
-    assert {k: v for k, v in resolved.items() if k not in ("name", "nsga2")} == \
-        {k: v for k, v in default.items() if k not in ("name", "nsga2")}
+    assert {k: v for k, v in resolved.items() if k not in ("name", "nsga2")} == {
+        k: v for k, v in default.items() if k not in ("name", "nsga2")
+    }
 
 
 def test_robots_and_objects_list_the_bundled_data(capsys: pytest.CaptureFixture[str]) -> None:
@@ -225,8 +242,9 @@ def _error_line(capsys: pytest.CaptureFixture[str]) -> str:
 
 
 @pytest.mark.parametrize("name", sorted(CORPUS))
-def test_broken_scenario_gives_one_line_and_status_2(name: str, tmp_path: Path,
-                                                     capsys: pytest.CaptureFixture[str]) -> None:
+def test_broken_scenario_gives_one_line_and_status_2(
+    name: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     path = BROKEN / name
     assert cli.main(["run", str(path), "-o", str(tmp_path / "out"), "--threads", "1"]) == 2
     line = _error_line(capsys)
@@ -236,8 +254,9 @@ def test_broken_scenario_gives_one_line_and_status_2(name: str, tmp_path: Path,
     assert not (tmp_path / "out").exists(), "a failed run leaves no output"
 
 
-def test_a_scenario_without_a_feasible_plan_gives_one_line_and_status_2(tmp_path: Path,
-                                                                        capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_scenario_without_a_feasible_plan_gives_one_line_and_status_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     # Valid, and the pre-flight survey lets it through, but no plan of 4 puts every feature in all 4 cameras.
     path = tmp_path / "demanding.toml"
     path.write_text('name = "demanding"\n\n[network]\nmin_views = 4\n\n[nsga2]\npopulation = 4\ngenerations = 1\n')
@@ -262,8 +281,12 @@ def test_validate_rejects_a_broken_scenario(capsys: pytest.CaptureFixture[str]) 
 
 
 def test_debug_shows_the_traceback() -> None:
-    proc = subprocess.run([sys.executable, "-m", "sensorplan", "run", str(BROKEN / "radius_zero.toml"), "--debug"],
-                          capture_output=True, text=True, check=False)
+    proc = subprocess.run(
+        [sys.executable, "-m", "sensorplan", "run", str(BROKEN / "radius_zero.toml"), "--debug"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert proc.returncode != 0
     assert "Traceback" in proc.stderr
     assert "ScenarioError" in proc.stderr
@@ -326,13 +349,19 @@ def test_sigkill_then_resume_matches_an_uninterrupted_run(tmp_path: Path, kill_a
 
 def test_resume_refuses_a_checkpoint_of_another_scenario(tmp_path: Path, small_scenario: Path) -> None:
     out = tmp_path / "out"
-    ok = subprocess.run([sys.executable, "-m", "sensorplan", "run", str(small_scenario), "-o", str(out),
-                         "--checkpoint-every", "1"], capture_output=True, text=True)
+    ok = subprocess.run(
+        [sys.executable, "-m", "sensorplan", "run", str(small_scenario), "-o", str(out), "--checkpoint-every", "1"],
+        capture_output=True,
+        text=True,
+    )
     assert ok.returncode == 0, ok.stderr
     other = tmp_path / "other.toml"
     other.write_text(small_scenario.read_text() + "\n[network]\ncameras = 3\n")
-    proc = subprocess.run([sys.executable, "-m", "sensorplan", "run", str(other), "-o", str(out), "--resume"],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "sensorplan", "run", str(other), "-o", str(out), "--resume"],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 2
     assert proc.stderr.startswith("sensorplan: error:")
     assert "checkpoint" in proc.stderr

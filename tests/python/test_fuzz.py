@@ -22,15 +22,40 @@ from sensorplan.scenario import Scenario, ScenarioError
 
 pytestmark = pytest.mark.slow
 
-FUZZ = settings(max_examples=300, deadline=None, derandomize=True,
-                suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+FUZZ = settings(
+    max_examples=300,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+)
 
 URDF = data_path("robots", "puma560.urdf").read_text()
 OBJ = data_path("objects", "bracket.obj").read_text()
 
 # Tokens a mutation may put in place of a number, a name or an attribute value.
-NASTY = ["", "nan", "inf", "-inf", "1e308", "-1e308", "0", "-0", "1e-320", "abc", "<", "&", "\x00", " ", "1 2",
-         "999999999999999999999", "-1", "0 0 0", "1 0 0 0 0", "package://x.stl", "../../etc/passwd"]
+NASTY = [
+    "",
+    "nan",
+    "inf",
+    "-inf",
+    "1e308",
+    "-1e308",
+    "0",
+    "-0",
+    "1e-320",
+    "abc",
+    "<",
+    "&",
+    "\x00",
+    " ",
+    "1 2",
+    "999999999999999999999",
+    "-1",
+    "0 0 0",
+    "1 0 0 0 0",
+    "package://x.stl",
+    "../../etc/passwd",
+]
 
 
 def mutate(text: str, data: st.DataObject, pattern: str) -> str:
@@ -41,7 +66,7 @@ def mutate(text: str, data: st.DataObject, pattern: str) -> str:
         out = out[:start] + data.draw(st.sampled_from(NASTY)) + out[end:]
     if data.draw(st.booleans()):
         cut = data.draw(st.integers(0, len(out)))
-        out = out[:cut] + data.draw(st.text(string.printable, max_size=20)) + out[cut + data.draw(st.integers(0, 50)):]
+        out = out[:cut] + data.draw(st.text(string.printable, max_size=20)) + out[cut + data.draw(st.integers(0, 50)) :]
     return out
 
 
@@ -88,8 +113,14 @@ def test_mesh_loader_survives_mutations(tmp_path_factory, data):
 
 
 def scalar_values() -> st.SearchStrategy:
-    return st.one_of(st.none(), st.booleans(), st.integers(-10**20, 10**20), st.floats(allow_nan=True),
-                     st.text(max_size=10), st.lists(st.floats(allow_nan=True), max_size=4))
+    return st.one_of(
+        st.none(),
+        st.booleans(),
+        st.integers(-(10**20), 10**20),
+        st.floats(allow_nan=True),
+        st.text(max_size=10),
+        st.lists(st.floats(allow_nan=True), max_size=4),
+    )
 
 
 def scenario_dicts() -> st.SearchStrategy:

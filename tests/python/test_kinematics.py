@@ -114,8 +114,10 @@ def test_missing_and_malformed_files(tmp_path):
     with pytest.raises(ValueError, match=r"bad\.urdf"):
         sp.Robot.from_urdf(bad)
     floating = tmp_path / "floating.urdf"
-    floating.write_text("<robot name='x'><link name='a'/><link name='b'/><joint name='free' type='floating'>"
-                        "<parent link='a'/><child link='b'/></joint></robot>")
+    floating.write_text(
+        "<robot name='x'><link name='a'/><link name='b'/><joint name='free' type='floating'>"
+        "<parent link='a'/><child link='b'/></joint></robot>"
+    )
     with pytest.raises(ValueError, match=r"floating\.urdf.*'free'.*floating"):
         sp.Robot.from_urdf(floating)
     with pytest.raises(ValueError, match="tip_link 'hand'"):

@@ -83,7 +83,7 @@ def find_cycle(graph: dict[str, set[str]]) -> list[str]:
         path.append(m)
         for n in sorted(graph[m]):
             if state.get(n) == 1:
-                return path[path.index(n):] + [n]
+                return path[path.index(n) :] + [n]
             if n not in state and (cycle := visit(n)):
                 return cycle
         state[m] = 2
@@ -126,15 +126,22 @@ def private_uses(path: Path, module: str | None) -> list[str]:
                 if a.name in NAMES:
                     bound[a.asname or a.name] = a.name
     for node in ast.walk(tree):
-        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in bound
-                and node.attr.startswith("_") and not node.attr.startswith("__")):
+        if (
+            isinstance(node, ast.Attribute)
+            and isinstance(node.value, ast.Name)
+            and node.value.id in bound
+            and node.attr.startswith("_")
+            and not node.attr.startswith("__")
+        ):
             found.append(f"{path.name}:{node.lineno}: {bound[node.value.id]}.{node.attr}")
     return [f for f in found if not f.split(": ", 1)[1].replace("from ", "").startswith(CORE)]
 
 
 def test_the_graph_sees_every_kind_of_import() -> None:
-    tree = ast.parse("from . import cli, _core\nfrom .results import RunData\ndef f():\n"
-                     "    from .sweep import spec\n    import sensorplan.planner\n")
+    tree = ast.parse(
+        "from . import cli, _core\nfrom .results import RunData\ndef f():\n"
+        "    from .sweep import spec\n    import sensorplan.planner\n"
+    )
     deps: set[str] = set()
     for imported, names in _imports(tree, "sensorplan.plotting"):
         deps |= _targets(imported, names)
@@ -159,8 +166,11 @@ def test_the_figures_and_the_files_share_the_run_data_not_each_other() -> None:
 
 def test_a_sweep_flows_from_its_spec_through_its_execution_to_its_analysis() -> None:
     graph = import_graph()
-    inside = {m: graph[m] & {n for n in graph if n.startswith("sensorplan.sweep")} for m in graph
-              if m.startswith("sensorplan.sweep.")}
+    inside = {
+        m: graph[m] & {n for n in graph if n.startswith("sensorplan.sweep")}
+        for m in graph
+        if m.startswith("sensorplan.sweep.")
+    }
     assert inside == {
         "sensorplan.sweep.spec": set(),
         "sensorplan.sweep.layout": {"sensorplan.sweep.spec"},

@@ -157,8 +157,7 @@ def test_resumed_run_ends_bit_identical(tmp_path):
     )
     assert stopped.generations == 10
     assert path.exists()
-    resumed = sp.nsga2(problem, generations=25, seed=5, record_history=True, checkpoint_path=path,
-                       resume=True)
+    resumed = sp.nsga2(problem, generations=25, seed=5, record_history=True, checkpoint_path=path, resume=True)
     assert resumed.generations == 25
     assert resumed.evaluations == whole.evaluations
     assert _digest(resumed) == _digest(whole)

@@ -161,8 +161,9 @@ def test_result_is_bit_identical_for_one_and_two_threads(default_run):
 def test_repair_is_deterministic():
     problem, _ = build_problem(sp.Scenario.default())
     again, _ = build_problem(sp.Scenario.default())
-    invalid = next((a, b) for b in range(0, 91, 10) for a in range(-180, 180, 10)
-                   if problem.decode_viewpoint(a, b)["repaired"])
+    invalid = next(
+        (a, b) for b in range(0, 91, 10) for a in range(-180, 180, 10) if problem.decode_viewpoint(a, b)["repaired"]
+    )
     r1 = problem.decode_viewpoint(*invalid)
     r2 = again.decode_viewpoint(*invalid)
     assert r1["valid"]
@@ -211,8 +212,11 @@ def test_a_run_without_a_feasible_plan_raises_infeasible_scenario():
     # Every feature in all four cameras, from four random plans, one generation: none meets it.
     scn = sp.Scenario.default().with_overrides(network={"min_views": 4}, nsga2={"population": 4, "generations": 1})
     fractions: list[float] = []
-    with pytest.raises(sp.InfeasibleScenario, match=r"<default>: no plan meets data sufficiency .*"
-                                                    r"network.min_views = 4 cameras\) after 1 generations"):
+    with pytest.raises(
+        sp.InfeasibleScenario,
+        match=r"<default>: no plan meets data sufficiency .*"
+        r"network.min_views = 4 cameras\) after 1 generations",
+    ):
         sp.plan(scn, callback=lambda g, e, feasible, F: fractions.append(feasible))
     assert fractions
     assert max(fractions) == 0.0

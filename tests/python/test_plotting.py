@@ -61,7 +61,7 @@ def test_front_has_units_log_f1_and_labels(data: RunData) -> None:
     assert "log scale" in ax.get_xlabel()
     assert "[rad]" in ax.get_ylabel()
     labels = {t.get_text(): t.xy for t in ax.texts}
-    assert sorted(labels) == list("ABCDEF"[:len(data.chosen)])
+    assert sorted(labels) == list("ABCDEF"[: len(data.chosen)])
     for a, i in enumerate(data.chosen):
         assert labels["ABCDEF"[a]] == pytest.approx(tuple(data.F[i]))
 

@@ -28,4 +28,6 @@ def test_plans_beyond_the_reference_add_nothing() -> None:
     assert normalised_hypervolume(np.array([[2.0, 2.0]]), np.zeros(2), np.ones(2)) == 0.0
     assert normalised_hypervolume(np.zeros((0, 2)), np.zeros(2), np.ones(2)) == 0.0
     # A flat objective (lo == hi) is shifted, not scaled.
-    assert normalised_hypervolume(np.array([[0.5, 3.0]]), np.array([0.0, 3.0]), np.array([1.0, 3.0])) == pytest.approx(0.6 * 1.1)
+    assert normalised_hypervolume(np.array([[0.5, 3.0]]), np.array([0.0, 3.0]), np.array([1.0, 3.0])) == pytest.approx(
+        0.6 * 1.1
+    )

@@ -34,7 +34,7 @@ def test_front_csv_holds_the_results_numbers_exactly(small_plan: PlanResult, wri
     body = np.array([[float(v) for v in r[2:]] for r in rows[1:]])
     np.testing.assert_array_equal(body[:, :2], small_plan.F)
     np.testing.assert_array_equal(body[:, 2:], small_plan.X)
-    assert [r[1] for r in rows[1:] if r[1]] == list("ABCDEF"[:len(small_plan.pick())])
+    assert [r[1] for r in rows[1:] if r[1]] == list("ABCDEF"[: len(small_plan.pick())])
 
 
 def test_plans_json_holds_the_result(small_plan: PlanResult, written: Path) -> None:
@@ -96,8 +96,9 @@ def test_geometry_rebuilt_from_disk_matches_the_run(small_plan: PlanResult, writ
     np.testing.assert_array_equal(fresh.visible.sum(axis=1), small_plan.view_counts)
 
 
-def test_failed_write_leaves_the_old_set(small_plan: PlanResult, tmp_path: Path,
-                                         monkeypatch: pytest.MonkeyPatch) -> None:
+def test_failed_write_leaves_the_old_set(
+    small_plan: PlanResult, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     out = tmp_path / "out"
     out.mkdir()
     (out / "plans.json").write_text("old")

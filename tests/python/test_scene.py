@@ -40,8 +40,10 @@ def look_at(eye, target):
 
 
 def sphere_poses(azimuths, elevations, radius):
-    eyes = [CENTER + radius * np.array([np.cos(b) * np.cos(a), np.cos(b) * np.sin(a), np.sin(b)])
-            for a, b in zip(np.radians(azimuths), np.radians(elevations), strict=True)]
+    eyes = [
+        CENTER + radius * np.array([np.cos(b) * np.cos(a), np.cos(b) * np.sin(a), np.sin(b)])
+        for a, b in zip(np.radians(azimuths), np.radians(elevations), strict=True)
+    ]
     return np.array([look_at(e, CENTER) for e in eyes])
 
 
@@ -127,8 +129,9 @@ def test_mesh_load_errors_name_the_file(tmp_path: Path):
 def test_mesh_load_obj_with_scale(tmp_path: Path):
     v, f = box([0, 0, 0], [1, 1, 1])
     path = tmp_path / "cube.obj"
-    path.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in v)
-                    + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in f))
+    path.write_text(
+        "".join(f"v {x} {y} {z}\n" for x, y, z in v) + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in f)
+    )
     mesh = sp.Mesh.load(path, scale=[0.1, 0.2, 0.3])
     assert mesh.num_triangles == 12
     np.testing.assert_allclose(mesh.bounds, [[0, 0, 0], [0.1, 0.2, 0.3]])
@@ -242,8 +245,9 @@ def test_visibility_hand_built_cases():
     assert visible.shape == incidence.shape == (3, 3)
     # Camera 0: visible; hidden by the wall; back-facing.
     np.testing.assert_array_equal(visible[0], [True, False, False])
-    np.testing.assert_allclose(incidence[0, [0, 2]],
-                               [np.degrees(np.arctan2(0.5, 0.25)), 180 - np.degrees(np.arctan2(0.25, 0.5))])
+    np.testing.assert_allclose(
+        incidence[0, [0, 2]], [np.degrees(np.arctan2(0.5, 0.25)), 180 - np.degrees(np.arctan2(0.25, 0.5))]
+    )
     assert not visible[1].any()  # everything behind the camera
     assert incidence[2, 0] == pytest.approx(85.0)  # grazing: beyond max_incidence = 80
     assert not visible[2, 0]

@@ -223,8 +223,9 @@ def test_module_attributes_have_their_declared_types() -> None:
 @pytest.mark.parametrize("name", sorted(RUNTIME_FUNCTIONS))
 def test_function_parameters_match(name: str) -> None:
     func = RUNTIME_FUNCTIONS[name]
-    _check_signatures(name, _pybind_signatures(func, name, method=False),
-                      _stub_signatures(MODULE.functions[name], method=False))
+    _check_signatures(
+        name, _pybind_signatures(func, name, method=False), _stub_signatures(MODULE.functions[name], method=False)
+    )
 
 
 @pytest.mark.parametrize("name", sorted(RUNTIME_CLASSES))
@@ -251,5 +252,8 @@ def test_method_parameters_match(cls: str, member: str) -> None:
     if member not in scope.functions:
         pytest.fail(f"{cls}.{member} is not in the stub")
     method = _runtime_members(RUNTIME_CLASSES[cls])[member] == "method"
-    _check_signatures(f"{cls}.{member}", _pybind_signatures(getattr(RUNTIME_CLASSES[cls], member), member, method),
-                      _stub_signatures(scope.functions[member], method))
+    _check_signatures(
+        f"{cls}.{member}",
+        _pybind_signatures(getattr(RUNTIME_CLASSES[cls], member), member, method),
+        _stub_signatures(scope.functions[member], method),
+    )

@@ -29,8 +29,9 @@ from sensorplan.sweep import (
 )
 
 #: What `sensorplan run` writes (test_cli.py checks the command itself against the same set).
-RUN_FILES = {"front.csv", "plans.json", "timings.json"} | {f"{f}.{e}" for f in ("front", "networks", "convergence")
-                                                           for e in ("png", "svg")}
+RUN_FILES = {"front.csv", "plans.json", "timings.json"} | {
+    f"{f}.{e}" for f in ("front", "networks", "convergence") for e in ("png", "svg")
+}
 SMALL_BASE = 'name = "small"\n\n[nsga2]\npopulation = 12\ngenerations = 4\n'
 
 
@@ -79,10 +80,16 @@ def test_run_names_are_filesystem_safe_and_unique() -> None:
     assert len(set(names)) == 2
     assert all(n.startswith("name=a-b_") and "/" not in n and " " not in n for n in names)
     # Two axes ending in the same word are named in full.
-    sweep = Sweep.from_dict({"name": "c", "axes": {"sphere.center": [[0.6, 0.0, 0.4]],
-                                                     "environment.table.center": [[0.6, 0.0], [0.5, 0.1]]}})
-    assert [r.name for r in sweep.runs()] == ["sphere-center=0.6,0.0,0.4_environment-table-center=0.6,0.0",
-                                              "sphere-center=0.6,0.0,0.4_environment-table-center=0.5,0.1"]
+    sweep = Sweep.from_dict(
+        {
+            "name": "c",
+            "axes": {"sphere.center": [[0.6, 0.0, 0.4]], "environment.table.center": [[0.6, 0.0], [0.5, 0.1]]},
+        }
+    )
+    assert [r.name for r in sweep.runs()] == [
+        "sphere-center=0.6,0.0,0.4_environment-table-center=0.6,0.0",
+        "sphere-center=0.6,0.0,0.4_environment-table-center=0.5,0.1",
+    ]
     assert sweep.runs()[1].scenario.environment.table.center == [0.5, 0.1]
     assert sweep.runs()[1].scenario.environment.table.height == sp.Scenario.default().environment.table.height
 
@@ -102,21 +109,24 @@ def test_the_key_is_the_hash_of_the_resolved_scenario() -> None:
     assert run.key == hashlib.sha256(text.encode()).hexdigest()
 
 
-@pytest.mark.parametrize(("body", "names"), [
-    ('[axes]\n"network.camera" = [2, 4]\n', ["network.camera", "not a scenario key"]),
-    ('[axes]\n"nsga2.seeds" = "1..3"\n', ["nsga2.seeds", "not a scenario key"]),
-    ('[axes]\n"network.cameras" = [1, 4]\n', ["network.cameras", "greater than or equal to 2", "cameras=1"]),
-    ('[axes]\n"sphere.radius" = [0.4, "big"]\n', ["sphere.radius", "radius=big"]),
-    ('[axes]\n"nsga2.seed" = "5..1"\n', ["nsga2.seed", "empty range"]),
-    ('[axes]\n"nsga2.seed" = "1-5"\n', ["nsga2.seed", "integer range"]),
-    ('[axes]\n"nsga2.seed" = []\n', ["nsga2.seed", "no values"]),
-    ('[axes]\n"nsga2.seed" = [1, 1]\n', ["nsga2.seed", "given twice"]),
-    ('[axes]\n', ["axes", "at least one axis"]),
-    ('[axes]\nnetwork.cameras = [2, 4]\n', ["axis network", 'quote a dotted axis key, e.g. "network.cameras"']),
-    ('[axis]\n"nsga2.seed" = [1]\n', ["axis", "unknown key"]),
-    ('[axes]\n"nsga2.seed" = [1]\n[run]\nthreads = -1\n', ["run.threads", "greater than or equal to 0"]),
-    ('[axes]\n"nsga2.seed" = [1]\n[run]\nthread = 1\n', ["run.thread", "unknown key"]),
-])
+@pytest.mark.parametrize(
+    ("body", "names"),
+    [
+        ('[axes]\n"network.camera" = [2, 4]\n', ["network.camera", "not a scenario key"]),
+        ('[axes]\n"nsga2.seeds" = "1..3"\n', ["nsga2.seeds", "not a scenario key"]),
+        ('[axes]\n"network.cameras" = [1, 4]\n', ["network.cameras", "greater than or equal to 2", "cameras=1"]),
+        ('[axes]\n"sphere.radius" = [0.4, "big"]\n', ["sphere.radius", "radius=big"]),
+        ('[axes]\n"nsga2.seed" = "5..1"\n', ["nsga2.seed", "empty range"]),
+        ('[axes]\n"nsga2.seed" = "1-5"\n', ["nsga2.seed", "integer range"]),
+        ('[axes]\n"nsga2.seed" = []\n', ["nsga2.seed", "no values"]),
+        ('[axes]\n"nsga2.seed" = [1, 1]\n', ["nsga2.seed", "given twice"]),
+        ("[axes]\n", ["axes", "at least one axis"]),
+        ("[axes]\nnetwork.cameras = [2, 4]\n", ["axis network", 'quote a dotted axis key, e.g. "network.cameras"']),
+        ('[axis]\n"nsga2.seed" = [1]\n', ["axis", "unknown key"]),
+        ('[axes]\n"nsga2.seed" = [1]\n[run]\nthreads = -1\n', ["run.threads", "greater than or equal to 0"]),
+        ('[axes]\n"nsga2.seed" = [1]\n[run]\nthread = 1\n', ["run.thread", "unknown key"]),
+    ],
+)
 def test_a_bad_sweep_file_names_the_file_and_the_axis(tmp_path: Path, body: str, names: list[str]) -> None:
     path = _write(tmp_path / "bad.toml", f'name = "bad"\n{body}')
     with pytest.raises(SweepError) as info:
@@ -155,8 +165,17 @@ def test_every_run_directory_holds_what_sensorplan_run_writes(swept) -> None:
         assert json.loads((d / "plans.json").read_text())["scenario"] == run.scenario.to_dict()
     assert not [p for p in (out / "runs").iterdir() if p.name.startswith(".")], "staging left behind"
     assert json.loads((out / "failures.json").read_text()) == []
-    for name in ("fronts.csv", "runs.csv", "attainment.csv", "hypervolume.csv", "cameras_law.csv",
-                 "fronts.png", "fronts.svg", "hypervolume.png", "hypervolume.svg"):
+    for name in (
+        "fronts.csv",
+        "runs.csv",
+        "attainment.csv",
+        "hypervolume.csv",
+        "cameras_law.csv",
+        "fronts.png",
+        "fronts.svg",
+        "hypervolume.png",
+        "hypervolume.svg",
+    ):
         assert (out / name).is_file()
         assert result.files[name] == out / name
 
@@ -178,15 +197,37 @@ def test_the_combined_table_is_the_union_of_the_run_fronts(swept) -> None:
         plans = json.loads((out / "runs" / run.name / "plans.json").read_text())["plans"]
         for row, p in zip(_rows(out / "runs" / run.name / "front.csv"), plans, strict=True):
             views = [v for vp in p["viewpoints"] for v in (vp["alpha"], vp["beta"])]
-            expected.append((run.name, run.key, str(n), str(run.values["nsga2.seed"]), row["plan"], row["label"],
-                             float(row["f1_m2"]), float(row["f2_rad"]), views))
+            expected.append(
+                (
+                    run.name,
+                    run.key,
+                    str(n),
+                    str(run.values["nsga2.seed"]),
+                    row["plan"],
+                    row["label"],
+                    float(row["f1_m2"]),
+                    float(row["f2_rad"]),
+                    views,
+                )
+            )
     got = []
     for row in table:
         n = int(row["network.cameras"])
         views = [float(row[f"{ab}_{i + 1}_deg"]) for i in range(n) for ab in ("alpha", "beta")]
         assert all(row[f"{ab}_{i + 1}_deg"] == "" for i in range(n, 4) for ab in ("alpha", "beta"))
-        got.append((row["run"], row["key"], row["network.cameras"], row["nsga2.seed"], row["plan"], row["label"],
-                    float(row["f1_m2"]), float(row["f2"]), views))
+        got.append(
+            (
+                row["run"],
+                row["key"],
+                row["network.cameras"],
+                row["nsga2.seed"],
+                row["plan"],
+                row["label"],
+                float(row["f1_m2"]),
+                float(row["f2"]),
+                views,
+            )
+        )
     assert sorted(got, key=str) == sorted(expected, key=str)
     assert len(got) > 0
 
@@ -236,8 +277,13 @@ def test_resume_does_no_finished_run_again(swept, tmp_path: Path) -> None:
     shutil.copytree(first, out)  # copy2: the modification times come along
 
     def stamps() -> dict[str, tuple[int, int]]:
-        return {r.name: ((out / "runs" / r.name / "run.json").stat().st_mtime_ns,
-                         (out / "runs" / r.name / "plans.json").stat().st_mtime_ns) for r in sweep.runs()}
+        return {
+            r.name: (
+                (out / "runs" / r.name / "run.json").stat().st_mtime_ns,
+                (out / "runs" / r.name / "plans.json").stat().st_mtime_ns,
+            )
+            for r in sweep.runs()
+        }
 
     before = stamps()
     again = run_sweep(sweep, out, workers=1)
@@ -328,7 +374,7 @@ def test_dry_run_of_a_fresh_directory_plans_nothing(tmp_path: Path, capsys: pyte
     assert not (tmp_path / "out").exists()
 
 
-@pytest.mark.parametrize("body", ['[axes]\n"network.camera" = [2]\n', '[axes]\n"nsga2.seed" = "x"\n', 'name = '])
+@pytest.mark.parametrize("body", ['[axes]\n"network.camera" = [2]\n', '[axes]\n"nsga2.seed" = "x"\n', "name = "])
 def test_a_bad_sweep_file_exits_2_with_one_line(tmp_path: Path, body: str, capsys: pytest.CaptureFixture[str]) -> None:
     path = _write(tmp_path / "bad.toml", f'name = "bad"\n{body}' if body != "name = " else body)
     assert cli.main(["sweep", str(path), "-o", str(tmp_path / "out")]) == 2
@@ -338,8 +384,9 @@ def test_a_bad_sweep_file_exits_2_with_one_line(tmp_path: Path, body: str, capsy
     assert not (tmp_path / "out").exists()
 
 
-def test_an_unreachable_scheduler_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str],
-                                          monkeypatch: pytest.MonkeyPatch) -> None:
+def test_an_unreachable_scheduler_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
     monkeypatch.setattr(sp.sweep.execution, "CONNECT_TIMEOUT", 0.5)
     path = _sweep_file(tmp_path, '"nsga2.seed" = [1]')
     assert cli.main(["sweep", str(path), "-o", str(tmp_path / "out"), "--scheduler", "tcp://127.0.0.1:9"]) == 2
@@ -361,8 +408,7 @@ def _brute_attainment(fronts: list[np.ndarray], k: int) -> np.ndarray:
     grid = np.array(list(itertools.product(np.unique(points[:, 0]), np.unique(points[:, 1]))))
     count = sum(np.any(np.all(F[None, :, :] <= grid[:, None, :], axis=2), axis=1).astype(int) for F in fronts)
     attained = grid[count >= k]
-    minimal = [z for z in attained
-               if not np.any(np.all(attained <= z, axis=1) & np.any(attained < z, axis=1))]
+    minimal = [z for z in attained if not np.any(np.all(attained <= z, axis=1) & np.any(attained < z, axis=1))]
     return np.array(sorted(map(tuple, minimal))).reshape(-1, 2)
 
 
@@ -400,10 +446,10 @@ def test_the_median_surface_of_two_identical_fronts_is_the_front() -> None:
 def test_hypervolume_of_a_hand_made_front() -> None:
     # In the sweep's space (log10 f1, f2) with lo = 0, hi = 1 the points are (0.2, 0.9), (0.5, 0.4),
     # (0.8, 0.1): to (1.1, 1.1) the area is 0.3 * 0.2 + 0.3 * 0.7 + 0.3 * 1.0 = 0.57.
-    F = np.array([[10 ** 0.2, 0.9], [10 ** 0.5, 0.4], [10 ** 0.8, 0.1]])
+    F = np.array([[10**0.2, 0.9], [10**0.5, 0.4], [10**0.8, 0.1]])
     assert front_hypervolume(F, np.zeros(2), np.ones(2)) == pytest.approx(0.57, rel=1e-12)
     # A dominated point adds nothing; the scale of the normalisation scales the area.
-    with_dominated = np.r_[F, [[10 ** 0.6, 0.95]]]
+    with_dominated = np.r_[F, [[10**0.6, 0.95]]]
     assert front_hypervolume(with_dominated, np.zeros(2), np.ones(2)) == pytest.approx(0.57, rel=1e-12)
     G = np.array([[0.2, 0.9], [0.5, 0.4], [0.8, 0.1]]) / 2
     assert front_hypervolume(F, np.zeros(2), np.full(2, 2.0)) == pytest.approx(_brute_hypervolume(G, (1.1, 1.1)))
@@ -447,5 +493,9 @@ def test_progress_on_a_terminal_is_a_bar_and_otherwise_lines() -> None:
             assert "failed: a=2: ScenarioError: boom" in text
         else:
             rows = [line.split()[:4] for line in text.splitlines()]
-            assert rows == [["run", "1/3", "skipped", "a=1"], ["run", "2/3", "failed", "a=2"], ["run", "3/3", "done", "a=3"]]
+            assert rows == [
+                ["run", "1/3", "skipped", "a=1"],
+                ["run", "2/3", "failed", "a=2"],
+                ["run", "3/3", "done", "a=3"],
+            ]
             assert "(ScenarioError: boom)" in text

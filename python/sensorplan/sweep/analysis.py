@@ -19,8 +19,18 @@ from ..quality import log10_f1, normalised, normalised_hypervolume
 from .layout import SWEEP_FILE, finished_results, write_atomic
 from .spec import value_text
 
-__all__ = ["PERCENTILES", "SEED_AXIS", "Analysis", "RunFront", "Setting", "analyse", "attainment_surfaces",
-           "front_hypervolume", "fronts_table", "hv_space"]
+__all__ = [
+    "PERCENTILES",
+    "SEED_AXIS",
+    "Analysis",
+    "RunFront",
+    "Setting",
+    "analyse",
+    "attainment_surfaces",
+    "front_hypervolume",
+    "fronts_table",
+    "hv_space",
+]
 
 #: The replicate axis: settings are compared over its values.
 SEED_AXIS = "nsga2.seed"
@@ -57,9 +67,15 @@ class Setting:
         if len(hv) == 0:
             return {}
         q25, median, q75 = np.percentile(hv, [25, 50, 75])
-        return {"mean": float(hv.mean()), "std": float(hv.std(ddof=1)) if len(hv) > 1 else math.nan,
-                "median": float(median), "q25": float(q25), "q75": float(q75),
-                "min": float(hv.min()), "max": float(hv.max())}
+        return {
+            "mean": float(hv.mean()),
+            "std": float(hv.std(ddof=1)) if len(hv) > 1 else math.nan,
+            "median": float(median),
+            "q25": float(q25),
+            "q75": float(q75),
+            "min": float(hv.min()),
+            "max": float(hv.max()),
+        }
 
 
 @dataclass
@@ -96,8 +112,9 @@ def front_hypervolume(F: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArr
     return normalised_hypervolume(F, lo, hi, log_f1=True)
 
 
-def attainment_surfaces(fronts: list[NDArray[np.float64]],
-                        percentiles: tuple[int, ...] = PERCENTILES) -> dict[int, NDArray[np.float64]]:
+def attainment_surfaces(
+    fronts: list[NDArray[np.float64]], percentiles: tuple[int, ...] = PERCENTILES
+) -> dict[int, NDArray[np.float64]]:
     """The empirical attainment surfaces (moocore's EAF) of N fronts (minimised objectives): for each
     percentile p, the minimal points of the region attained (weakly dominated) by at least
     k = ceil(p N / 100) of the fronts, sorted by f1. An empty front (a run with no plan) attains
@@ -126,8 +143,9 @@ def _read_fronts(outdir: Path, record: dict[str, Any]) -> tuple[list[RunFront], 
         if data is None:
             missing.append(r["name"])
             continue
-        fronts.append(RunFront(r["name"], r["key"], r["values"], data.F, data.viewpoints, data.labels,
-                               data.motion_unit))
+        fronts.append(
+            RunFront(r["name"], r["key"], r["values"], data.F, data.viewpoints, data.labels, data.motion_unit)
+        )
     return fronts, missing
 
 
@@ -160,8 +178,15 @@ def analyse(outdir: str | Path) -> Analysis:
     settings = []
     for key, members in groups.items():
         values = {k: json.loads(v) for k, v in key}
-        settings.append(Setting(values, _label(values), [m.name for m in members],
-                                np.array([hv[m.name] for m in members]), attainment_surfaces([m.F for m in members])))
+        settings.append(
+            Setting(
+                values,
+                _label(values),
+                [m.name for m in members],
+                np.array([hv[m.name] for m in members]),
+                attainment_surfaces([m.F for m in members]),
+            )
+        )
     analysis = Analysis(record["name"], axes, fronts, settings, lo, hi, _cameras_law(fronts, axes), missing)
     analysis.files = _write_analysis(outdir, analysis, record, hv)
     return analysis
@@ -191,8 +216,16 @@ def _cameras_law(fronts: list[RunFront], axes: dict[str, list[Any]]) -> list[dic
         f1 = np.array([best[int(k)] for k in n])
         c = float(np.median(n * f1))
         slope = float(np.polyfit(np.log(n), np.log(f1), 1)[0]) if len(n) > 1 else math.nan
-        law.append({"values": values_of[g], "label": _label(values_of[g]), "cameras": n.astype(int).tolist(),
-                    "best_f1": f1.tolist(), "c": c, "slope": slope})
+        law.append(
+            {
+                "values": values_of[g],
+                "label": _label(values_of[g]),
+                "cameras": n.astype(int).tolist(),
+                "best_f1": f1.tolist(),
+                "c": c,
+                "slope": slope,
+            }
+        )
     return law
 
 
@@ -224,9 +257,20 @@ def fronts_table(analysis: Analysis) -> str:
     for f in analysis.fronts:
         for a in range(len(f.F)):
             vp = [_cell(float(v)) for v in f.viewpoints[a].ravel()] if f.viewpoints.ndim == 3 else []
-            rows.append([f.name, f.key, *(_cell(f.values[k]) for k in axes), a, f.labels.get(a, ""),
-                         _cell(float(f.F[a, 0])), _cell(float(f.F[a, 1])), f.motion_unit,
-                         *vp, *([""] * (len(views) - len(vp)))])
+            rows.append(
+                [
+                    f.name,
+                    f.key,
+                    *(_cell(f.values[k]) for k in axes),
+                    a,
+                    f.labels.get(a, ""),
+                    _cell(float(f.F[a, 0])),
+                    _cell(float(f.F[a, 1])),
+                    f.motion_unit,
+                    *vp,
+                    *([""] * (len(views) - len(vp))),
+                ]
+            )
     return _csv_text(header, rows)
 
 
@@ -238,14 +282,23 @@ def _write_analysis(outdir: Path, analysis: Analysis, record: dict[str, Any], hv
     run_rows = []
     for r in record["runs"]:
         state, k = status.get(r["name"], ("failed" if r["name"] in failures else "missing", ""))
-        run_rows.append([r["name"], r["key"], *(_cell(r["values"][a]) for a in axes), state, k,
-                         _cell(hv[r["name"]]) if r["name"] in hv else ""])
+        run_rows.append(
+            [
+                r["name"],
+                r["key"],
+                *(_cell(r["values"][a]) for a in axes),
+                state,
+                k,
+                _cell(hv[r["name"]]) if r["name"] in hv else "",
+            ]
+        )
     hv_rows, at_rows = [], []
     for s in analysis.settings:
         summary = s.summary()
         cells = [_cell(s.values[a]) for a in set_axes]
-        hv_rows.append([*cells, len(s.runs), *(_cell(summary[k]) for k in ("mean", "std", "median", "q25", "q75",
-                                                                             "min", "max"))])
+        hv_rows.append(
+            [*cells, len(s.runs), *(_cell(summary[k]) for k in ("mean", "std", "median", "q25", "q75", "min", "max"))]
+        )
         for p, surface in s.attainment.items():
             at_rows.extend([*cells, len(s.runs), p, _cell(float(x)), _cell(float(y))] for x, y in surface)
     tables = {
@@ -256,11 +309,22 @@ def _write_analysis(outdir: Path, analysis: Analysis, record: dict[str, Any], hv
     }
     if analysis.cameras_law:
         others = [a for a in set_axes if a != "network.cameras"]
-        rows = [[*(_cell(g["values"][a]) for a in others), n, _cell(f1), _cell(n * f1), _cell(g["c"] / n),
-                 _cell(g["c"]), _cell(g["slope"])]
-                for g in analysis.cameras_law for n, f1 in zip(g["cameras"], g["best_f1"], strict=True)]
-        tables["cameras_law.csv"] = _csv_text([*others, "cameras", "best_f1_m2", "n_times_f1", "fit_c_over_n", "c",
-                                               "loglog_slope"], rows)
+        rows = [
+            [
+                *(_cell(g["values"][a]) for a in others),
+                n,
+                _cell(f1),
+                _cell(n * f1),
+                _cell(g["c"] / n),
+                _cell(g["c"]),
+                _cell(g["slope"]),
+            ]
+            for g in analysis.cameras_law
+            for n, f1 in zip(g["cameras"], g["best_f1"], strict=True)
+        ]
+        tables["cameras_law.csv"] = _csv_text(
+            [*others, "cameras", "best_f1_m2", "n_times_f1", "fit_c_over_n", "c", "loglog_slope"], rows
+        )
     files = {}
     for name, text in tables.items():
         write_atomic(outdir / name, text)

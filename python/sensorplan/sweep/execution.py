@@ -17,8 +17,16 @@ from .analysis import Analysis, analyse
 from .layout import ERROR_FILE, FORMAT, RUN_FILE, SWEEP_FILE, is_done, run_dir, write_atomic
 from .spec import Sweep, SweepError, SweepRun, scenario_key
 
-__all__ = ["CONNECT_TIMEOUT", "SweepProgress", "SweepResult", "default_workers", "describe_runs", "plan_run",
-           "run_sweep", "write_sweep_record"]
+__all__ = [
+    "CONNECT_TIMEOUT",
+    "SweepProgress",
+    "SweepResult",
+    "default_workers",
+    "describe_runs",
+    "plan_run",
+    "run_sweep",
+    "write_sweep_record",
+]
 
 #: Seconds to wait for an existing scheduler (--scheduler).
 CONNECT_TIMEOUT = 10
@@ -39,8 +47,15 @@ class SweepResult:
     analysis: Analysis | None = field(default=None, repr=False)
 
 
-def plan_run(scenario: dict[str, Any], source: str, key: str, values: dict[str, Any], directory: str,
-             threads: int, figures: bool = True) -> dict[str, Any]:
+def plan_run(
+    scenario: dict[str, Any],
+    source: str,
+    key: str,
+    values: dict[str, Any],
+    directory: str,
+    threads: int,
+    figures: bool = True,
+) -> dict[str, Any]:
     """The task of one run (on a worker): plan the scenario and write its directory as ``sensorplan
     run`` does, then run.json last, so that a directory with run.json is complete."""
     from ..planner import plan
@@ -48,13 +63,22 @@ def plan_run(scenario: dict[str, Any], source: str, key: str, values: dict[str, 
 
     scn = Scenario.from_dict(scenario, source=source)
     if scenario_key(scn) != key:
-        raise ScenarioError(f"{source}: the worker resolves the scenario differently from the driver "
-                            "(another sensorplan version on the cluster?)")
+        raise ScenarioError(
+            f"{source}: the worker resolves the scenario differently from the driver "
+            "(another sensorplan version on the cluster?)"
+        )
     result = plan(scn, threads=threads)  # InfeasibleScenario when it has no feasible plan: a failed run
     write_results(result, directory, figures=figures)
     s = result.statistics
-    record = {"format": FORMAT, "key": key, "values": values, "front_size": len(result),
-              "seconds": s["seconds"], "evaluations": s["evaluations"], "worker_pid": os.getpid()}
+    record = {
+        "format": FORMAT,
+        "key": key,
+        "values": values,
+        "front_size": len(result),
+        "seconds": s["seconds"],
+        "evaluations": s["evaluations"],
+        "worker_pid": os.getpid(),
+    }
     write_atomic(Path(directory) / RUN_FILE, json.dumps(record, indent=2) + "\n")
     return record
 
@@ -62,9 +86,16 @@ def plan_run(scenario: dict[str, Any], source: str, key: str, values: dict[str, 
 def write_sweep_record(sweep: Sweep, outdir: str | Path) -> Path:
     """OUTDIR/sweep.json: the sweep as expanded (axes; every run's name, key and axis values), which
     :func:`analyse` reads."""
-    record = {"format": FORMAT, "name": sweep.name, "source": sweep.source, "base": sweep.base.source,
-              "axes": sweep.axes, "threads": sweep.threads, "figures": sweep.figures,
-              "runs": [{"name": r.name, "key": r.key, "values": r.values} for r in sweep.runs()]}
+    record = {
+        "format": FORMAT,
+        "name": sweep.name,
+        "source": sweep.source,
+        "base": sweep.base.source,
+        "axes": sweep.axes,
+        "threads": sweep.threads,
+        "figures": sweep.figures,
+        "runs": [{"name": r.name, "key": r.key, "values": r.values} for r in sweep.runs()],
+    }
     path = Path(outdir) / SWEEP_FILE
     write_atomic(path, json.dumps(record, indent=2) + "\n")
     return path
@@ -74,9 +105,15 @@ def default_workers() -> int:
     return os.cpu_count() or 1
 
 
-def run_sweep(sweep: Sweep, outdir: str | Path, scheduler: str | None = None, workers: int | None = None,
-              threads: int | None = None, progress: SweepProgress | None = None,
-              figures: bool | None = None) -> SweepResult:
+def run_sweep(
+    sweep: Sweep,
+    outdir: str | Path,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    threads: int | None = None,
+    progress: SweepProgress | None = None,
+    figures: bool | None = None,
+) -> SweepResult:
     """Run every run not done yet on Dask, then write the combined table, the analysis and the figures.
 
     ``scheduler``: the address of an existing Dask scheduler (its workers must have sensorplan and see
@@ -108,8 +145,17 @@ def run_sweep(sweep: Sweep, outdir: str | Path, scheduler: str | None = None, wo
                     failed[run.name] = message
                 if progress:
                     progress(run.name, outcome, len(skipped) + len(done) + len(failed), len(failed), total, message)
-    failures = [{"name": r.name, "key": r.key, "values": r.values, "error": failed[r.name],
-                 "traceback": str(run_dir(outdir, r) / ERROR_FILE)} for r in runs if r.name in failed]
+    failures = [
+        {
+            "name": r.name,
+            "key": r.key,
+            "values": r.values,
+            "error": failed[r.name],
+            "traceback": str(run_dir(outdir, r) / ERROR_FILE),
+        }
+        for r in runs
+        if r.name in failed
+    ]
     write_atomic(outdir / "failures.json", json.dumps(failures, indent=2) + "\n")
     analysis = analyse(outdir)
     return SweepResult(outdir, done, skipped, failed, analysis.files, analysis)
@@ -136,9 +182,14 @@ class _client:
         # parallelism is across runs. No dashboard (its port may be taken, and nobody looks at it);
         # no memory limit: a plan's memory is bounded by the scenario's own check (scenario.py); and
         # no log lines from the workers: a failed run is reported by the sweep, once, in its words.
-        self.cluster = LocalCluster(n_workers=self.workers or default_workers(), threads_per_worker=1,
-                                    processes=True, dashboard_address=None, memory_limit=0,
-                                    silence_logs=logging.CRITICAL)
+        self.cluster = LocalCluster(
+            n_workers=self.workers or default_workers(),
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            memory_limit=0,
+            silence_logs=logging.CRITICAL,
+        )
         self.client = Client(self.cluster)
         return self.client
 
@@ -149,13 +200,26 @@ class _client:
             self.cluster.close()
 
 
-def _submit(client: Any, outdir: Path, runs: list[SweepRun], threads: int,
-            figures: bool) -> Iterator[tuple[SweepRun, str, str]]:
+def _submit(
+    client: Any, outdir: Path, runs: list[SweepRun], threads: int, figures: bool
+) -> Iterator[tuple[SweepRun, str, str]]:
     """One task per run; yields (run, "done" | "failed", one-line message) as each ends."""
     from distributed import as_completed
 
-    futures = {client.submit(plan_run, run.scenario.to_dict(), run.scenario.source, run.key, run.values,
-                             str(run_dir(outdir, run)), threads, figures, pure=False): run for run in runs}
+    futures = {
+        client.submit(
+            plan_run,
+            run.scenario.to_dict(),
+            run.scenario.source,
+            run.key,
+            run.values,
+            str(run_dir(outdir, run)),
+            threads,
+            figures,
+            pure=False,
+        ): run
+        for run in runs
+    }
     for future in as_completed(futures):
         run = futures[future]
         error = future.exception()

@@ -44,7 +44,7 @@ class _SweepFile(BaseModel):
     @classmethod
     def _axes(cls, axes: dict[str, Any]) -> dict[str, list[Any]]:
         if not axes:
-            raise ValueError("name at least one axis, e.g. \"network.cameras\" = [2, 4, 6]")
+            raise ValueError('name at least one axis, e.g. "network.cameras" = [2, 4, 6]')
         return {key: _axis_values(key, values) for key, values in axes.items()}
 
 
@@ -60,7 +60,7 @@ def _axis_values(key: str, values: Any) -> list[Any]:
         return list(range(lo, hi + 1))
     if isinstance(values, dict):  # TOML read an unquoted network.cameras = [...] as a table
         inner = next(iter(values), "key")
-        raise ValueError(f"axis {key}: quote a dotted axis key, e.g. \"{key}.{inner}\" = [...]")
+        raise ValueError(f'axis {key}: quote a dotted axis key, e.g. "{key}.{inner}" = [...]')
     if not isinstance(values, list):
         raise ValueError(f"axis {key}: give a list of values or a range 'low..high', got {values!r}")
     if not values:
@@ -207,5 +207,9 @@ def _run_names(axes: list[str], combos: list[tuple[Any, ...]]) -> list[str]:
     last = [a.split(".")[-1] for a in axes]
     labels = [lbl if last.count(lbl) == 1 else a.replace(".", "-") for a, lbl in zip(axes, last, strict=True)]
     names = ["_".join(f"{lbl}={value_text(v)}" for lbl, v in zip(labels, combo, strict=True))[:200] for combo in combos]
-    return [name + "_" + hashlib.sha256(json.dumps(combo, default=str).encode()).hexdigest()[:8]
-            if names.count(name) > 1 else name for name, combo in zip(names, combos, strict=True)]
+    return [
+        name + "_" + hashlib.sha256(json.dumps(combo, default=str).encode()).hexdigest()[:8]
+        if names.count(name) > 1
+        else name
+        for name, combo in zip(names, combos, strict=True)
+    ]
