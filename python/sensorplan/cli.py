@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -153,7 +154,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         )
     print(f"\n{len(result.done)} runs planned, {len(result.skipped)} done before, {len(result.failed)} failed")
     for law in result.analysis.cameras_law if result.analysis else []:
-        pairs = ", ".join(f"n={n}: {f1:.3g} (c/n {law['c'] / n:.3g})" for n, f1 in zip(law["cameras"], law["best_f1"]))
+        pairs = ", ".join(
+            f"n={n}: {f1:.3g} (c/n {law['c'] / n:.3g})" for n, f1 in zip(law["cameras"], law["best_f1"], strict=True)
+        )
         print(f"best f1 per number of cameras ({law['label']}): {pairs}; log-log slope {law['slope']:.2f}")
     print(f"files in {outdir}/: " + ", ".join(sorted(result.files)))
     for name, message in result.failed.items():
@@ -223,7 +226,13 @@ def _positive(text: str) -> int:
     return value
 
 
-def _command(sub: Any, name: str, help: str, example: str, func: Any) -> argparse.ArgumentParser:
+def _command(
+    sub: argparse._SubParsersAction[argparse.ArgumentParser],
+    name: str,
+    help: str,
+    example: str,
+    func: Callable[[argparse.Namespace], int],
+) -> argparse.ArgumentParser:
     p = sub.add_parser(
         name,
         help=help,

@@ -54,13 +54,11 @@ def _robot(scn: Scenario) -> Robot:
     r = scn.robot
     if r.urdf:
         return Robot.from_urdf(r.urdf, r.base_link, r.tip_link)
-    return (
-        Robot.bundled(r.model)
-        if not (r.base_link or r.tip_link)
-        else Robot.from_urdf(
-            Robot.bundled(r.model).urdf_path, r.base_link or BUNDLED_BASE_LINK, r.tip_link or BUNDLED_TIP_LINK
-        )
-    )
+    bundled = Robot.bundled(r.model)
+    if not (r.base_link or r.tip_link):
+        return bundled
+    assert bundled.urdf_path is not None, "every bundled robot is a URDF"
+    return Robot.from_urdf(bundled.urdf_path, r.base_link or BUNDLED_BASE_LINK, r.tip_link or BUNDLED_TIP_LINK)
 
 
 def _object(scn: Scenario) -> tuple[Mesh, Features]:
@@ -231,9 +229,12 @@ def _scenario_tag(scn: Scenario) -> str:
 def _feasible(F: NDArray[np.float64], violations: NDArray[np.float64], scn: Scenario) -> NDArray[np.bool_]:
     """Plans meeting data sufficiency. Under the paper's penalty handling the engine sees no
     violation, and a violating plan is recognised by its penalty objective values."""
+    feasible: NDArray[np.bool_]
     if scn.constraints.handling == "penalty":
-        return ~np.all(np.asarray(F) == scn.constraints.penalty, axis=1)
-    return np.asarray(violations) == 0
+        feasible = ~np.all(np.asarray(F) == scn.constraints.penalty, axis=1)
+    else:
+        feasible = np.asarray(violations) == 0
+    return feasible
 
 
 def plan(

@@ -22,7 +22,8 @@ HV_REFERENCE = (1.1, 1.1)
 
 def log10_f1(F: NDArray[np.float64]) -> NDArray[np.float64]:
     """The objectives (log10 f1, f2), f1 kept above 1e-300 so that its logarithm is finite."""
-    return np.c_[np.log10(np.maximum(F[:, 0], 1e-300)), F[:, 1]]
+    T: NDArray[np.float64] = np.c_[np.log10(np.maximum(F[:, 0], 1e-300)), F[:, 1]]
+    return T
 
 
 def normalised(G: NDArray[np.float64], lower: NDArray[np.float64], upper: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -122,30 +122,29 @@ class RunData:
     # -- plans.json ------------------------------------------------------------------------------
     def to_json(self) -> dict[str, Any]:
         n = self.viewpoints.shape[1] if self.viewpoints.ndim == 3 else 0
-        plans = []
-        for a in range(len(self.F)):
-            plans.append(
-                {
-                    "index": a,
-                    "label": self.labels.get(a, ""),
-                    "f1": float(self.F[a, 0]),
-                    "f2": float(self.F[a, 1]),
-                    "genes": plain(self.X[a]),
-                    "order": plain(self.order[a]),
-                    "viewpoints": [
-                        {
-                            "alpha": float(self.viewpoints[a, b, 0]),
-                            "beta": float(self.viewpoints[a, b, 1]),
-                            "repaired": bool(self.repaired[a, b]),
-                            "joints": plain(self.joints[a, b]),
-                            "camera_pose": plain(self.camera_poses[a, b]),
-                        }
-                        for b in range(n)
-                    ],
-                    "view_counts": plain(self.view_counts[a]),
-                    "covariances": plain(self.covariances[a]),
-                }
-            )
+        plans = [
+            {
+                "index": a,
+                "label": self.labels.get(a, ""),
+                "f1": float(self.F[a, 0]),
+                "f2": float(self.F[a, 1]),
+                "genes": plain(self.X[a]),
+                "order": plain(self.order[a]),
+                "viewpoints": [
+                    {
+                        "alpha": float(self.viewpoints[a, b, 0]),
+                        "beta": float(self.viewpoints[a, b, 1]),
+                        "repaired": bool(self.repaired[a, b]),
+                        "joints": plain(self.joints[a, b]),
+                        "camera_pose": plain(self.camera_poses[a, b]),
+                    }
+                    for b in range(n)
+                ],
+                "view_counts": plain(self.view_counts[a]),
+                "covariances": plain(self.covariances[a]),
+            }
+            for a in range(len(self.F))
+        ]
         return {
             "format": FORMAT,
             "version": self.version,

@@ -27,5 +27,6 @@ def small_scenario(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def small_plan(small_scenario: Path) -> sp.PlanResult:
     """The small scenario planned on one thread, as ``sensorplan run small.toml --threads 1`` plans it."""
     result = sp.plan(sp.Scenario.load(small_scenario), threads=1)
-    assert len(result) > 1 and len(result.pick()) > 1, f"the small plan's front is too thin to test: {result!r}"
+    assert len(result) > 1, f"the small plan's front is too thin to test: {result!r}"
+    assert len(result.pick()) > 1, f"the small plan's front is too thin to test: {result!r}"
     return result

@@ -125,15 +125,15 @@ def private_uses(path: Path, module: str | None) -> list[str]:
             for a in node.names:
                 if a.name in NAMES:
                     bound[a.asname or a.name] = a.name
-    for node in ast.walk(tree):
-        if (
-            isinstance(node, ast.Attribute)
-            and isinstance(node.value, ast.Name)
-            and node.value.id in bound
-            and node.attr.startswith("_")
-            and not node.attr.startswith("__")
-        ):
-            found.append(f"{path.name}:{node.lineno}: {bound[node.value.id]}.{node.attr}")
+    found.extend(
+        f"{path.name}:{node.lineno}: {bound[node.value.id]}.{node.attr}"
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Attribute)
+        and isinstance(node.value, ast.Name)
+        and node.value.id in bound
+        and node.attr.startswith("_")
+        and not node.attr.startswith("__")
+    )
     return [f for f in found if not f.split(": ", 1)[1].replace("from ", "").startswith(CORE)]
 
 

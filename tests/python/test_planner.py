@@ -131,8 +131,8 @@ def test_f1_recomputed_from_point_covariance(default_run):
         cameras = [sp.Camera(ctx.settings.intrinsics, pose) for pose in default_run.camera_poses[k]]
         visible, _ = ctx.scene.visibility(cameras)
         worst = 0.0
-        for j, (p, n) in enumerate(zip(points, normals)):
-            seeing = [c for c, v in zip(cameras, visible[:, j]) if v]
+        for j, (p, n) in enumerate(zip(points, normals, strict=True)):
+            seeing = [c for c, v in zip(cameras, visible[:, j], strict=True) if v]
             for c in seeing:
                 assert sp.incidence_angle(c.position, p, n) <= max_incidence
             cov = sp.point_covariance(seeing, p, n)

@@ -148,7 +148,7 @@ def test_exchange_swaps_two_directories(tmp_path: Path) -> None:
 
 
 def test_read_results_refuses_other_files(tmp_path: Path) -> None:
-    with pytest.raises(FileNotFoundError, match="no plans.json"):
+    with pytest.raises(FileNotFoundError, match=r"no plans\.json"):
         read_results(tmp_path)
     (tmp_path / "plans.json").write_text("{")
     with pytest.raises(ValueError, match="not valid JSON"):

@@ -212,15 +212,15 @@ def _cameras_law(fronts: list[RunFront], axes: dict[str, list[Any]]) -> list[dic
         best[n] = min(best.get(n, math.inf), float(f.F[:, 0].min()))
     law = []
     for g, best in groups.items():
-        n = np.array(sorted(best), dtype=float)
-        f1 = np.array([best[int(k)] for k in n])
-        c = float(np.median(n * f1))
-        slope = float(np.polyfit(np.log(n), np.log(f1), 1)[0]) if len(n) > 1 else math.nan
+        cameras = np.array(sorted(best), dtype=float)
+        f1 = np.array([best[int(k)] for k in cameras])
+        c = float(np.median(cameras * f1))
+        slope = float(np.polyfit(np.log(cameras), np.log(f1), 1)[0]) if len(cameras) > 1 else math.nan
         law.append(
             {
                 "values": values_of[g],
                 "label": _label(values_of[g]),
-                "cameras": n.astype(int).tolist(),
+                "cameras": cameras.astype(int).tolist(),
                 "best_f1": f1.tolist(),
                 "c": c,
                 "slope": slope,
@@ -292,7 +292,8 @@ def _write_analysis(outdir: Path, analysis: Analysis, record: dict[str, Any], hv
                 _cell(hv[r["name"]]) if r["name"] in hv else "",
             ]
         )
-    hv_rows, at_rows = [], []
+    hv_rows: list[list[Any]] = []
+    at_rows: list[list[Any]] = []
     for s in analysis.settings:
         summary = s.summary()
         cells = [_cell(s.values[a]) for a in set_axes]
@@ -332,8 +333,8 @@ def _write_analysis(outdir: Path, analysis: Analysis, record: dict[str, Any], hv
     if analysis.fronts:
         from ..plotting import render_sweep
 
-        for p in render_sweep(analysis, outdir):
-            files[p.name] = p
+        for path in render_sweep(analysis, outdir):
+            files[path.name] = path
     return files
 
 

@@ -152,7 +152,8 @@ class Sweep:
             _check_axis_key(base, key, self.source)
         combos = list(itertools.product(*self.axes.values()))
         names = _run_names(list(self.axes), combos)
-        runs, keys = [], {}
+        runs: list[SweepRun] = []
+        keys: dict[str, str] = {}
         for name, combo in zip(names, combos, strict=True):
             values = dict(zip(self.axes, combo, strict=True))
             source = f"{self.source} (run {name})"
