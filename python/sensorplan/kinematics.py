@@ -58,6 +58,11 @@ class Robot:
     def __init__(self, core: _core._Robot) -> None:
         self._core = core
 
+    @property
+    def native(self) -> _core._Robot:
+        """The compiled robot this wraps, for the core's functions that take one (motion cost, planning)."""
+        return self._core
+
     # -- construction ------------------------------------------------------------------------------
     @classmethod
     def bundled(cls, name: str) -> Robot:

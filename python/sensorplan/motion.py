@@ -28,5 +28,5 @@ def motion_cost(
     if q.ndim != 2 or q.shape[1] != robot.dof:
         raise ValueError(f"joints must have shape (n, {robot.dof}), got {q.shape}")
     w = np.zeros(0) if weights is None else np.asarray(weights, dtype=np.float64)
-    cost, sequence = _core.motion_cost(robot._core, q, metric, order, w)
+    cost, sequence = _core.motion_cost(robot.native, q, metric, order, w)
     return float(cost), list(sequence)

@@ -126,7 +126,7 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
     s.home = home
     s.base_pose = base_pose
     try:
-        problem = _core.PlanningProblem(robot._core, scene, s)
+        problem = _core.PlanningProblem(robot.native, scene, s)
     except ValueError as e:
         raise ScenarioError(f"{scn.source}: {e}") from None
     ctx = PlanningContext(scn, robot, scene, s, mesh, features, center, base_pose)

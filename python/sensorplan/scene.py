@@ -72,7 +72,7 @@ class RobotCollision:
         self, robot: Robot, scene: Scene, base_pose: ArrayLike | None = None, table_contact_links: Sequence[int] = (0,)
     ) -> None:
         pose = np.eye(4) if base_pose is None else np.asarray(base_pose, dtype=float)
-        self._core = _core._RobotCollision(robot._core, scene, pose, [int(k) for k in table_contact_links])
+        self._core = _core._RobotCollision(robot.native, scene, pose, [int(k) for k in table_contact_links])
 
     @property
     def num_shapes(self) -> int:

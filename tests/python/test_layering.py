@@ -189,3 +189,26 @@ def test_no_test_uses_a_private_name_of_the_package(path: Path) -> None:
     allowed = {f"{m}.{n}" for m, n in TESTS_MAY_USE}
     uses = [u for u in private_uses(path, None) if u.split(": ", 1)[1].replace("from ", "") not in allowed]
     assert uses == []
+
+
+def _private_attributes_of_other_objects(path: Path) -> list[str]:
+    """``obj._name`` where ``obj`` is neither ``self``/``cls`` nor the compiled core, and ``_name`` is
+    not a method or class defined in the same file: a private attribute of another module's object
+    (``robot._core``)."""
+    tree = ast.parse(path.read_text())
+    defined = {n.name for n in ast.walk(tree) if isinstance(n, ast.FunctionDef | ast.ClassDef)}
+    allowed_owners = {"self", "cls", "_core", "argparse"}  # argparse: its sub-parser type, for annotations
+    return [
+        f"{path.name}:{n.lineno}: {ast.unparse(n)}"
+        for n in ast.walk(tree)
+        if isinstance(n, ast.Attribute)
+        and n.attr.startswith("_")
+        and not n.attr.startswith("__")
+        and not (isinstance(n.value, ast.Name) and n.value.id in allowed_owners)
+        and n.attr not in defined
+    ]
+
+
+def test_no_module_reaches_into_another_modules_objects() -> None:
+    uses = [u for path in MODULES.values() for u in _private_attributes_of_other_objects(path)]
+    assert uses == []
