@@ -32,7 +32,12 @@ add_library(sensorplan_core STATIC
   cpp/src/motion.cpp
   cpp/src/planning.cpp
   cpp/src/uncertainty.cpp
+  cpp/src/problem.cpp
+  cpp/src/random.cpp
+  cpp/src/sorting.cpp
+  cpp/src/operators.cpp
   cpp/src/nsga2.cpp
+  cpp/src/checkpoint.cpp
   cpp/src/problems.cpp
 )
 target_include_directories(sensorplan_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
@@ -61,6 +66,8 @@ if(SENSORPLAN_BUILD_PYTHON)
     cpp/bindings/bind_motion.cpp
     cpp/bindings/bind_camera.cpp
     cpp/bindings/bind_uncertainty.cpp
+    cpp/bindings/bind_problem.cpp
+    cpp/bindings/bind_sorting.cpp
     cpp/bindings/bind_nsga2.cpp
     cpp/bindings/bind_problems.cpp
     cpp/bindings/bind_planning.cpp
@@ -72,7 +79,8 @@ endif()
 
 if(SENSORPLAN_BUILD_TESTS)
   enable_testing()
-  set(SENSORPLAN_TEST_AREAS kinematics motion camera uncertainty nsga2 problems scene planning)
+  set(SENSORPLAN_TEST_AREAS kinematics motion camera uncertainty
+      problem random sorting operators nsga2 checkpoint problems scene planning)
   include(GoogleTest)
   foreach(area ${SENSORPLAN_TEST_AREAS})
     add_executable(test_${area} tests/cpp/test_${area}.cpp)

@@ -75,4 +75,10 @@ inline Rows rows_of(const pybind11::handle& obj, int dim, const char* name) {
   return {std::move(array), count, single};
 }
 
+// A std::vector as a new one-dimensional numpy array (a copy).
+template <typename T>
+inline pybind11::array_t<T> to_array(const std::vector<T>& v) {
+  return pybind11::array_t<T>(static_cast<pybind11::ssize_t>(v.size()), v.data());
+}
+
 }  // namespace sensorplan::bindings

@@ -1,11 +1,9 @@
-// The Problem interface and the benchmark problems. The engine and Python-defined problems are in
-// bind_nsga2.cpp.
+// The benchmark problems (problems.hpp). The Problem interface is in bind_problem.cpp.
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
 #include "sensorplan/errors.hpp"
-#include "sensorplan/nsga2.hpp"
 #include "sensorplan/problems.hpp"
 
 namespace py = pybind11;
@@ -13,34 +11,6 @@ namespace py = pybind11;
 namespace sensorplan::bindings {
 
 void register_problems(py::module_& m) {
-  py::class_<Problem>(m, "Problem", "A box-bounded multi-objective problem (C++ interface).")
-      .def_property_readonly("n_var", &Problem::n_var)
-      .def_property_readonly("n_obj", &Problem::n_obj)
-      .def_property_readonly("lower", &Problem::lower)
-      .def_property_readonly("upper", &Problem::upper)
-      .def_property_readonly("periodic", &Problem::periodic)
-      .def(
-          "evaluate",
-          [](Problem& p, const RowMatrixXd& X, int threads) {
-            if (X.cols() != p.n_var())
-              SENSORPLAN_THROW(InvalidArgument, "X must have n_var = ", p.n_var(),
-                               " columns, got ", X.cols());
-            RowMatrixXd F(X.rows(), p.n_obj());
-            Eigen::VectorXd violation(X.rows());
-            {
-              py::gil_scoped_release release;
-              p.evaluate(X, F, violation, threads);
-            }
-            return py::make_tuple(F, violation);
-          },
-          py::arg("X"), py::arg("threads") = 0,
-          "Objectives (N, n_obj) and constraint violations (N,) of the rows of X (N, n_var).");
-
-  py::class_<ParallelProblem, Problem>(m, "ParallelProblem")
-      .def_property("parallel_grain", &ParallelProblem::parallel_grain,
-                    &ParallelProblem::set_parallel_grain,
-                    "Fewest individuals per thread worth a parallel region.");
-
   py::class_<TestProblem, ParallelProblem>(m, "TestProblem",
                                             "A benchmark problem with a known Pareto front.")
       .def_property_readonly("name", &TestProblem::name)

@@ -23,8 +23,10 @@ void register_kinematics(pybind11::module_& m);
 void register_motion(pybind11::module_& m);
 void register_camera(pybind11::module_& m);
 void register_uncertainty(pybind11::module_& m);
+void register_problem(pybind11::module_& m);
 void register_problems(pybind11::module_& m);
 void register_nsga2(pybind11::module_& m);
+void register_sorting(pybind11::module_& m);
 void register_planning(pybind11::module_& m);
 
 }  // namespace sensorplan::bindings

@@ -15,7 +15,9 @@ PYBIND11_MODULE(_core, m) {
   register_camera(m);
   register_scene(m);  // after camera and kinematics: its signatures name their types
   register_uncertainty(m);
+  register_problem(m);  // before the problems, the engine and the planner: their signatures name it
   register_problems(m);
   register_nsga2(m);
+  register_sorting(m);
   register_planning(m);
 }

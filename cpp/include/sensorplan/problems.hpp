@@ -10,7 +10,7 @@
 #include <string>
 #include <utility>
 
-#include "sensorplan/nsga2.hpp"
+#include "sensorplan/problem.hpp"
 
 namespace sensorplan {
 
