@@ -27,7 +27,11 @@ include(CompilerWarnings)
 # The one library that does all numeric work; the extension, the tests and the bench link it.
 add_library(sensorplan_core STATIC
   cpp/src/camera.cpp
+  cpp/src/mesh.cpp
+  cpp/src/features.cpp
+  cpp/src/environment.cpp
   cpp/src/scene.cpp
+  cpp/src/robot_collision.cpp
   cpp/src/kinematics.cpp
   cpp/src/motion.cpp
   cpp/src/planning.cpp
@@ -61,7 +65,11 @@ if(SENSORPLAN_BUILD_PYTHON)
   pybind11_add_module(_core MODULE
     cpp/bindings/module.cpp
     cpp/bindings/errors.cpp
+    cpp/bindings/bind_mesh.cpp
+    cpp/bindings/bind_features.cpp
+    cpp/bindings/bind_environment.cpp
     cpp/bindings/bind_scene.cpp
+    cpp/bindings/bind_robot_collision.cpp
     cpp/bindings/bind_kinematics.cpp
     cpp/bindings/bind_motion.cpp
     cpp/bindings/bind_camera.cpp
@@ -80,7 +88,8 @@ endif()
 if(SENSORPLAN_BUILD_TESTS)
   enable_testing()
   set(SENSORPLAN_TEST_AREAS kinematics motion camera uncertainty
-      problem random sorting operators nsga2 checkpoint problems scene planning)
+      problem random sorting operators nsga2 checkpoint problems
+      mesh features environment scene robot_collision planning)
   include(GoogleTest)
   foreach(area ${SENSORPLAN_TEST_AREAS})
     add_executable(test_${area} tests/cpp/test_${area}.cpp)

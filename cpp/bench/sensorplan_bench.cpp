@@ -12,6 +12,7 @@
 
 #include "sensorplan/camera.hpp"
 #include "sensorplan/kinematics.hpp"
+#include "sensorplan/robot_collision.hpp"
 #include "sensorplan/scene.hpp"
 #include "sensorplan/nsga2.hpp"
 #include "sensorplan/planning.hpp"

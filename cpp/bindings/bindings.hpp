@@ -18,7 +18,11 @@ struct PyRobot {
 };
 
 void register_errors(pybind11::module_& m);
+void register_mesh(pybind11::module_& m);
+void register_features(pybind11::module_& m);
+void register_environment(pybind11::module_& m);
 void register_scene(pybind11::module_& m);
+void register_robot_collision(pybind11::module_& m);
 void register_kinematics(pybind11::module_& m);
 void register_motion(pybind11::module_& m);
 void register_camera(pybind11::module_& m);

@@ -13,7 +13,11 @@ PYBIND11_MODULE(_core, m) {
   register_kinematics(m);
   register_motion(m);
   register_camera(m);
-  register_scene(m);  // after camera and kinematics: its signatures name their types
+  register_mesh(m);
+  register_features(m);
+  register_environment(m);
+  register_scene(m);  // after camera, mesh, features, environment: its signatures name their types
+  register_robot_collision(m);  // after kinematics and the scene, for the same reason
   register_uncertainty(m);
   register_problem(m);  // before the problems, the engine and the planner: their signatures name it
   register_problems(m);

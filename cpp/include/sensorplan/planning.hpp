@@ -37,6 +37,7 @@
 #include "sensorplan/kinematics.hpp"
 #include "sensorplan/motion.hpp"
 #include "sensorplan/nsga2.hpp"
+#include "sensorplan/robot_collision.hpp"
 #include "sensorplan/scene.hpp"
 #include "sensorplan/uncertainty.hpp"
 

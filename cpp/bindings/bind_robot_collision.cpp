@@ -1,0 +1,105 @@
+// Python bindings of robot_collision.hpp: _RobotCollision, wrapped by sensorplan.scene.RobotCollision,
+// which takes a sensorplan.Robot; batch calls release the GIL.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "bindings.hpp"
+#include "geometry_args.hpp"
+#include "sensorplan/errors.hpp"
+#include "sensorplan/robot_collision.hpp"
+#include "sensorplan/scene.hpp"
+
+namespace py = pybind11;
+using namespace py::literals;
+
+namespace sensorplan::bindings {
+
+namespace {
+
+// A robot's collision checker with the robot kept alive, and one solver for calls from Python (they
+// hold the GIL); batches use one solver per thread.
+struct PyRobotCollision {
+  PyRobotCollision(const PyRobot& r, const Scene& scene, const Eigen::Isometry3d& base_pose,
+                   const RobotCollisionOptions& options)
+      : robot(r.robot), collision(*robot, scene, base_pose, options), solver(*robot) {}
+  std::shared_ptr<Robot> robot;
+  RobotCollision collision;
+  KinematicsSolver solver;
+
+  std::optional<RobotContact> first_contact(const Eigen::VectorXd& q) {
+    std::vector<Eigen::Isometry3d> frames;
+    solver.link_frames(q, frames);
+    return collision.first_contact(frames);
+  }
+};
+
+py::object contact_dict(const std::optional<RobotContact>& c) {
+  if (!c) return py::none();
+  return py::dict("shape"_a = c->shape, "link"_a = c->link_name, "obstacle"_a = c->obstacle);
+}
+
+}  // namespace
+
+void register_robot_collision(py::module_& m) {
+  py::class_<PyRobotCollision>(m, "_RobotCollision")
+      .def(py::init([](const PyRobot& robot, const Scene& scene, const Eigen::Matrix4d& base_pose,
+                       std::vector<int> table_contact_links) {
+             return std::make_unique<PyRobotCollision>(robot, scene, rigid_pose(base_pose, "base_pose"),
+                                                       RobotCollisionOptions{std::move(table_contact_links)});
+           }),
+           "robot"_a, "scene"_a, "base_pose"_a, "table_contact_links"_a)
+      .def_property_readonly("num_shapes", [](const PyRobotCollision& c) { return c.collision.num_shapes(); })
+      .def("in_collision", [](PyRobotCollision& c, const Eigen::VectorXd& q) { return c.first_contact(q).has_value(); },
+           "q"_a)
+      .def("first_contact", [](PyRobotCollision& c, const Eigen::VectorXd& q) { return contact_dict(c.first_contact(q)); },
+           "q"_a)
+      .def(
+          "in_collision_batch",
+          [](PyRobotCollision& c, const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& qs,
+             int threads) {
+            if (qs.cols() != c.robot->dof()) {
+              SENSORPLAN_THROW(InvalidArgument, "configurations must have shape (k, ", c.robot->dof(), "), got (",
+                               qs.rows(), ", ", qs.cols(), ")");
+            }
+            std::vector<std::uint8_t> out(static_cast<std::size_t>(qs.rows()));
+            {
+              py::gil_scoped_release release;
+              const int nt = resolve_threads(threads);
+              std::vector<std::unique_ptr<KinematicsSolver>> solvers;
+              for (int t = 0; t < nt; ++t) solvers.push_back(std::make_unique<KinematicsSolver>(*c.robot));
+              std::vector<std::vector<Eigen::Isometry3d>> frames(static_cast<std::size_t>(nt));
+              parallel_for(qs.rows(), nt, [&](long i, int t) {
+                const auto k = static_cast<std::size_t>(t);
+                solvers[k]->link_frames(qs.row(i).transpose(), frames[k]);
+                out[static_cast<std::size_t>(i)] = c.collision.in_collision(frames[k]);
+              });
+            }
+            return bool_array(out, {static_cast<py::ssize_t>(out.size())});
+          },
+          "configurations"_a, "threads"_a = 0)
+      .def(
+          "in_collision_frames",
+          [](const PyRobotCollision& c, const DoubleArray& frames) {
+            if (frames.ndim() != 3 || frames.shape(1) != 4 || frames.shape(2) != 4) {
+              SENSORPLAN_THROW(InvalidArgument, "link frames must have shape (links, 4, 4)");
+            }
+            std::vector<Eigen::Isometry3d> poses;
+            auto r = frames.unchecked<3>();
+            for (py::ssize_t i = 0; i < frames.shape(0); ++i) {
+              Eigen::Matrix4d f;
+              for (int a = 0; a < 4; ++a) {
+                for (int b = 0; b < 4; ++b) f(a, b) = r(i, a, b);
+              }
+              poses.push_back(rigid_pose(f, "link frame"));
+            }
+            return c.collision.in_collision(poses);
+          },
+          "frames"_a);
+}
+
+}  // namespace sensorplan::bindings

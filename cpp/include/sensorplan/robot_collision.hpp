@@ -1,0 +1,73 @@
+// Whether the robot collides with the object or the environment of a scene (paper §4.2), through
+// FCL. In the world frame, in metres. Immutable after construction; const members may be called from
+// several threads at once (each query builds its own FCL transforms on the stack).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sensorplan/environment.hpp"
+#include "sensorplan/kinematics.hpp"
+#include "sensorplan/mesh.hpp"
+#include "sensorplan/scene.hpp"
+
+namespace fcl {
+template <typename S>
+class CollisionGeometry;
+}
+
+namespace sensorplan {
+
+struct RobotCollisionOptions {
+  // Links allowed to touch the table: the base stands on it. Their contacts with the table are not
+  // collisions; their contacts with the object and obstacles still are.
+  std::vector<int> table_contact_links = {0};
+};
+
+// A contact found by RobotCollision::first_contact: which collision shape hit what.
+struct RobotContact {
+  int shape = -1;         // index into the collision shapes
+  std::string link_name;  // the shape's link
+  std::string obstacle;   // "object", "table" or "obstacle <k>"
+};
+
+// The robot's collision geometry against the object and the environment, posed by the link frames
+// of a configuration (KinematicsSolver::link_frames, in the robot base frame) and the base's world
+// pose. Built once; shapes of kind Mesh are loaded through assimp, each file once.
+class RobotCollision {
+ public:
+  RobotCollision(const std::vector<CollisionShape>& shapes, int num_links, const Scene& scene,
+                 const Eigen::Isometry3d& base_pose = Eigen::Isometry3d::Identity(),
+                 const RobotCollisionOptions& options = {});
+  RobotCollision(const Robot& robot, const Scene& scene,
+                 const Eigen::Isometry3d& base_pose = Eigen::Isometry3d::Identity(),
+                 const RobotCollisionOptions& options = {});
+
+  int num_shapes() const { return static_cast<int>(shapes_.size()); }
+  int num_links() const { return num_links_; }
+  const Eigen::Isometry3d& base_pose() const { return base_pose_; }
+  // Each shape against the object (its surface, then whether the shape's centre is inside it, since
+  // FCL sees surface crossings only) and the environment's solids; the table is skipped for the
+  // table_contact_links. Throws InvalidArgument unless there are num_links() frames.
+  bool in_collision(const std::vector<Eigen::Isometry3d>& link_frames) const;
+  std::optional<RobotContact> first_contact(const std::vector<Eigen::Isometry3d>& link_frames) const;
+
+ private:
+  struct Shape {
+    std::shared_ptr<const fcl::CollisionGeometry<double>> geometry;
+    Eigen::Isometry3d origin;
+    int link;
+    bool may_touch_table;
+    std::string link_name;
+  };
+  std::vector<Shape> shapes_;
+  int num_links_;
+  Eigen::Isometry3d base_pose_;
+  Mesh object_;
+  Environment environment_;
+};
+
+}  // namespace sensorplan

@@ -1,0 +1,57 @@
+// What the lines of sight of the mesh (mesh.cpp), the environment (environment.cpp) and the scene
+// (scene.cpp) share: the check of their points, the segment left after the end margin, and a
+// segment against a box, with one margin for all.
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <utility>
+
+#include "sensorplan/errors.hpp"
+
+namespace sensorplan::detail {
+
+inline void check_point(const Eigen::Vector3d& p, const char* what) {
+  if (!p.allFinite()) SENSORPLAN_THROW(InvalidArgument, what, " must be finite, got (", p.transpose(), ")");
+}
+
+// Margin of the line of sight's tests. A segment that passes within about this distance of the
+// surface counts as blocked: grazing sight lines are given up rather than trusted, so rounding never
+// lets a line of sight through the crack between two triangles.
+constexpr double kSightMargin = 1e-6;
+
+// Does the segment p + t d, t in [0, 1], meet the box (centre, axes as columns, half sizes) grown by
+// kSightMargin? Slabs in the box's frame.
+inline bool segment_meets_box(const Eigen::Vector3d& center, const Eigen::Matrix3d& axes, const Eigen::Vector3d& half,
+                       const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
+  const Eigen::Vector3d o = axes.transpose() * (p - center);
+  const Eigen::Vector3d v = axes.transpose() * d;
+  double t0 = 0.0, t1 = 1.0;
+  for (int a = 0; a < 3; ++a) {
+    const double e = half[a] + kSightMargin;
+    if (std::abs(v[a]) < 1e-300) {
+      if (std::abs(o[a]) > e) return false;
+      continue;
+    }
+    const double ta = (-e - o[a]) / v[a], tb = (e - o[a]) / v[a];
+    t0 = std::max(t0, std::min(ta, tb));
+    t1 = std::min(t1, std::max(ta, tb));
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+// The segment origin -> target without its last end_epsilon metres, as p + t d; nullopt when
+// nothing is left of it.
+inline std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> sight_segment(const Eigen::Vector3d& origin,
+                                                                         const Eigen::Vector3d& target,
+                                                                         double end_epsilon) {
+  const Eigen::Vector3d d = target - origin;
+  const double length = d.norm();
+  if (!(length - end_epsilon > 0.0)) return std::nullopt;
+  return std::make_pair(origin, d * ((length - end_epsilon) / length));
+}
+
+}  // namespace sensorplan::detail

@@ -1,0 +1,257 @@
+#include "sensorplan/mesh.hpp"
+
+#include <assimp/config.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <algorithm>
+#include <assimp/Importer.hpp>
+#include <cmath>
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/math/bv/OBB.h>
+#include <fstream>
+
+#include "detail/line_of_sight.hpp"
+#include "sensorplan/errors.hpp"
+
+namespace sensorplan {
+
+namespace {
+
+using detail::check_point;
+using detail::kSightMargin;
+using detail::segment_meets_box;
+using detail::sight_segment;
+
+// Möller–Trumbore: distance along the ray to the triangle, or a negative number when missed.
+double ray_triangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& a,
+                    const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d e1 = b - a, e2 = c - a, p = d.cross(e2);
+  const double det = e1.dot(p);
+  if (std::abs(det) < 1e-300) return -1.0;
+  const double inv = 1.0 / det;
+  const Eigen::Vector3d s = o - a;
+  const double u = s.dot(p) * inv;
+  if (u < 0.0 || u > 1.0) return -1.0;
+  const Eigen::Vector3d q = s.cross(e1);
+  const double v = d.dot(q) * inv;
+  if (v < 0.0 || u + v > 1.0) return -1.0;
+  return e2.dot(q) * inv;
+}
+
+// Möller–Trumbore for a segment, with the triangle grown by a relative kSightMargin in its
+// barycentric coordinates and the segment's ends by kSightMargin of its length.
+bool segment_meets_triangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& a,
+                            const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d e1 = b - a, e2 = c - a, p = d.cross(e2);
+  const double det = e1.dot(p);
+  if (std::abs(det) < 1e-300) return false;  // parallel: the faces around it decide
+  const double inv = 1.0 / det;
+  const Eigen::Vector3d s = o - a;
+  const double u = s.dot(p) * inv;
+  if (u < -kSightMargin || u > 1.0 + kSightMargin) return false;
+  const Eigen::Vector3d q = s.cross(e1);
+  const double v = d.dot(q) * inv;
+  if (v < -kSightMargin || u + v > 1.0 + kSightMargin) return false;
+  const double t = e2.dot(q) * inv;
+  return t >= -kSightMargin && t <= 1.0 + kSightMargin;
+}
+
+// Does the segment p + t d, t in [0, 1], cross a triangle of the mesh? A walk down FCL's own
+// bounding-volume tree with a slab test per box and an exact test per leaf triangle. FCL offers no
+// segment query; standing the segment in as a thin capsule spent ~80% of the planner's line-of-sight
+// time in FCL's 15-axis box-box tests (perf), where a segment needs only three slabs.
+bool segment_crosses(const fcl::BVHModel<fcl::OBBd>& bvh, const std::vector<Eigen::Vector3d>& vertices,
+                     const std::vector<Eigen::Vector3i>& faces, const Eigen::Vector3d& p, const Eigen::Vector3d& d,
+                     int node_index = 0) {
+  const fcl::BVNode<fcl::OBBd>& node = bvh.getBV(node_index);
+  if (!segment_meets_box(node.bv.To, node.bv.axis, node.bv.extent, p, d)) return false;
+  if (node.isLeaf()) {
+    const Eigen::Vector3i& t = faces[static_cast<std::size_t>(node.primitiveId())];
+    return segment_meets_triangle(p, d, vertices[t[0]], vertices[t[1]], vertices[t[2]]);
+  }
+  return segment_crosses(bvh, vertices, faces, p, d, node.leftChild()) ||
+         segment_crosses(bvh, vertices, faces, p, d, node.rightChild());
+}
+
+}  // namespace
+
+struct Mesh::Data {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> faces;
+  int dropped = 0;
+  std::string source;
+  Eigen::AlignedBox3d bounds;
+  std::shared_ptr<const fcl::BVHModel<fcl::OBBd>> bvh;
+};
+
+namespace {
+
+// The faces that are triangles: indices in range (else an error), degenerate ones dropped and counted.
+std::vector<Eigen::Vector3i> proper_faces(const std::vector<Eigen::Vector3d>& vertices,
+                                          const std::vector<Eigen::Vector3i>& faces, const std::string& source,
+                                          int& dropped) {
+  const int nv = static_cast<int>(vertices.size());
+  std::vector<Eigen::Vector3i> kept;
+  kept.reserve(faces.size());
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    const Eigen::Vector3i& t = faces[f];
+    if ((t.array() < 0).any() || (t.array() >= nv).any()) {
+      SENSORPLAN_THROW(InvalidArgument, source, ": triangle ", f, " has a vertex index out of range [0, ", nv,
+                       "): (", t.transpose(), ")");
+    }
+    const Eigen::Vector3d &a = vertices[t[0]], &b = vertices[t[1]], &c = vertices[t[2]];
+    const double longest = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+    // Degenerate when the sine of the smallest angle is negligible: such slivers make FCL's
+    // narrow phase ~100x slower (DESIGN §3) and carry no surface.
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || !((b - a).cross(c - a).norm() > 1e-10 * longest)) {
+      ++dropped;
+      continue;
+    }
+    kept.push_back(t);
+  }
+  return kept;
+}
+
+std::shared_ptr<const fcl::BVHModel<fcl::OBBd>> build_bvh(const std::vector<Eigen::Vector3d>& vertices,
+                                          const std::vector<Eigen::Vector3i>& faces) {
+  auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBd>>();
+  std::vector<fcl::Triangle> triangles;
+  triangles.reserve(faces.size());
+  for (const auto& t : faces) triangles.emplace_back(t[0], t[1], t[2]);
+  bvh->beginModel(static_cast<int>(triangles.size()), static_cast<int>(vertices.size()));
+  bvh->addSubModel(vertices, triangles);
+  bvh->endModel();
+  bvh->computeLocalAABB();
+  return bvh;
+}
+
+}  // namespace
+
+Mesh::Mesh(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector3i> faces, const std::string& source) {
+  if (vertices.empty() || faces.empty()) {
+    SENSORPLAN_THROW(InvalidArgument, source, ": the mesh is empty (", vertices.size(), " vertices, ", faces.size(),
+                     " triangles)");
+  }
+  for (std::size_t i = 0; i < vertices.size(); ++i) {
+    if (!vertices[i].allFinite()) {
+      SENSORPLAN_THROW(InvalidArgument, source, ": vertex ", i, " is not finite (", vertices[i].transpose(), ")");
+    }
+  }
+  auto data = std::make_shared<Data>();
+  data->source = source;
+  data->faces = proper_faces(vertices, faces, source, data->dropped);
+  if (data->faces.empty()) {
+    SENSORPLAN_THROW(InvalidArgument, source, ": all ", faces.size(), " triangles are degenerate");
+  }
+  data->vertices = std::move(vertices);
+  data->bounds.setEmpty();
+  for (const auto& v : data->vertices) data->bounds.extend(v);
+  data->bvh = build_bvh(data->vertices, data->faces);
+  data_ = std::move(data);
+}
+
+Mesh Mesh::load(const std::string& path, const Eigen::Vector3d& scale) {
+  if (!std::ifstream(path).good()) SENSORPLAN_THROW(FileNotFound, "mesh file not found or unreadable: ", path);
+  if (!scale.allFinite() || (scale.array() == 0.0).any()) {
+    SENSORPLAN_THROW(InvalidArgument, path, ": mesh scale must be finite and non-zero, got (", scale.transpose(), ")");
+  }
+  Assimp::Importer importer;
+  // Points and lines are dropped; node transforms (DAE) are baked into the vertices.
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  // assimp turns Z-up COLLADA files to Y-up by default; robot meshes (URDF, ROS) are Z-up as written.
+  // The file's unit (<unit meter=...>) is still applied.
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
+  const aiScene* scene = importer.ReadFile(
+      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
+                aiProcess_PreTransformVertices);
+  if (scene == nullptr) SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: ", importer.GetErrorString());
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> faces;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[m];
+    const int base = static_cast<int>(vertices.size());
+    for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
+      const aiVector3D& v = mesh->mVertices[i];
+      vertices.emplace_back(scale.cwiseProduct(Eigen::Vector3d(v.x, v.y, v.z)));
+    }
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      faces.emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
+                         base + static_cast<int>(face.mIndices[2]));
+    }
+  }
+  Mesh mesh(std::move(vertices), std::move(faces), path);
+  // A negative scale mirrors the mesh; flip the winding so normals stay outward.
+  if (scale.prod() < 0.0) {
+    std::vector<Eigen::Vector3i> flipped = mesh.faces();
+    for (auto& t : flipped) std::swap(t[1], t[2]);
+    return Mesh(mesh.vertices(), std::move(flipped), path);
+  }
+  return mesh;
+}
+
+const std::vector<Eigen::Vector3d>& Mesh::vertices() const { return data_->vertices; }
+const std::vector<Eigen::Vector3i>& Mesh::faces() const { return data_->faces; }
+int Mesh::dropped_degenerate() const { return data_->dropped; }
+const std::string& Mesh::source() const { return data_->source; }
+Eigen::AlignedBox3d Mesh::bounds() const { return data_->bounds; }
+std::shared_ptr<const fcl::CollisionGeometry<double>> Mesh::collision_geometry() const { return data_->bvh; }
+
+Eigen::Vector3d Mesh::face_normal(int face) const {
+  const Eigen::Vector3i& t = data_->faces.at(static_cast<std::size_t>(face));
+  const auto& v = data_->vertices;
+  return (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]).normalized();
+}
+
+double Mesh::face_area(int face) const {
+  const Eigen::Vector3i& t = data_->faces.at(static_cast<std::size_t>(face));
+  const auto& v = data_->vertices;
+  return 0.5 * (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]).norm();
+}
+
+double Mesh::surface_area() const {
+  double area = 0.0;
+  for (int f = 0; f < num_triangles(); ++f) area += face_area(f);
+  return area;
+}
+
+Mesh Mesh::transformed(const Eigen::Isometry3d& pose) const {
+  if (!pose.matrix().allFinite()) SENSORPLAN_THROW(InvalidArgument, "mesh pose must be finite");
+  std::vector<Eigen::Vector3d> moved;
+  moved.reserve(data_->vertices.size());
+  for (const auto& v : data_->vertices) moved.push_back(pose * v);
+  return Mesh(std::move(moved), data_->faces, data_->source);
+}
+
+bool Mesh::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& target, double end_epsilon) const {
+  check_point(origin, "line of sight origin");
+  check_point(target, "line of sight target");
+  // Cheap rejection: a segment whose box misses the mesh's box cannot cross it.
+  Eigen::AlignedBox3d segment_box(origin.cwiseMin(target), origin.cwiseMax(target));
+  if (!segment_box.intersects(data_->bounds)) return false;
+  const auto sight = sight_segment(origin, target, end_epsilon);
+  return sight && segment_crosses(*data_->bvh, data_->vertices, data_->faces, sight->first, sight->second);
+}
+
+bool Mesh::contains(const Eigen::Vector3d& point) const {
+  check_point(point, "point");
+  if (!data_->bounds.contains(point)) return false;
+  // Directions far from the axes and from each other: an axis-aligned part's edges and vertices are
+  // hit exactly only by accident, and a vote of three rays outvotes such an accident.
+  static const Eigen::Vector3d directions[3] = {Eigen::Vector3d(0.5741, 0.4313, 0.6960).normalized(),
+                                                Eigen::Vector3d(-0.3172, 0.8537, -0.4130).normalized(),
+                                                Eigen::Vector3d(0.7071, -0.5523, -0.4418).normalized()};
+  int inside_votes = 0;
+  for (const auto& d : directions) {
+    int crossings = 0;
+    for (const auto& t : data_->faces) {
+      if (ray_triangle(point, d, data_->vertices[t[0]], data_->vertices[t[1]], data_->vertices[t[2]]) > 0.0) ++crossings;
+    }
+    inside_votes += crossings % 2;
+  }
+  return inside_votes >= 2;
+}
+
+}  // namespace sensorplan
