@@ -32,7 +32,9 @@ add_library(sensorplan_core STATIC
   cpp/src/environment.cpp
   cpp/src/scene.cpp
   cpp/src/robot_collision.cpp
-  cpp/src/kinematics.cpp
+  cpp/src/urdf.cpp
+  cpp/src/robot.cpp
+  cpp/src/ik.cpp
   cpp/src/motion.cpp
   cpp/src/planning.cpp
   cpp/src/uncertainty.cpp
@@ -70,7 +72,7 @@ if(SENSORPLAN_BUILD_PYTHON)
     cpp/bindings/bind_environment.cpp
     cpp/bindings/bind_scene.cpp
     cpp/bindings/bind_robot_collision.cpp
-    cpp/bindings/bind_kinematics.cpp
+    cpp/bindings/bind_robot.cpp
     cpp/bindings/bind_motion.cpp
     cpp/bindings/bind_camera.cpp
     cpp/bindings/bind_uncertainty.cpp
@@ -87,7 +89,7 @@ endif()
 
 if(SENSORPLAN_BUILD_TESTS)
   enable_testing()
-  set(SENSORPLAN_TEST_AREAS kinematics motion camera uncertainty
+  set(SENSORPLAN_TEST_AREAS urdf robot ik motion camera uncertainty
       problem random sorting operators nsga2 checkpoint problems
       mesh features environment scene robot_collision planning)
   include(GoogleTest)

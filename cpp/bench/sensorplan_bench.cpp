@@ -11,7 +11,8 @@
 #include <vector>
 
 #include "sensorplan/camera.hpp"
-#include "sensorplan/kinematics.hpp"
+#include "sensorplan/ik.hpp"
+#include "sensorplan/robot.hpp"
 #include "sensorplan/robot_collision.hpp"
 #include "sensorplan/scene.hpp"
 #include "sensorplan/nsga2.hpp"

@@ -11,6 +11,8 @@
 #include "bindings.hpp"
 #include "geometry_args.hpp"
 #include "sensorplan/errors.hpp"
+#include "sensorplan/ik.hpp"
+#include "sensorplan/robot.hpp"
 #include "sensorplan/robot_collision.hpp"
 #include "sensorplan/scene.hpp"
 

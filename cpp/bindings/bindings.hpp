@@ -5,7 +5,8 @@
 
 #include <memory>
 
-#include "sensorplan/kinematics.hpp"
+#include "sensorplan/ik.hpp"
+#include "sensorplan/robot.hpp"
 
 namespace sensorplan::bindings {
 
@@ -23,7 +24,7 @@ void register_features(pybind11::module_& m);
 void register_environment(pybind11::module_& m);
 void register_scene(pybind11::module_& m);
 void register_robot_collision(pybind11::module_& m);
-void register_kinematics(pybind11::module_& m);
+void register_robot(pybind11::module_& m);
 void register_motion(pybind11::module_& m);
 void register_camera(pybind11::module_& m);
 void register_uncertainty(pybind11::module_& m);

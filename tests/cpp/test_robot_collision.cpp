@@ -6,7 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "sensorplan/kinematics.hpp"
+#include "sensorplan/ik.hpp"
+#include "sensorplan/robot.hpp"
 #include "sensorplan/scene.hpp"
 
 #include "scene_fixtures.hpp"

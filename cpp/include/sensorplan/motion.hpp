@@ -17,7 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "sensorplan/kinematics.hpp"
+#include "sensorplan/ik.hpp"
+#include "sensorplan/robot.hpp"
 
 namespace sensorplan {
 

@@ -34,9 +34,11 @@
 #include <vector>
 
 #include "sensorplan/camera.hpp"
-#include "sensorplan/kinematics.hpp"
+#include "sensorplan/ik.hpp"
 #include "sensorplan/motion.hpp"
 #include "sensorplan/nsga2.hpp"
+#include "sensorplan/problem.hpp"
+#include "sensorplan/robot.hpp"
 #include "sensorplan/robot_collision.hpp"
 #include "sensorplan/scene.hpp"
 #include "sensorplan/uncertainty.hpp"

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "sensorplan/environment.hpp"
-#include "sensorplan/kinematics.hpp"
 #include "sensorplan/mesh.hpp"
+#include "sensorplan/robot.hpp"
 #include "sensorplan/scene.hpp"
 
 namespace fcl {

@@ -1,4 +1,5 @@
-// Python access to Robot (URDF/DH, FK, IK). Bound as _core._Robot; sensorplan.kinematics.Robot wraps it
+// Python access to Robot (robot.hpp: URDF/DH, FK) with its solver (ik.hpp: IK, link frames), one
+// class since Python holds them together. Bound as _core._Robot; sensorplan.kinematics.Robot wraps it
 // with the documented API and numpy conversions.
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
@@ -7,7 +8,8 @@
 
 #include "bindings.hpp"
 #include "sensorplan/errors.hpp"
-#include "sensorplan/kinematics.hpp"
+#include "sensorplan/ik.hpp"
+#include "sensorplan/robot.hpp"
 
 namespace py = pybind11;
 
@@ -32,7 +34,7 @@ Eigen::Isometry3d to_isometry(const Eigen::Matrix4d& m, const char* what) {
 
 }  // namespace
 
-void register_kinematics(py::module_& m) {
+void register_robot(py::module_& m) {
   py::class_<DhRow>(m, "DhRow")
       .def(py::init([](double a, double alpha, double d, double theta_offset, double lower, double upper,
                        double max_velocity) {

@@ -1,0 +1,331 @@
+#include "sensorplan/ik.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <limits>
+#include <random>
+
+#include "detail/kdl_eigen.hpp"
+#include "sensorplan/errors.hpp"
+
+namespace sensorplan {
+
+namespace {
+
+using detail::to_eigen;
+
+// Wraps a revolute angle by multiples of 2 pi into [lo, hi], choosing the candidate nearest to `near`.
+// Returns false when no multiple lands inside the limits.
+bool wrap_into_limits(double& q, double lo, double hi, double near) {
+  constexpr double two_pi = 2.0 * M_PI;
+  double candidate = lo + std::fmod(std::fmod(q - lo, two_pi) + two_pi, two_pi);
+  bool found = false;
+  double best = q;
+  for (; candidate <= hi + 1e-12; candidate += two_pi) {
+    if (!found || std::abs(candidate - near) < std::abs(best - near)) best = candidate;
+    found = true;
+  }
+  if (found) q = std::min(std::max(best, lo), hi);
+  return found;
+}
+
+}  // namespace
+
+// The chain in a form for the IK's inner loop: fixed-size Eigen, no allocation, no KDL joint caches.
+// KDL's own LMA solver costs ~8 us per iteration on this chain (dynamic-size SVD, KDL frames); this
+// evaluation with Levenberg-Marquardt on 6x6 normal equations costs well under 1 us. KDL stays the
+// model and the final, independent check of every solution (KinematicsSolver::fk).
+struct IkLink {
+  int motion = 0;  // 0 fixed, 1 revolute, 2 prismatic
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero(), origin = Eigen::Vector3d::Zero();  // parent frame
+  Eigen::Isometry3d tip = Eigen::Isometry3d::Identity();  // segment frame at q = 0
+};
+
+constexpr int kMaxIkDof = 16;
+using IkJacobian = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxIkDof>;
+using IkVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxIkDof, 1>;
+using IkMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxIkDof, kMaxIkDof>;
+
+struct KinematicsSolver::Impl {
+  KDL::Chain chain;  // private copy: KDL joints cache their last pose
+  KDL::ChainFkSolverPos_recursive fk;
+  KDL::JntArray q_in;
+  std::vector<IkLink> links;
+  std::mt19937_64 rng;
+
+  // The reach bound (may_reach): points fixed in the base, on the last joint axis (in the tip frame),
+  // and the most the distance between them can be. Unbounded with a prismatic joint.
+  bool bounded = false;
+  Eigen::Vector3d shoulder = Eigen::Vector3d::Zero(), wrist_in_tip = Eigen::Vector3d::Zero();
+  double reach = std::numeric_limits<double>::infinity();
+
+  explicit Impl(const Robot& robot) : chain(robot.chain_), fk(chain), q_in(robot.dof()) {
+    for (const auto& seg : chain.segments) {
+      IkLink link;
+      const KDL::Joint& j = seg.getJoint();
+      const KDL::Frame tip = seg.getFrameToTip();  // the segment's frame at q = 0
+      link.tip = to_eigen(tip);
+      if (j.getType() != KDL::Joint::None) {
+        const KDL::Vector a = j.JointAxis(), o = j.JointOrigin();
+        link.axis = Eigen::Vector3d(a.x(), a.y(), a.z()).normalized();
+        link.origin = Eigen::Vector3d(o.x(), o.y(), o.z());
+        const bool prismatic = j.getType() == KDL::Joint::TransAxis || j.getType() == KDL::Joint::TransX ||
+                               j.getType() == KDL::Joint::TransY || j.getType() == KDL::Joint::TransZ;
+        link.motion = prismatic ? 2 : 1;
+      }
+      links.push_back(link);
+    }
+    bound_reach();
+  }
+
+  // For revolute joints k and k+1, a point on axis k and a point on axis k+1 are both fixed in the
+  // link between them, so their distance never changes; along the chain the triangle inequality then
+  // bounds the distance from a point on the first axis to one on the last by the sum of those
+  // distances. The points are chosen along their axes to make the sum small (a convex function of
+  // their positions on the axes, minimised coordinate-wise; any choice gives a valid bound).
+  void bound_reach() {
+    std::vector<Eigen::Vector3d> points, axes;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (const IkLink& link : links) {
+      if (link.motion == 2) return;
+      if (link.motion == 1) {
+        points.push_back(T * link.origin);
+        axes.push_back(T.linear() * link.axis);
+      }
+      T = T * link.tip;
+    }
+    const std::size_t n = points.size();
+    if (n < 2) return;
+    std::vector<double> t(n, 0.0);
+    auto on_axis = [&](std::size_t k, double tk) -> Eigen::Vector3d { return points[k] + tk * axes[k]; };
+    auto local = [&](std::size_t k, double tk) {  // the terms of the sum that involve point k
+      double sum = 0.0;
+      if (k > 0) sum += (on_axis(k, tk) - on_axis(k - 1, t[k - 1])).norm();
+      if (k + 1 < n) sum += (on_axis(k + 1, t[k + 1]) - on_axis(k, tk)).norm();
+      return sum;
+    };
+    double span = 1.0;
+    for (std::size_t k = 1; k < n; ++k) span += (points[k] - points[k - 1]).norm();
+    for (int sweep = 0; sweep < 50; ++sweep) {
+      for (std::size_t k = 0; k < n; ++k) {
+        double lo = t[k] - span, hi = t[k] + span;  // golden-section search of a convex function
+        constexpr double kGolden = 0.6180339887498949;
+        for (int it = 0; it < 100 && hi - lo > 1e-12; ++it) {
+          const double a = hi - kGolden * (hi - lo), b = lo + kGolden * (hi - lo);
+          if (local(k, a) < local(k, b)) {
+            hi = b;
+          } else {
+            lo = a;
+          }
+        }
+        if (local(k, 0.5 * (lo + hi)) < local(k, t[k])) t[k] = 0.5 * (lo + hi);
+      }
+    }
+    reach = 0.0;
+    for (std::size_t k = 1; k < n; ++k) reach += (on_axis(k, t[k]) - on_axis(k - 1, t[k - 1])).norm();
+    shoulder = on_axis(0, t[0]);
+    wrist_in_tip = T.inverse(Eigen::Isometry) * on_axis(n - 1, t[n - 1]);
+    bounded = true;
+  }
+
+  // Tip pose and the geometric Jacobian (rows: linear velocity, angular velocity) in the base frame.
+  void forward(const IkVector& q, Eigen::Isometry3d& T, IkJacobian& J) const {
+    T.setIdentity();
+    J.setZero(6, q.size());
+    Eigen::Matrix<double, 3, kMaxIkDof> axes, points;
+    std::array<int, kMaxIkDof> motions{};
+    int k = 0;
+    for (const IkLink& link : links) {
+      if (link.motion != 0) {
+        const Eigen::Vector3d axis_w = T.linear() * link.axis;
+        axes.col(k) = axis_w;
+        motions[k] = link.motion;
+        points.col(k) = T * link.origin;
+        Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+        if (link.motion == 1) {
+          motion.linear() = Eigen::AngleAxisd(q[k], link.axis).toRotationMatrix();
+          motion.translation() = link.origin - motion.linear() * link.origin;  // about the axis through origin
+        } else {
+          motion.translation() = q[k] * link.axis;
+        }
+        T = T * motion;
+        ++k;
+      }
+      T = T * link.tip;
+    }
+    const Eigen::Vector3d p = T.translation();
+    for (int i = 0; i < k; ++i) {
+      if (motions[i] == 1) {
+        J.block<3, 1>(0, i) = axes.col(i).cross(p - points.col(i));
+        J.block<3, 1>(3, i) = axes.col(i);
+      } else {
+        J.block<3, 1>(0, i) = axes.col(i);
+      }
+    }
+  }
+
+};
+
+namespace {
+
+// Residual of the IK task and its Jacobian. Free roll: position and optical axis, r = (p - p_goal,
+// z - z_goal), whose derivative in z is the angular velocity crossed with z: roll costs nothing.
+// Full: position and the rotation vector of R_goal^T R.
+double ik_residual(const Eigen::Isometry3d& T, const IkJacobian& J, const Eigen::Isometry3d& goal, bool free_roll,
+                   Eigen::Matrix<double, 6, 1>& r, IkJacobian& Jr) {
+  r.head<3>() = T.translation() - goal.translation();
+  Jr = J;
+  if (free_roll) {
+    const Eigen::Vector3d z = T.linear().col(2);
+    r.tail<3>() = z - goal.linear().col(2);
+    for (int i = 0; i < J.cols(); ++i) Jr.block<3, 1>(3, i) = J.block<3, 1>(3, i).cross(z);
+  } else {
+    const Eigen::AngleAxisd err(T.linear() * goal.linear().transpose());
+    r.tail<3>() = err.angle() * err.axis();
+  }
+  return r.squaredNorm();
+}
+
+}  // namespace
+
+KinematicsSolver::KinematicsSolver(const Robot& robot, const IkOptions& options)
+    : robot_(&robot), options_(options), impl_(std::make_unique<Impl>(robot)) {}
+
+KinematicsSolver::~KinematicsSolver() = default;
+
+Eigen::Isometry3d KinematicsSolver::fk(const Eigen::VectorXd& q) {
+  robot_->check_configuration(q);
+  impl_->q_in.data = q;
+  KDL::Frame f;
+  impl_->fk.JntToCart(impl_->q_in, f);
+  return to_eigen(f);
+}
+
+void KinematicsSolver::link_frames(const Eigen::VectorXd& q, std::vector<Eigen::Isometry3d>& frames) {
+  robot_->check_configuration(q);
+  const auto& segments = impl_->chain.segments;
+  frames.resize(segments.size() + 1);
+  KDL::Frame f = KDL::Frame::Identity();
+  frames[0] = Eigen::Isometry3d::Identity();
+  int j = 0;
+  for (std::size_t s = 0; s < segments.size(); ++s) {
+    const auto& seg = segments[s];
+    const bool moves = seg.getJoint().getType() != KDL::Joint::None;
+    f = f * seg.pose(moves ? q[j++] : 0.0);
+    frames[s + 1] = to_eigen(f);
+  }
+}
+
+bool KinematicsSolver::converge(const Eigen::Isometry3d& goal, bool free_roll, Eigen::VectorXd& q) {
+  // Levenberg-Marquardt with Marquardt's diagonal scaling.
+  const int n = static_cast<int>(q.size());
+  IkVector x = q, x_new(n);
+  Eigen::Isometry3d T;
+  IkJacobian J(6, n), Jr(6, n), J_new(6, n), Jr_new(6, n);
+  Eigen::Matrix<double, 6, 1> r, r_new;
+  impl_->forward(x, T, J);
+  double cost = ik_residual(T, J, goal, free_roll, r, Jr);
+  double lambda = 1e-3;
+  constexpr double kConverged = 1e-22;  // |r| < 1e-11: far below the acceptance tolerances
+  constexpr double kStalledAbove = 1e-6;
+  for (int it = 0; it < options_.max_iterations && cost > kConverged; ++it) {
+    const IkMatrix A = Jr.transpose() * Jr;
+    const IkVector g = Jr.transpose() * r;
+    IkMatrix damped = A;
+    damped.diagonal() += lambda * A.diagonal().cwiseMax(1e-9);
+    const IkVector step = -damped.ldlt().solve(g);
+    x_new = x + step;
+    impl_->forward(x_new, T, J_new);
+    const double cost_new = ik_residual(T, J_new, goal, free_roll, r_new, Jr_new);
+    if (cost_new < cost) {
+      // Stalled far from the goal (the residual no longer shrinks by even 1% per accepted step while
+      // the position is still off by more than ~1 mm): a local minimum of an unreachable pose.
+      const bool stalled = cost_new > kStalledAbove && cost_new > 0.99 * cost;
+      x = x_new;
+      cost = cost_new;
+      r = r_new;
+      Jr = Jr_new;
+      lambda = std::max(lambda * 0.2, 1e-12);
+      if (step.squaredNorm() < 1e-30 || stalled) break;
+    } else {
+      lambda *= 8.0;
+      if (lambda > 1e10) break;  // a local minimum away from the goal: give up this attempt
+    }
+  }
+  q = x;
+  return cost <= kConverged * 1e6;
+}
+
+bool KinematicsSolver::may_reach(const Eigen::Isometry3d& goal, bool free_roll) const {
+  const Impl& k = *impl_;
+  if (!k.bounded) return true;
+  const Eigen::Vector3d& c = k.wrist_in_tip;
+  double distance;
+  if (free_roll) {
+    // The roll is free: the wrist point lies on a circle of radius |c_xy| about the optical axis;
+    // the distance is to the circle's nearest point.
+    const Eigen::Vector3d z = goal.linear().col(2).normalized();
+    const Eigen::Vector3d v = k.shoulder - (goal.translation() + c.z() * z);
+    const double along = v.dot(z);
+    const double across = (v - along * z).norm() - std::hypot(c.x(), c.y());
+    distance = std::hypot(along, across);
+  } else {
+    distance = (goal * c - k.shoulder).norm();
+  }
+  // Slack for what the IK accepts: the tolerances, and rounding.
+  const double slack = 1e-6 + options_.position_tolerance + options_.axis_tolerance * c.norm() + 1e-12 * k.reach;
+  return distance <= k.reach + slack;
+}
+
+std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goal, const Eigen::VectorXd& seed,
+                                                    bool free_roll) {
+  last_attempts_ = 0;
+  robot_->check_configuration(seed);
+  if (!goal.matrix().allFinite()) SENSORPLAN_THROW(InvalidArgument, "IK goal pose must be finite");
+  Eigen::Isometry3d target = goal;
+  target.linear().col(2).normalize();
+  const Eigen::Vector3d goal_z = target.linear().col(2);
+  const Eigen::VectorXd& lo = robot_->lower();
+  const Eigen::VectorXd& hi = robot_->upper();
+  const auto& types = robot_->joint_types();
+  const int n = robot_->dof();
+  if (n > kMaxIkDof) SENSORPLAN_THROW(InvalidArgument, "IK supports up to ", kMaxIkDof, " joints, the robot has ", n);
+
+  if (options_.reach_check && !may_reach(target, free_roll)) return std::nullopt;
+  impl_->rng.seed(options_.restart_seed);  // each call is a pure function of its arguments
+  Eigen::VectorXd q = seed;
+  for (int attempt = 0; attempt <= options_.restarts; ++attempt) {
+    ++last_attempts_;
+    if (attempt > 0) {
+      for (int j = 0; j < n; ++j) q[j] = std::uniform_real_distribution<double>(lo[j], hi[j])(impl_->rng);
+    } else {
+      q = seed;
+    }
+    converge(target, free_roll, q);
+    bool inside = q.allFinite();
+    for (int j = 0; inside && j < n; ++j) {
+      if (types[j] == JointType::Prismatic) {
+        inside = q[j] >= lo[j] && q[j] <= hi[j];
+      } else {
+        inside = wrap_into_limits(q[j], lo[j], hi[j], seed[j]);
+      }
+    }
+    if (!inside) continue;
+    // Accept on the task's own terms, with KDL's forward kinematics: independent of the solver.
+    const Eigen::Isometry3d reached = fk(q);
+    const double position_error = (reached.translation() - goal.translation()).norm();
+    const Eigen::Vector3d reached_z = reached.linear().col(2);
+    const double axis_error = std::atan2(reached_z.cross(goal_z).norm(), reached_z.dot(goal_z));
+    bool ok = position_error <= options_.position_tolerance && axis_error <= options_.axis_tolerance;
+    if (ok && !free_roll) {
+      const Eigen::AngleAxisd err(reached.linear().transpose() * goal.linear());
+      ok = std::abs(err.angle()) <= options_.axis_tolerance;
+    }
+    if (ok) return q;
+  }
+  return std::nullopt;
+}
+
+}  // namespace sensorplan
