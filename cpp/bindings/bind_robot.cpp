@@ -1,6 +1,6 @@
 // Python access to Robot (robot.hpp: URDF/DH, FK) with its solver (ik.hpp: IK, link frames), one
-// class since Python holds them together. Bound as _core._Robot; sensorplan.kinematics.Robot wraps it
-// with the documented API and numpy conversions.
+// class since Python holds them together. Bound as _core._Robot; sensorplan.kinematics.Robot wraps
+// it with the documented API and numpy conversions.
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
