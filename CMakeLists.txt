@@ -35,12 +35,23 @@ include(CompilerWarnings)
 # The one library that does all numeric work; the extension, the tests and the bench link it.
 add_library(sensorplan_core STATIC
   cpp/src/camera.cpp
+  cpp/src/mesh.cpp
+  cpp/src/features.cpp
+  cpp/src/environment.cpp
   cpp/src/scene.cpp
-  cpp/src/kinematics.cpp
+  cpp/src/robot_collision.cpp
+  cpp/src/urdf.cpp
+  cpp/src/robot.cpp
+  cpp/src/ik.cpp
   cpp/src/motion.cpp
   cpp/src/planning.cpp
   cpp/src/uncertainty.cpp
+  cpp/src/problem.cpp
+  cpp/src/random.cpp
+  cpp/src/sorting.cpp
+  cpp/src/operators.cpp
   cpp/src/nsga2.cpp
+  cpp/src/checkpoint.cpp
   cpp/src/problems.cpp
 )
 target_include_directories(sensorplan_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
@@ -64,11 +75,17 @@ if(SENSORPLAN_BUILD_PYTHON)
   pybind11_add_module(_core MODULE
     cpp/bindings/module.cpp
     cpp/bindings/errors.cpp
+    cpp/bindings/bind_mesh.cpp
+    cpp/bindings/bind_features.cpp
+    cpp/bindings/bind_environment.cpp
     cpp/bindings/bind_scene.cpp
-    cpp/bindings/bind_kinematics.cpp
+    cpp/bindings/bind_robot_collision.cpp
+    cpp/bindings/bind_robot.cpp
     cpp/bindings/bind_motion.cpp
     cpp/bindings/bind_camera.cpp
     cpp/bindings/bind_uncertainty.cpp
+    cpp/bindings/bind_problem.cpp
+    cpp/bindings/bind_sorting.cpp
     cpp/bindings/bind_nsga2.cpp
     cpp/bindings/bind_problems.cpp
     cpp/bindings/bind_planning.cpp
@@ -80,7 +97,9 @@ endif()
 
 if(SENSORPLAN_BUILD_TESTS)
   enable_testing()
-  set(SENSORPLAN_TEST_AREAS kinematics motion camera uncertainty nsga2 problems scene planning)
+  set(SENSORPLAN_TEST_AREAS urdf robot ik motion camera uncertainty
+      problem random sorting operators nsga2 checkpoint problems
+      mesh features environment scene robot_collision planning)
   include(GoogleTest)
   foreach(area ${SENSORPLAN_TEST_AREAS})
     add_executable(test_${area} tests/cpp/test_${area}.cpp)

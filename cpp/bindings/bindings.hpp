@@ -5,7 +5,8 @@
 
 #include <memory>
 
-#include "sensorplan/kinematics.hpp"
+#include "sensorplan/ik.hpp"
+#include "sensorplan/robot.hpp"
 
 namespace sensorplan::bindings {
 
@@ -18,13 +19,19 @@ struct PyRobot {
 };
 
 void register_errors(pybind11::module_& m);
+void register_mesh(pybind11::module_& m);
+void register_features(pybind11::module_& m);
+void register_environment(pybind11::module_& m);
 void register_scene(pybind11::module_& m);
-void register_kinematics(pybind11::module_& m);
+void register_robot_collision(pybind11::module_& m);
+void register_robot(pybind11::module_& m);
 void register_motion(pybind11::module_& m);
 void register_camera(pybind11::module_& m);
 void register_uncertainty(pybind11::module_& m);
+void register_problem(pybind11::module_& m);
 void register_problems(pybind11::module_& m);
 void register_nsga2(pybind11::module_& m);
+void register_sorting(pybind11::module_& m);
 void register_planning(pybind11::module_& m);
 
 }  // namespace sensorplan::bindings
