@@ -87,7 +87,6 @@ class Robot {
 
  private:
   Robot() = default;
-  void finish();  // fills derived data after the chain and limits are set
 
   KDL::Chain chain_;
   std::vector<std::string> joint_names_;
