@@ -12,13 +12,13 @@
 
 #include "sensorplan/camera.hpp"
 #include "sensorplan/ik.hpp"
+#include "sensorplan/nsga2.hpp"
+#include "sensorplan/parallel.hpp"
+#include "sensorplan/planning.hpp"
+#include "sensorplan/problems.hpp"
 #include "sensorplan/robot.hpp"
 #include "sensorplan/robot_collision.hpp"
 #include "sensorplan/scene.hpp"
-#include "sensorplan/nsga2.hpp"
-#include "sensorplan/planning.hpp"
-#include "sensorplan/parallel.hpp"
-#include "sensorplan/problems.hpp"
 #include "sensorplan/uncertainty.hpp"
 
 using namespace sensorplan;
@@ -37,7 +37,8 @@ double median(std::vector<double> v) {
 
 Eigen::VectorXd random_configuration(const Robot& robot, std::mt19937_64& rng) {
   Eigen::VectorXd q(robot.dof());
-  for (int j = 0; j < robot.dof(); ++j) q[j] = std::uniform_real_distribution<double>(robot.lower()[j], robot.upper()[j])(rng);
+  for (int j = 0; j < robot.dof(); ++j)
+    q[j] = std::uniform_real_distribution<double>(robot.lower()[j], robot.upper()[j])(rng);
   return q;
 }
 
@@ -47,7 +48,8 @@ std::string bench_kinematics(const std::string& data_dir) {
   out << "\"kinematics\": {";
   bool first = true;
   for (const char* name : {"puma560", "ur5"}) {
-    const Robot robot = Robot::from_urdf_file(data_dir + "/robots/" + name + ".urdf", "base_link", "camera_optical_frame");
+    const Robot robot =
+        Robot::from_urdf_file(data_dir + "/robots/" + name + ".urdf", "base_link", "camera_optical_frame");
     KinematicsSolver solver(robot);
     std::mt19937_64 rng(1);
     const int n = 2000;
@@ -87,17 +89,17 @@ std::string bench_kinematics(const std::string& data_dir) {
     out << (first ? "" : ", ") << "\"" << name << "\": {\"fk_per_s\": " << fk_per_s
         << ", \"ik_warm_median_us\": " << median(warm_us) << ", \"ik_warm_success\": " << double(warm_ok) / n
         << ", \"ik_warm_first_attempt_success\": " << double(warm_first_try) / n
-        << ", \"ik_cold_median_us\": " << median(cold_us) << ", \"ik_cold_success_with_restarts\": " << double(cold_ok) / n
+        << ", \"ik_cold_median_us\": " << median(cold_us)
+        << ", \"ik_cold_success_with_restarts\": " << double(cold_ok) / n
         << ", \"ik_warm_per_s\": " << 1e6 * n / std::accumulate(warm_us.begin(), warm_us.end(), 0.0)
-        << ", \"ik_cold_per_s\": " << 1e6 * n / std::accumulate(cold_us.begin(), cold_us.end(), 0.0) << ", \"poses\": " << n
-        << ", \"checksum\": " << sink << "}";
+        << ", \"ik_cold_per_s\": " << 1e6 * n / std::accumulate(cold_us.begin(), cold_us.end(), 0.0)
+        << ", \"poses\": " << n << ", \"checksum\": " << sink << "}";
     first = false;
   }
   out << "}";
   return out.str();
 }
 // ---- end kinematics -----------------------------------------------------------------------------
-
 
 // Median over `repeats` runs of `per_run` calls of f, in calls per second (single thread).
 template <typename F>
@@ -135,9 +137,8 @@ std::string bench_uncertainty() {
     const std::size_t k = static_cast<std::size_t>(i) & 1023;
     sink = sink + sp::point_covariance(observations[k].data(), 4, points[k])(2, 2);
   });
-  const double noise_rate = calls_per_second(5'000'000, 5, [&](long i) {
-    sink = sink + sp::image_noise(static_cast<double>(i & 1023) * (80.0 / 1024.0));
-  });
+  const double noise_rate = calls_per_second(
+      5'000'000, 5, [&](long i) { sink = sink + sp::image_noise(static_cast<double>(i & 1023) * (80.0 / 1024.0)); });
   std::vector<const sp::Camera*> pointers;
   std::vector<std::vector<Eigen::Vector2d>> pixels;
   for (const sp::Camera& c : cameras) pointers.push_back(&c);
@@ -192,7 +193,8 @@ std::string bench_scene(const std::string& data_dir) {
 
   // Lines of sight as the planner asks them: from cameras on the viewing sphere to the features.
   std::vector<Camera> cameras;
-  for (int i = 0; i < 200; ++i) cameras.emplace_back(Intrinsics{}, look_at_pose(azimuth(rng), elevation(rng), centre, 0.45));
+  for (int i = 0; i < 200; ++i)
+    cameras.emplace_back(Intrinsics{}, look_at_pose(azimuth(rng), elevation(rng), centre, 0.45));
   const auto& points = scene.features().points;
   const long m = static_cast<long>(points.size());
   long blocked = 0;
@@ -203,13 +205,13 @@ std::string bench_scene(const std::string& data_dir) {
   std::vector<Eigen::Vector3d> ends;
   for (int i = 0; i < 4000; ++i) ends.push_back(centre + 0.2 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng)));
   const double random_sight_us = microseconds_per_call(2000, [&](long i) {
-    blocked += scene.object().occluded(ends[static_cast<std::size_t>(2 * i)], ends[static_cast<std::size_t>(2 * i + 1)]);
+    blocked +=
+        scene.object().occluded(ends[static_cast<std::size_t>(2 * i)], ends[static_cast<std::size_t>(2 * i + 1)]);
   });
   std::vector<std::uint8_t> visible(static_cast<std::size_t>(m));
   std::vector<double> incidence(static_cast<std::size_t>(m));
-  const double camera_us = microseconds_per_call(200, [&](long i) {
-    scene.visibility(cameras[static_cast<std::size_t>(i)], visible.data(), incidence.data());
-  });
+  const double camera_us = microseconds_per_call(
+      200, [&](long i) { scene.visibility(cameras[static_cast<std::size_t>(i)], visible.data(), incidence.data()); });
 
   std::ostringstream out;
   out << "\"scene\": {\"object_triangles\": " << scene.object().num_triangles() << ", \"features\": " << m
@@ -218,7 +220,8 @@ std::string bench_scene(const std::string& data_dir) {
       << ", \"visibility_per_camera_us\": " << camera_us;
   // Robot collision at the configurations the planner meets: IK solutions for cameras on the sphere.
   for (const char* name : {"puma560", "ur5"}) {
-    const Robot robot = Robot::from_urdf_file(data_dir + "/robots/" + name + ".urdf", "base_link", "camera_optical_frame");
+    const Robot robot =
+        Robot::from_urdf_file(data_dir + "/robots/" + name + ".urdf", "base_link", "camera_optical_frame");
     const RobotCollision collision(robot, scene);
     KinematicsSolver solver(robot);
     std::vector<std::vector<Eigen::Isometry3d>> frames;
@@ -234,16 +237,15 @@ std::string bench_scene(const std::string& data_dir) {
     const long n = static_cast<long>(frames.size());
     long colliding = 0;
     for (const auto& f : frames) colliding += collision.in_collision(f);
-    const double check_us = microseconds_per_call(n, [&](long i) {
-      blocked += collision.in_collision(frames[static_cast<std::size_t>(i)]);
-    });
+    const double check_us = microseconds_per_call(
+        n, [&](long i) { blocked += collision.in_collision(frames[static_cast<std::size_t>(i)]); });
     std::vector<Eigen::Isometry3d> scratch;
     const double with_fk_us = microseconds_per_call(n, [&](long i) {
       solver.link_frames(configurations[static_cast<std::size_t>(i)], scratch);
       blocked += collision.in_collision(scratch);
     });
-    out << ", \"" << name << "\": {\"collision_shapes\": " << collision.num_shapes()
-        << ", \"configurations\": " << n << ", \"colliding_fraction\": " << static_cast<double>(colliding) / static_cast<double>(n)
+    out << ", \"" << name << "\": {\"collision_shapes\": " << collision.num_shapes() << ", \"configurations\": " << n
+        << ", \"colliding_fraction\": " << static_cast<double>(colliding) / static_cast<double>(n)
         << ", \"collision_check_us\": " << check_us << ", \"collision_checks_per_s\": " << 1e6 / check_us
         << ", \"collision_check_with_link_frames_us\": " << with_fk_us << "}";
   }
@@ -280,12 +282,11 @@ std::string bench_nsga2() {
       run_nsga2(engine, s, {});
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const Nsga2Timings& t = engine.timings();
-      out << (first ? "" : ", ") << "{\"pop_size\": " << pop_size
-          << ", \"threads\": " << resolve_threads(threads) << ", \"generations\": " << s.generations
-          << ", \"generations_per_second\": " << s.generations / wall
+      out << (first ? "" : ", ") << "{\"pop_size\": " << pop_size << ", \"threads\": " << resolve_threads(threads)
+          << ", \"generations\": " << s.generations << ", \"generations_per_second\": " << s.generations / wall
           << ", \"seconds\": {\"total\": " << wall << ", \"evaluation\": " << t.evaluation
-          << ", \"sorting\": " << t.sorting << ", \"crowding\": " << t.crowding
-          << ", \"variation\": " << t.variation << "}}";
+          << ", \"sorting\": " << t.sorting << ", \"crowding\": " << t.crowding << ", \"variation\": " << t.variation
+          << "}}";
       first = false;
     }
   }
@@ -354,9 +355,8 @@ std::string bench_planning(const std::string& data_dir) {
         << ", \"evaluations\": " << engine.evaluations()
         << ", \"evaluations_per_s\": " << static_cast<double>(engine.evaluations()) / t.evaluation
         << ", \"viewpoint_decodes\": " << st.viewpoint_decodes << ", \"cache_hits\": " << st.cache_hits
-        << ", \"repaired_viewpoints\": " << st.repaired_viewpoints
-        << ", \"seconds\": {\"evaluation\": " << t.evaluation << ", \"sorting\": " << t.sorting
-        << ", \"crowding\": " << t.crowding << ", \"variation\": " << t.variation;
+        << ", \"repaired_viewpoints\": " << st.repaired_viewpoints << ", \"seconds\": {\"evaluation\": " << t.evaluation
+        << ", \"sorting\": " << t.sorting << ", \"crowding\": " << t.crowding << ", \"variation\": " << t.variation;
     if (threads == 1) {
       out << ", \"ik\": " << st.ik << ", \"collision\": " << st.collision << ", \"visibility\": " << st.visibility
           << ", \"covariance\": " << st.covariance << ", \"motion\": " << st.motion;

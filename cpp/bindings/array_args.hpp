@@ -2,14 +2,13 @@
 // naming the argument (pybind11's own Eigen caster reports a TypeError without the name).
 #pragma once
 
-#include <cmath>
-#include <string>
-#include <vector>
-
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
 #include <Eigen/Core>
+#include <cmath>
+#include <string>
+#include <vector>
 
 #include "sensorplan/errors.hpp"
 

@@ -1,9 +1,9 @@
 // Python side of camera.hpp: sp.Camera(K, pose, width, height), sp.Intrinsics, sp.look_at_pose,
 // sp.viewing_sphere_point.
+#include <pybind11/eigen.h>
+
 #include <limits>
 #include <sstream>
-
-#include <pybind11/eigen.h>
 
 #include "array_args.hpp"
 #include "bindings.hpp"
@@ -19,8 +19,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 Intrinsics intrinsics_from_matrix(const Eigen::Matrix3d& k, int width, int height) {
   if (k(0, 1) != 0.0 || k(1, 0) != 0.0 || k(2, 0) != 0.0 || k(2, 1) != 0.0 || k(2, 2) != 1.0) {
-    SENSORPLAN_THROW(InvalidArgument,
-                     "K must be [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] (no skew, last row 0 0 1)");
+    SENSORPLAN_THROW(InvalidArgument, "K must be [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] (no skew, last row 0 0 1)");
   }
   Intrinsics intrinsics{k(0, 0), k(1, 1), k(0, 2), k(1, 2), width, height};
   intrinsics.validate();
@@ -44,8 +43,7 @@ Eigen::Matrix3d intrinsic_matrix(const Intrinsics& k) {
 
 // Applies `f(camera, point, out)` to each row of points; rows behind the camera give NaN.
 template <typename F>
-py::array_t<double> per_point(const Camera& camera, const py::handle& points, std::vector<py::ssize_t> per_row,
-                              F&& f) {
+py::array_t<double> per_point(const Camera& camera, const py::handle& points, std::vector<py::ssize_t> per_row, F&& f) {
   const Rows rows = rows_of(points, 3, "points");
   py::array_t<double> out = rows.output<double>(per_row);
   py::ssize_t width = 1;
@@ -66,7 +64,8 @@ py::array_t<double> per_point(const Camera& camera, const py::handle& points, st
 }  // namespace
 
 void register_camera(py::module_& m) {
-  py::class_<Intrinsics>(m, "Intrinsics", "Pinhole intrinsics: focal lengths and principal point in pixels, image size.")
+  py::class_<Intrinsics>(m, "Intrinsics",
+                         "Pinhole intrinsics: focal lengths and principal point in pixels, image size.")
       .def(py::init([](double fx, double fy, double cx, double cy, int width, int height) {
              Intrinsics k{fx, fy, cx, cy, width, height};
              k.validate();
@@ -112,8 +111,8 @@ width, height : int
            py::arg("intrinsics"), py::arg("pose"), "A camera from Intrinsics and a 4x4 camera-to-world pose.")
       .def_property_readonly("intrinsics", &Camera::intrinsics)
       .def_property_readonly("K", [](const Camera& c) { return intrinsic_matrix(c.intrinsics()); })
-      .def_property_readonly("pose", [](const Camera& c) { return Eigen::Matrix4d(c.pose().matrix()); },
-                             "The 4x4 camera-to-world pose.")
+      .def_property_readonly(
+          "pose", [](const Camera& c) { return Eigen::Matrix4d(c.pose().matrix()); }, "The 4x4 camera-to-world pose.")
       .def_property_readonly("width", [](const Camera& c) { return c.intrinsics().width; })
       .def_property_readonly("height", [](const Camera& c) { return c.intrinsics().height; })
       .def_property_readonly("position", &Camera::position, "The optical centre in world coordinates (3,).")
@@ -168,9 +167,8 @@ width, height : int
       .def("__repr__", [](const Camera& c) {
         std::ostringstream out;
         const Eigen::Vector3d p = c.position(), z = c.optical_axis();
-        out << "Camera(position=[" << p.x() << ", " << p.y() << ", " << p.z() << "], optical_axis=[" << z.x()
-            << ", " << z.y() << ", " << z.z() << "], " << c.intrinsics().width << "x" << c.intrinsics().height
-            << ")";
+        out << "Camera(position=[" << p.x() << ", " << p.y() << ", " << p.z() << "], optical_axis=[" << z.x() << ", "
+            << z.y() << ", " << z.z() << "], " << c.intrinsics().width << "x" << c.intrinsics().height << ")";
         return out.str();
       });
 

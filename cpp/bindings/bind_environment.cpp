@@ -9,8 +9,8 @@
 
 #include "bindings.hpp"
 #include "geometry_args.hpp"
-#include "sensorplan/errors.hpp"
 #include "sensorplan/environment.hpp"
+#include "sensorplan/errors.hpp"
 
 namespace py = pybind11;
 using namespace py::literals;
@@ -45,7 +45,8 @@ void register_environment(py::module_& m) {
       .def_property_readonly("table_box", &Environment::table_box)
       .def_property_readonly("obstacles", &Environment::obstacles)
       .def(
-          "contains", [](const Environment& e, const DoubleArray& points) {
+          "contains",
+          [](const Environment& e, const DoubleArray& points) {
             return per_point(points, [&](const Eigen::Vector3d& p) { return e.contains(p); });
           },
           "points"_a)

@@ -30,9 +30,10 @@ void register_features(py::module_& m) {
                   "normals; the same for the same seed. ValueError if the spacing cannot be met.")
       .def_property_readonly("points", [](const Features& f) { return points_array(f.points); })
       .def_property_readonly("normals", [](const Features& f) { return points_array(f.normals); })
-      .def("transformed",
-           [](const Features& f, const Eigen::Matrix4d& pose) { return f.transformed(rigid_pose(pose, "pose")); },
-           "pose"_a)
+      .def(
+          "transformed",
+          [](const Features& f, const Eigen::Matrix4d& pose) { return f.transformed(rigid_pose(pose, "pose")); },
+          "pose"_a)
       .def("__len__", &Features::size)
       .def("__repr__", [](const Features& f) { return "Features(" + std::to_string(f.size()) + ")"; });
 }

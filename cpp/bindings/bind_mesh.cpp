@@ -24,20 +24,24 @@ void register_mesh(py::module_& m) {
            }),
            "vertices"_a, "faces"_a, "source"_a = "<arrays>")
       .def_static(
-          "load", [](const std::filesystem::path& path, const Eigen::Vector3d& scale) { return Mesh::load(path.string(), scale); },
+          "load",
+          [](const std::filesystem::path& path, const Eigen::Vector3d& scale) {
+            return Mesh::load(path.string(), scale);
+          },
           "path"_a, "scale"_a = Eigen::Vector3d(Eigen::Vector3d::Ones()),
           "Read a mesh file (STL, OBJ, PLY, DAE, ... via assimp), in metres; `scale` multiplies the coordinates.\n"
           "Raises FileNotFoundError, or ValueError naming the file.")
       .def_property_readonly("vertices", [](const Mesh& s) { return points_array(s.vertices()); })
-      .def_property_readonly("faces",
-                             [](const Mesh& s) {
-                               py::array_t<long long> out({static_cast<py::ssize_t>(s.num_triangles()), py::ssize_t{3}});
-                               auto w = out.mutable_unchecked<2>();
-                               for (int f = 0; f < s.num_triangles(); ++f) {
-                                 for (int k = 0; k < 3; ++k) w(f, k) = s.faces()[static_cast<std::size_t>(f)][k];
-                               }
-                               return out;
-                             })
+      .def_property_readonly(
+          "faces",
+          [](const Mesh& s) {
+            py::array_t<long long> out({static_cast<py::ssize_t>(s.num_triangles()), py::ssize_t{3}});
+            auto w = out.mutable_unchecked<2>();
+            for (int f = 0; f < s.num_triangles(); ++f) {
+              for (int k = 0; k < 3; ++k) w(f, k) = s.faces()[static_cast<std::size_t>(f)][k];
+            }
+            return out;
+          })
       .def_property_readonly("face_normals",
                              [](const Mesh& s) {
                                std::vector<Eigen::Vector3d> n;
@@ -48,13 +52,10 @@ void register_mesh(py::module_& m) {
       .def_property_readonly("dropped_degenerate", &Mesh::dropped_degenerate)
       .def_property_readonly("source", &Mesh::source)
       .def_property_readonly("surface_area", &Mesh::surface_area)
-      .def_property_readonly("bounds",
-                             [](const Mesh& s) {
-                               return points_array({s.bounds().min(), s.bounds().max()});
-                             })
-      .def("transformed",
-           [](const Mesh& s, const Eigen::Matrix4d& pose) { return s.transformed(rigid_pose(pose, "pose")); },
-           "pose"_a)
+      .def_property_readonly("bounds", [](const Mesh& s) { return points_array({s.bounds().min(), s.bounds().max()}); })
+      .def(
+          "transformed",
+          [](const Mesh& s, const Eigen::Matrix4d& pose) { return s.transformed(rigid_pose(pose, "pose")); }, "pose"_a)
       .def(
           "occluded",
           [](const Mesh& s, const DoubleArray& origins, const DoubleArray& targets, double end_epsilon, int threads) {
@@ -66,7 +67,8 @@ void register_mesh(py::module_& m) {
           "(N,) bool: the segment origins[i] -> targets[i] crosses the mesh, its last `end_epsilon` metres at\n"
           "the target excluded (a target on the surface does not block itself). In parallel, without the GIL.")
       .def(
-          "contains", [](const Mesh& s, const DoubleArray& points) {
+          "contains",
+          [](const Mesh& s, const DoubleArray& points) {
             return per_point(points, [&](const Eigen::Vector3d& p) { return s.contains(p); });
           },
           "points"_a, "(N,) bool: the point is inside the closed surface (ray parity).")

@@ -1,11 +1,11 @@
 // The NSGA-II engine (nsga2.hpp). The run happens with the GIL released; it is taken back only
 // between generations (Ctrl-C check, the user's callback) and for a Python-defined problem's
 // evaluation, which therefore runs serially on the calling thread.
-#include <memory>
-#include <string>
-
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
+
+#include <memory>
+#include <string>
 
 #include "array_args.hpp"
 #include "bindings.hpp"
@@ -18,8 +18,8 @@ namespace sensorplan::bindings {
 
 namespace {
 
-py::dict population_record(int generation, long evaluations, const RowMatrixXd& X,
-                           const RowMatrixXd& F, const Eigen::VectorXd& violation) {
+py::dict population_record(int generation, long evaluations, const RowMatrixXd& X, const RowMatrixXd& F,
+                           const Eigen::VectorXd& violation) {
   py::dict d;
   d["generation"] = generation;
   d["evaluations"] = evaluations;
@@ -46,8 +46,7 @@ py::dict run(Problem& problem, const Nsga2Settings& settings, const py::object& 
     });
   }
   const Population& p = engine->population();
-  py::dict out = population_record(engine->generation(), engine->evaluations(), p.X, p.F,
-                                   p.violation);
+  py::dict out = population_record(engine->generation(), engine->evaluations(), p.X, p.F, p.violation);
   out["rank"] = to_array(p.rank);
   out["crowding"] = to_array(p.crowding);
   py::list history;
@@ -71,9 +70,9 @@ void register_nsga2(py::module_& m) {
   m.def(
       "nsga2",
       [](Problem& problem, int pop_size, int generations, std::uint64_t seed, double crossover_prob,
-         double crossover_eta, double mutation_prob, double mutation_eta, int threads,
-         bool record_history, std::string checkpoint_path, int checkpoint_every, bool resume,
-         std::string checkpoint_tag, py::object callback) {
+         double crossover_eta, double mutation_prob, double mutation_eta, int threads, bool record_history,
+         std::string checkpoint_path, int checkpoint_every, bool resume, std::string checkpoint_tag,
+         py::object callback) {
         Nsga2Settings s;
         s.pop_size = pop_size;
         s.generations = generations;
@@ -90,10 +89,9 @@ void register_nsga2(py::module_& m) {
         s.checkpoint_tag = std::move(checkpoint_tag);
         return run(problem, s, callback);
       },
-      py::arg("problem"), py::arg("pop_size"), py::arg("generations"), py::arg("seed"),
-      py::arg("crossover_prob"), py::arg("crossover_eta"), py::arg("mutation_prob"),
-      py::arg("mutation_eta"), py::arg("threads"), py::arg("record_history"),
-      py::arg("checkpoint_path"), py::arg("checkpoint_every"), py::arg("resume"),
+      py::arg("problem"), py::arg("pop_size"), py::arg("generations"), py::arg("seed"), py::arg("crossover_prob"),
+      py::arg("crossover_eta"), py::arg("mutation_prob"), py::arg("mutation_eta"), py::arg("threads"),
+      py::arg("record_history"), py::arg("checkpoint_path"), py::arg("checkpoint_every"), py::arg("resume"),
       py::arg("checkpoint_tag"), py::arg("callback"));
 }
 

@@ -23,8 +23,8 @@ py::dict viewpoint_dict(const Viewpoint& v, int dof) {
   d["repair_draws"] = v.repair_draws;
   d["joints"] = v.valid ? v.joints : Eigen::VectorXd::Constant(dof, std::nan(""));
   d["camera_pose"] = Eigen::Matrix4d(v.camera_pose.matrix());
-  d["visible"] = py::array_t<bool>(static_cast<py::ssize_t>(v.visible.size()),
-                                   reinterpret_cast<const bool*>(v.visible.data()));
+  d["visible"] =
+      py::array_t<bool>(static_cast<py::ssize_t>(v.visible.size()), reinterpret_cast<const bool*>(v.visible.data()));
   d["incidence"] = py::array_t<double>(static_cast<py::ssize_t>(v.incidence.size()), v.incidence.data());
   return d;
 }
@@ -78,7 +78,10 @@ void register_planning(py::module_& m) {
           [](PlanningSettings& s, const std::string& v) { s.motion = parse_motion_metric(v); })
       .def_readwrite("joint_weights", &PlanningSettings::joint_weights)
       .def_property(
-          "order", [](const PlanningSettings& s) { return std::string(s.order == VisitingOrder::Genome ? "genome" : "shortest"); },
+          "order",
+          [](const PlanningSettings& s) {
+            return std::string(s.order == VisitingOrder::Genome ? "genome" : "shortest");
+          },
           [](PlanningSettings& s, const std::string& v) { s.order = parse_visiting_order(v); })
       .def_property(
           "handling",
@@ -161,9 +164,9 @@ void register_planning(py::module_& m) {
         d["lost_viewpoints"] = s.lost_viewpoints;
         d["viewpoint_decodes"] = s.viewpoint_decodes;
         d["cache_hits"] = s.cache_hits;
-        d["seconds"] = py::dict(py::arg("ik") = s.ik, py::arg("collision") = s.collision,
-                                py::arg("visibility") = s.visibility, py::arg("covariance") = s.covariance,
-                                py::arg("motion") = s.motion);
+        d["seconds"] =
+            py::dict(py::arg("ik") = s.ik, py::arg("collision") = s.collision, py::arg("visibility") = s.visibility,
+                     py::arg("covariance") = s.covariance, py::arg("motion") = s.motion);
         return d;
       });
 }

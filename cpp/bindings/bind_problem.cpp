@@ -1,10 +1,10 @@
 // The Problem interface (problem.hpp), and problems whose evaluation is a Python callable.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <pybind11/eigen.h>
-#include <pybind11/stl.h>
 
 #include "bindings.hpp"
 #include "sensorplan/errors.hpp"
@@ -22,8 +22,7 @@ class CallableProblem : public Problem {
  public:
   CallableProblem(py::function function, Eigen::VectorXd lower, Eigen::VectorXd upper, int n_obj,
                   std::vector<bool> periodic)
-      : Problem(n_obj, std::move(lower), std::move(upper), std::move(periodic)),
-        function_(std::move(function)) {}
+      : Problem(n_obj, std::move(lower), std::move(upper), std::move(periodic)), function_(std::move(function)) {}
 
   void evaluate(const Eigen::Ref<const RowMatrixXd>& X, Eigen::Ref<RowMatrixXd> F,
                 Eigen::Ref<Eigen::VectorXd> violation, int) override {
@@ -38,19 +37,19 @@ class CallableProblem : public Problem {
       objectives = t[0];
       violations = t[1];
     }
-    const auto f = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(objectives);
+    const auto f = py::array_t < double, py::array::c_style | py::array::forcecast > ::ensure(objectives);
     if (!f || f.ndim() != 2 || f.shape(0) != X.rows() || f.shape(1) != n_obj())
-      SENSORPLAN_THROW(InvalidArgument, "the problem's function must return objectives of shape (",
-                       X.rows(), ", ", n_obj(), ")", shape_of(objectives));
+      SENSORPLAN_THROW(InvalidArgument, "the problem's function must return objectives of shape (", X.rows(), ", ",
+                       n_obj(), ")", shape_of(objectives));
     F = Eigen::Map<const RowMatrixXd>(f.data(), X.rows(), n_obj());
     if (violations.is_none()) {
       violation.setZero();
       return;
     }
-    const auto v = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(violations);
+    const auto v = py::array_t < double, py::array::c_style | py::array::forcecast > ::ensure(violations);
     if (!v || v.ndim() != 1 || v.shape(0) != X.rows())
-      SENSORPLAN_THROW(InvalidArgument, "the problem's function must return violations of shape (",
-                       X.rows(), ",)", shape_of(violations));
+      SENSORPLAN_THROW(InvalidArgument, "the problem's function must return violations of shape (", X.rows(), ",)",
+                       shape_of(violations));
     violation = Eigen::Map<const Eigen::VectorXd>(v.data(), X.rows());
   }
 
@@ -75,8 +74,7 @@ void register_problem(py::module_& m) {
           "evaluate",
           [](Problem& p, const RowMatrixXd& X, int threads) {
             if (X.cols() != p.n_var())
-              SENSORPLAN_THROW(InvalidArgument, "X must have n_var = ", p.n_var(),
-                               " columns, got ", X.cols());
+              SENSORPLAN_THROW(InvalidArgument, "X must have n_var = ", p.n_var(), " columns, got ", X.cols());
             RowMatrixXd F(X.rows(), p.n_obj());
             Eigen::VectorXd violation(X.rows());
             {
@@ -89,14 +87,12 @@ void register_problem(py::module_& m) {
           "Objectives (N, n_obj) and constraint violations (N,) of the rows of X (N, n_var).");
 
   py::class_<ParallelProblem, Problem>(m, "ParallelProblem")
-      .def_property("parallel_grain", &ParallelProblem::parallel_grain,
-                    &ParallelProblem::set_parallel_grain,
+      .def_property("parallel_grain", &ParallelProblem::parallel_grain, &ParallelProblem::set_parallel_grain,
                     "Fewest individuals per thread worth a parallel region.");
 
   py::class_<CallableProblem, Problem>(m, "CallableProblem")
-      .def(py::init<py::function, Eigen::VectorXd, Eigen::VectorXd, int, std::vector<bool>>(),
-           py::arg("function"), py::arg("lower"), py::arg("upper"), py::arg("n_obj"),
-           py::arg("periodic") = std::vector<bool>{});
+      .def(py::init<py::function, Eigen::VectorXd, Eigen::VectorXd, int, std::vector<bool>>(), py::arg("function"),
+           py::arg("lower"), py::arg("upper"), py::arg("n_obj"), py::arg("periodic") = std::vector<bool>{});
 }
 
 }  // namespace sensorplan::bindings

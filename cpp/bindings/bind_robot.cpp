@@ -37,9 +37,7 @@ Eigen::Isometry3d to_isometry(const Eigen::Matrix4d& m, const char* what) {
 void register_robot(py::module_& m) {
   py::class_<DhRow>(m, "DhRow")
       .def(py::init([](double a, double alpha, double d, double theta_offset, double lower, double upper,
-                       double max_velocity) {
-             return DhRow{a, alpha, d, theta_offset, lower, upper, max_velocity};
-           }),
+                       double max_velocity) { return DhRow{a, alpha, d, theta_offset, lower, upper, max_velocity}; }),
            py::arg("a"), py::arg("alpha"), py::arg("d"), py::arg("theta_offset") = 0.0, py::arg("lower") = -M_PI,
            py::arg("upper") = M_PI, py::arg("max_velocity") = 1.0);
 
@@ -73,10 +71,10 @@ void register_robot(py::module_& m) {
       .def_property_readonly("base_link", [](const PyRobot& r) { return r.robot->base_link(); })
       .def_property_readonly("tip_link", [](const PyRobot& r) { return r.robot->tip_link(); })
       .def_property_readonly("urdf_path", [](const PyRobot& r) { return r.robot->urdf_path(); })
-      .def_property_readonly("n_collision_shapes",
-                             [](const PyRobot& r) { return r.robot->collision_shapes().size(); })
-      .def("fk", [](PyRobot& r, const Eigen::VectorXd& q) -> Eigen::Matrix4d { return r.solver.fk(q).matrix(); },
-           py::arg("q"))
+      .def_property_readonly("n_collision_shapes", [](const PyRobot& r) { return r.robot->collision_shapes().size(); })
+      .def(
+          "fk", [](PyRobot& r, const Eigen::VectorXd& q) -> Eigen::Matrix4d { return r.solver.fk(q).matrix(); },
+          py::arg("q"))
       .def(
           "link_frames",
           [](PyRobot& r, const Eigen::VectorXd& q) {
@@ -89,10 +87,8 @@ void register_robot(py::module_& m) {
           py::arg("q"))
       .def(
           "ik",
-          [](PyRobot& r, const Eigen::Matrix4d& pose, const Eigen::VectorXd& seed,
-             bool free_roll) -> std::optional<Eigen::VectorXd> {
-            return r.solver.ik(to_isometry(pose, "pose"), seed, free_roll);
-          },
+          [](PyRobot& r, const Eigen::Matrix4d& pose, const Eigen::VectorXd& seed, bool free_roll)
+              -> std::optional<Eigen::VectorXd> { return r.solver.ik(to_isometry(pose, "pose"), seed, free_roll); },
           py::arg("pose"), py::arg("seed"), py::arg("free_roll") = true)
       .def("within_limits", [](const PyRobot& r, const Eigen::VectorXd& q) { return r.robot->within_limits(q); });
 }

@@ -56,10 +56,12 @@ void register_robot_collision(py::module_& m) {
            }),
            "robot"_a, "scene"_a, "base_pose"_a, "table_contact_links"_a)
       .def_property_readonly("num_shapes", [](const PyRobotCollision& c) { return c.collision.num_shapes(); })
-      .def("in_collision", [](PyRobotCollision& c, const Eigen::VectorXd& q) { return c.first_contact(q).has_value(); },
-           "q"_a)
-      .def("first_contact", [](PyRobotCollision& c, const Eigen::VectorXd& q) { return contact_dict(c.first_contact(q)); },
-           "q"_a)
+      .def(
+          "in_collision", [](PyRobotCollision& c, const Eigen::VectorXd& q) { return c.first_contact(q).has_value(); },
+          "q"_a)
+      .def(
+          "first_contact",
+          [](PyRobotCollision& c, const Eigen::VectorXd& q) { return contact_dict(c.first_contact(q)); }, "q"_a)
       .def(
           "in_collision_batch",
           [](PyRobotCollision& c, const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& qs,

@@ -9,8 +9,8 @@
 
 #include "bindings.hpp"
 #include "geometry_args.hpp"
-#include "sensorplan/errors.hpp"
 #include "sensorplan/camera.hpp"
+#include "sensorplan/errors.hpp"
 #include "sensorplan/scene.hpp"
 
 namespace py = pybind11;
@@ -68,8 +68,8 @@ void register_scene(py::module_& m) {
              Environment env = environment.is_none() ? Environment() : environment.cast<Environment>();
              return Scene(std::move(object), std::move(features), std::move(env), options);
            }),
-           "object"_a, "features"_a, "environment"_a = py::none(), "max_incidence"_a = 80.0,
-           "image_margin"_a = 0.0, "end_epsilon"_a = 1e-4)
+           "object"_a, "features"_a, "environment"_a = py::none(), "max_incidence"_a = 80.0, "image_margin"_a = 0.0,
+           "end_epsilon"_a = 1e-4)
       .def_property_readonly("object", &Scene::object)
       .def_property_readonly("features", &Scene::features)
       .def_property_readonly("environment", &Scene::environment)
@@ -92,7 +92,8 @@ void register_scene(py::module_& m) {
           [](const Scene& s, const std::vector<const Camera*>& cameras, int threads) {
             std::vector<Camera> owned;
             for (const Camera* camera : cameras) {
-              if (camera == nullptr) SENSORPLAN_THROW(InvalidArgument, "cameras must be sensorplan.Camera objects, got None");
+              if (camera == nullptr)
+                SENSORPLAN_THROW(InvalidArgument, "cameras must be sensorplan.Camera objects, got None");
               owned.push_back(*camera);
             }
             return visibility_arrays(s, owned, threads);
@@ -107,7 +108,8 @@ void register_scene(py::module_& m) {
           "origins"_a, "targets"_a, "threads"_a = 0,
           "(N,) bool: the segment is blocked by the object or the environment (target end excluded).")
       .def(
-          "position_blocked", [](const Scene& s, const DoubleArray& points) {
+          "position_blocked",
+          [](const Scene& s, const DoubleArray& points) {
             return per_point(points, [&](const Eigen::Vector3d& p) { return s.position_blocked(p); });
           },
           "points"_a, "(N,) bool: a camera cannot be there (inside the object, below the table, in an obstacle).");

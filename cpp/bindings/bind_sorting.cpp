@@ -1,8 +1,8 @@
 // Non-dominated sorting and crowding distance (sorting.hpp).
+#include <pybind11/eigen.h>
+
 #include <cstddef>
 #include <vector>
-
-#include <pybind11/eigen.h>
 
 #include "array_args.hpp"
 #include "bindings.hpp"

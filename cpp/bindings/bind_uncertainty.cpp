@@ -1,10 +1,10 @@
 // Python side of uncertainty.hpp: sp.NoiseModel, sp.image_noise, sp.incidence_angle,
 // sp.point_covariance, sp.accuracy, sp.triangulate.
-#include <optional>
-#include <vector>
-
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
+
+#include <optional>
+#include <vector>
 
 #include "array_args.hpp"
 #include "bindings.hpp"
@@ -113,7 +113,9 @@ The defaults are the paper's fit.
                              "An incidence (degrees) below which the noise is a finite double.")
       .def(
           "__call__",
-          [](const NoiseModel& model, const py::handle& x) { return image_noise_py(x, model.alpha, model.beta, model.gamma); },
+          [](const NoiseModel& model, const py::handle& x) {
+            return image_noise_py(x, model.alpha, model.beta, model.gamma);
+          },
           py::arg("incidence_deg"), "The variance y (pixels^2) at these incidences, like sensorplan.image_noise.")
       .def("__repr__", [](const NoiseModel& model) {
         return py::str("NoiseModel(alpha={}, beta={}, gamma={})").format(model.alpha, model.beta, model.gamma);

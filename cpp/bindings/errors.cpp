@@ -1,9 +1,10 @@
 // Maps the C++ error hierarchy to the Python exceptions users expect. Registered first, so any
 // binding may throw sensorplan errors freely.
+#include "sensorplan/errors.hpp"
+
 #include <exception>
 
 #include "bindings.hpp"
-#include "sensorplan/errors.hpp"
 
 namespace py = pybind11;
 

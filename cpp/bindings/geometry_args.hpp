@@ -3,15 +3,14 @@
 // poses as 4x4 matrices, per-point and per-segment tests in parallel without the GIL.
 #pragma once
 
-#include <cstddef>
-#include <cstdint>
-#include <vector>
-
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
 #include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
 
 #include "array_args.hpp"
 #include "sensorplan/errors.hpp"

@@ -16,7 +16,7 @@ PYBIND11_MODULE(_core, m) {
   register_mesh(m);
   register_features(m);
   register_environment(m);
-  register_scene(m);  // after camera, mesh, features, environment: its signatures name their types
+  register_scene(m);            // after camera, mesh, features, environment: its signatures name their types
   register_robot_collision(m);  // after the robot and the scene, for the same reason
   register_uncertainty(m);
   register_problem(m);  // before the problems, the engine and the planner: their signatures name it

@@ -20,8 +20,7 @@ void Intrinsics::validate() const {
   if (!std::isfinite(cy)) SENSORPLAN_THROW(InvalidArgument, "camera intrinsics: cy must be finite");
 }
 
-Camera::Camera(const Intrinsics& intrinsics, const Eigen::Isometry3d& pose)
-    : intrinsics_(intrinsics), pose_(pose) {
+Camera::Camera(const Intrinsics& intrinsics, const Eigen::Isometry3d& pose) : intrinsics_(intrinsics), pose_(pose) {
   intrinsics_.validate();
   if (!pose.matrix().allFinite()) SENSORPLAN_THROW(InvalidArgument, "camera pose must be finite");
   const Eigen::Matrix3d R = pose.linear();
@@ -54,14 +53,12 @@ bool Camera::in_image(const Eigen::Vector2d& uv, double margin) const {
          uv.y() <= intrinsics_.height - margin;
 }
 
-Eigen::Vector3d viewing_sphere_point(double alpha_deg, double beta_deg, const Eigen::Vector3d& center,
-                                     double radius) {
+Eigen::Vector3d viewing_sphere_point(double alpha_deg, double beta_deg, const Eigen::Vector3d& center, double radius) {
   const double a = alpha_deg * kDegToRad, b = beta_deg * kDegToRad;
   return center + radius * Eigen::Vector3d(std::cos(b) * std::cos(a), std::cos(b) * std::sin(a), std::sin(b));
 }
 
-Eigen::Isometry3d look_at_pose(double alpha_deg, double beta_deg, const Eigen::Vector3d& center,
-                               double radius) {
+Eigen::Isometry3d look_at_pose(double alpha_deg, double beta_deg, const Eigen::Vector3d& center, double radius) {
   if (!(std::isfinite(radius) && radius > 0.0)) {
     SENSORPLAN_THROW(InvalidArgument, "viewing sphere radius must be > 0, got ", radius);
   }

@@ -1,11 +1,11 @@
 #include "sensorplan/checkpoint.hpp"
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <memory>
-
-#include <unistd.h>
 
 #include "sensorplan/errors.hpp"
 
@@ -21,11 +21,16 @@ class Writer {
  public:
   explicit Writer(std::FILE* f) : f_(f) {}
   template <typename T>
-  void put(const T& v) { bytes(&v, sizeof v); }
+  void put(const T& v) {
+    bytes(&v, sizeof v);
+  }
   void bytes(const void* p, size_t n) {
     if (n > 0 && std::fwrite(p, 1, n, f_) != n) ok_ = false;
   }
-  void str(const std::string& s) { put<std::uint64_t>(s.size()); bytes(s.data(), s.size()); }
+  void str(const std::string& s) {
+    put<std::uint64_t>(s.size());
+    bytes(s.data(), s.size());
+  }
   template <typename M>
   void matrix(const M& m) {
     put<std::int64_t>(m.rows());
@@ -49,8 +54,7 @@ class Reader {
     return v;
   }
   void bytes(void* p, size_t n) {
-    if (n > 0 && std::fread(p, 1, n, f_) != n)
-      SENSORPLAN_THROW(ParseError, "checkpoint ", path_, " is truncated");
+    if (n > 0 && std::fread(p, 1, n, f_) != n) SENSORPLAN_THROW(ParseError, "checkpoint ", path_, " is truncated");
   }
   std::string str() {
     std::string s(size(1 << 20), '\0');
@@ -83,21 +87,19 @@ using File = std::unique_ptr<std::FILE, FileCloser>;
 }  // namespace
 
 std::string checkpoint_fingerprint(const Problem& problem, const Nsga2Settings& settings) {
-  std::string s = detail::concat("n_var=", problem.n_var(), " n_obj=", problem.n_obj(),
-                                 " pop_size=", settings.pop_size, " lower=[");
-  for (Eigen::Index i = 0; i < problem.lower().size(); ++i)
-    s += detail::concat(i ? "," : "", problem.lower()[i]);
+  std::string s = detail::concat("n_var=", problem.n_var(), " n_obj=", problem.n_obj(), " pop_size=", settings.pop_size,
+                                 " lower=[");
+  for (Eigen::Index i = 0; i < problem.lower().size(); ++i) s += detail::concat(i ? "," : "", problem.lower()[i]);
   s += "] upper=[";
-  for (Eigen::Index i = 0; i < problem.upper().size(); ++i)
-    s += detail::concat(i ? "," : "", problem.upper()[i]);
+  for (Eigen::Index i = 0; i < problem.upper().size(); ++i) s += detail::concat(i ? "," : "", problem.upper()[i]);
   s += "] periodic=";
   for (bool p : problem.periodic()) s += p ? '1' : '0';
   return s + " tag=" + settings.checkpoint_tag;
 }
 
-void write_checkpoint(const std::string& path, const std::string& fingerprint, int generation,
-                      long evaluations, const std::array<std::uint64_t, 4>& random_state,
-                      const Population& parents, const std::vector<GenerationRecord>& history) {
+void write_checkpoint(const std::string& path, const std::string& fingerprint, int generation, long evaluations,
+                      const std::array<std::uint64_t, 4>& random_state, const Population& parents,
+                      const std::vector<GenerationRecord>& history) {
   const std::string tmp = detail::concat(path, ".tmp.", ::getpid());
   {
     File f(std::fopen(tmp.c_str(), "wb"));
@@ -135,10 +137,9 @@ void write_checkpoint(const std::string& path, const std::string& fingerprint, i
   }
 }
 
-void read_checkpoint(const std::string& path, const std::string& fingerprint, Eigen::Index pop_size,
-                     Eigen::Index n_var, Eigen::Index n_obj, int& generation, long& evaluations,
-                     std::array<std::uint64_t, 4>& random_state, Population& parents,
-                     std::vector<GenerationRecord>& history) {
+void read_checkpoint(const std::string& path, const std::string& fingerprint, Eigen::Index pop_size, Eigen::Index n_var,
+                     Eigen::Index n_obj, int& generation, long& evaluations, std::array<std::uint64_t, 4>& random_state,
+                     Population& parents, std::vector<GenerationRecord>& history) {
   File f(std::fopen(path.c_str(), "rb"));
   if (!f) SENSORPLAN_THROW(FileNotFound, "checkpoint ", path, " cannot be opened: ", std::strerror(errno));
   Reader r(f.get(), path);
@@ -152,8 +153,8 @@ void read_checkpoint(const std::string& path, const std::string& fingerprint, Ei
                      "; this sensorplan reads version ", kVersion);
   const std::string theirs = r.str();
   if (theirs != fingerprint)
-    SENSORPLAN_THROW(InvalidArgument, "checkpoint ", path, " belongs to another run: it was written for\n  ",
-                     theirs, "\nbut this run is\n  ", fingerprint);
+    SENSORPLAN_THROW(InvalidArgument, "checkpoint ", path, " belongs to another run: it was written for\n  ", theirs,
+                     "\nbut this run is\n  ", fingerprint);
   const Eigen::Index n = pop_size;
   generation = static_cast<int>(r.get<std::int64_t>());
   evaluations = static_cast<long>(r.get<std::int64_t>());

@@ -1,9 +1,10 @@
 #include "sensorplan/environment.hpp"
 
-#include <algorithm>
-#include <cmath>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/halfspace.h>
+
+#include <algorithm>
+#include <cmath>
 
 #include "detail/fcl_shape.hpp"
 #include "detail/line_of_sight.hpp"
@@ -45,7 +46,8 @@ Environment::Solid box_solid(const Box& box, bool is_table, const std::string& n
 
 Environment::Environment(std::optional<double> table_height, std::optional<Box> table_box, std::vector<Box> obstacles)
     : table_height_(table_height), table_box_(std::move(table_box)), obstacles_(std::move(obstacles)) {
-  if (table_height_ && table_box_) SENSORPLAN_THROW(InvalidArgument, "environment: a table plane or a table box, not both");
+  if (table_height_ && table_box_)
+    SENSORPLAN_THROW(InvalidArgument, "environment: a table plane or a table box, not both");
   if (table_height_) {
     if (!std::isfinite(*table_height_)) SENSORPLAN_THROW(InvalidArgument, "environment: table height must be finite");
     // FCL's half space is {x : n.x <= d}: the solid below the table top.

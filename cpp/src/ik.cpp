@@ -38,9 +38,9 @@ bool wrap_into_limits(double& q, double lo, double hi, double near) {
 // evaluation with Levenberg-Marquardt on 6x6 normal equations costs well under 1 us. KDL stays the
 // model and the final, independent check of every solution (KinematicsSolver::fk).
 struct IkLink {
-  int motion = 0;  // 0 fixed, 1 revolute, 2 prismatic
+  int motion = 0;                                                                    // 0 fixed, 1 revolute, 2 prismatic
   Eigen::Vector3d axis = Eigen::Vector3d::Zero(), origin = Eigen::Vector3d::Zero();  // parent frame
-  Eigen::Isometry3d tip = Eigen::Isometry3d::Identity();  // segment frame at q = 0
+  Eigen::Isometry3d tip = Eigen::Isometry3d::Identity();                             // segment frame at q = 0
 };
 
 constexpr int kMaxIkDof = 16;
@@ -165,7 +165,6 @@ struct KinematicsSolver::Impl {
       }
     }
   }
-
 };
 
 namespace {

@@ -3,12 +3,12 @@
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/math/bv/OBB.h>
 
 #include <algorithm>
 #include <assimp/Importer.hpp>
 #include <cmath>
-#include <fcl/geometry/bvh/BVH_model.h>
-#include <fcl/math/bv/OBB.h>
 #include <fstream>
 
 #include "detail/line_of_sight.hpp"
@@ -97,8 +97,8 @@ std::vector<Eigen::Vector3i> proper_faces(const std::vector<Eigen::Vector3d>& ve
   for (std::size_t f = 0; f < faces.size(); ++f) {
     const Eigen::Vector3i& t = faces[f];
     if ((t.array() < 0).any() || (t.array() >= nv).any()) {
-      SENSORPLAN_THROW(InvalidArgument, source, ": triangle ", f, " has a vertex index out of range [0, ", nv,
-                       "): (", t.transpose(), ")");
+      SENSORPLAN_THROW(InvalidArgument, source, ": triangle ", f, " has a vertex index out of range [0, ", nv, "): (",
+                       t.transpose(), ")");
     }
     const Eigen::Vector3d &a = vertices[t[0]], &b = vertices[t[1]], &c = vertices[t[2]];
     const double longest = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
@@ -114,7 +114,7 @@ std::vector<Eigen::Vector3i> proper_faces(const std::vector<Eigen::Vector3d>& ve
 }
 
 std::shared_ptr<const fcl::BVHModel<fcl::OBBd>> build_bvh(const std::vector<Eigen::Vector3d>& vertices,
-                                          const std::vector<Eigen::Vector3i>& faces) {
+                                                          const std::vector<Eigen::Vector3i>& faces) {
   auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBd>>();
   std::vector<fcl::Triangle> triangles;
   triangles.reserve(faces.size());
@@ -162,9 +162,8 @@ Mesh Mesh::load(const std::string& path, const Eigen::Vector3d& scale) {
   // assimp turns Z-up COLLADA files to Y-up by default; robot meshes (URDF, ROS) are Z-up as written.
   // The file's unit (<unit meter=...>) is still applied.
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
-                aiProcess_PreTransformVertices);
+  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                                     aiProcess_SortByPType | aiProcess_PreTransformVertices);
   if (scene == nullptr) SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: ", importer.GetErrorString());
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3i> faces;
@@ -247,7 +246,8 @@ bool Mesh::contains(const Eigen::Vector3d& point) const {
   for (const auto& d : directions) {
     int crossings = 0;
     for (const auto& t : data_->faces) {
-      if (ray_triangle(point, d, data_->vertices[t[0]], data_->vertices[t[1]], data_->vertices[t[2]]) > 0.0) ++crossings;
+      if (ray_triangle(point, d, data_->vertices[t[0]], data_->vertices[t[1]], data_->vertices[t[2]]) > 0.0)
+        ++crossings;
     }
     inside_votes += crossings % 2;
   }

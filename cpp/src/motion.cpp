@@ -153,9 +153,12 @@ double motion_step(const MotionModel& model, const Eigen::VectorXd& qa, const Ei
   if (qa.size() != qb.size()) SENSORPLAN_THROW(InvalidArgument, "configurations of different sizes");
   const Eigen::VectorXd dq = joint_travel(model, qa, qb);
   switch (model.metric) {
-    case MotionMetric::Joint: return dq.norm();
-    case MotionMetric::Weighted: return std::sqrt((model.weights.array() * dq.array().square()).sum());
-    case MotionMetric::Time: return (dq.array().abs() / model.max_velocity.array()).maxCoeff();
+    case MotionMetric::Joint:
+      return dq.norm();
+    case MotionMetric::Weighted:
+      return std::sqrt((model.weights.array() * dq.array().square()).sum());
+    case MotionMetric::Time:
+      return (dq.array().abs() / model.max_velocity.array()).maxCoeff();
     case MotionMetric::Cartesian:
       if (!solver) SENSORPLAN_THROW(InvalidArgument, "cartesian motion metric needs the robot's kinematics");
       return camera_path_length(model, qa, dq, *solver);
@@ -168,7 +171,8 @@ Eigen::MatrixXd motion_matrix(const MotionModel& model, const std::vector<Eigen:
   const int n = static_cast<int>(configurations.size());
   Eigen::MatrixXd psi = Eigen::MatrixXd::Zero(n, n);
   for (int i = 0; i < n; ++i) {
-    for (int j = i + 1; j < n; ++j) psi(i, j) = psi(j, i) = motion_step(model, configurations[i], configurations[j], solver);
+    for (int j = i + 1; j < n; ++j)
+      psi(i, j) = psi(j, i) = motion_step(model, configurations[i], configurations[j], solver);
   }
   return psi;
 }

@@ -22,14 +22,11 @@ void shuffle(std::vector<int>& v, Random& random) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 void check_settings(const Nsga2Settings& s) {
   if (s.pop_size < 2) SENSORPLAN_THROW(InvalidArgument, "pop_size must be >= 2, got ", s.pop_size);
-  if (s.generations < 0)
-    SENSORPLAN_THROW(InvalidArgument, "generations must be >= 0, got ", s.generations);
+  if (s.generations < 0) SENSORPLAN_THROW(InvalidArgument, "generations must be >= 0, got ", s.generations);
   if (!(s.crossover_prob >= 0 && s.crossover_prob <= 1))
     SENSORPLAN_THROW(InvalidArgument, "crossover_prob must be in [0, 1], got ", s.crossover_prob);
   if (!(s.mutation_prob <= 1) || std::isnan(s.mutation_prob))
@@ -40,8 +37,7 @@ void check_settings(const Nsga2Settings& s) {
     SENSORPLAN_THROW(InvalidArgument, "mutation_eta must be finite and >= 0, got ", s.mutation_eta);
   if (s.checkpoint_every < 0)
     SENSORPLAN_THROW(InvalidArgument, "checkpoint_every must be >= 0, got ", s.checkpoint_every);
-  if (s.resume && s.checkpoint_path.empty())
-    SENSORPLAN_THROW(InvalidArgument, "resume needs a checkpoint_path");
+  if (s.resume && s.checkpoint_path.empty()) SENSORPLAN_THROW(InvalidArgument, "resume needs a checkpoint_path");
 }
 
 }  // namespace
@@ -54,8 +50,10 @@ Nsga2::Nsga2(Problem& problem, const Nsga2Settings& settings)
   pool_X_.resize(2 * n, problem.n_var());
   pool_F_.resize(2 * n, problem.n_obj());
   pool_violation_.resize(2 * n);
-  if (settings.resume) load_checkpoint(settings.checkpoint_path);
-  else initialise();
+  if (settings.resume)
+    load_checkpoint(settings.checkpoint_path);
+  else
+    initialise();
 }
 
 void Nsga2::initialise() {
@@ -63,8 +61,7 @@ void Nsga2::initialise() {
   const int n = settings_.pop_size;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < problem_.n_var(); ++j)
-      pool_X_(i, j) = problem_.lower()[j] +
-                      random_.uniform() * (problem_.upper()[j] - problem_.lower()[j]);
+      pool_X_(i, j) = problem_.lower()[j] + random_.uniform() * (problem_.upper()[j] - problem_.lower()[j]);
   evaluate(0, n);
   // The initial population is "selected" whole; its ranks and crowding drive the first tournaments.
   const auto t1 = Clock::now();
@@ -77,8 +74,7 @@ void Nsga2::initialise() {
   parents_.rank = fronts_.rank;
   parents_.crowding.assign(static_cast<size_t>(n), 0.0);
   for (int k = 0; k < fronts_.count(); ++k) {
-    selected_.assign(fronts_.members.begin() + fronts_.start[k],
-                     fronts_.members.begin() + fronts_.start[k + 1]);
+    selected_.assign(fronts_.members.begin() + fronts_.start[k], fronts_.members.begin() + fronts_.start[k + 1]);
     crowding_distance(parents_.F, selected_, front_crowding_);
     for (size_t j = 0; j < selected_.size(); ++j) parents_.crowding[selected_[j]] = front_crowding_[j];
   }
@@ -109,8 +105,7 @@ void Nsga2::evaluate(long first, long count) {
 // Crowded comparison (Deb 2002, §III-C): lower rank wins, then larger crowding, then a coin.
 int Nsga2::tournament(int a, int b) {
   if (parents_.rank[a] != parents_.rank[b]) return parents_.rank[a] < parents_.rank[b] ? a : b;
-  if (parents_.crowding[a] != parents_.crowding[b])
-    return parents_.crowding[a] > parents_.crowding[b] ? a : b;
+  if (parents_.crowding[a] != parents_.crowding[b]) return parents_.crowding[a] > parents_.crowding[b] ? a : b;
   return random_.coin() ? a : b;
 }
 
@@ -136,8 +131,8 @@ void Nsga2::make_offspring() {
     const int p2 = tournament(c, d);
     double* c1 = pool_X_.row(n + child).data();
     double* c2 = child + 1 < n ? pool_X_.row(n + child + 1).data() : spare.data();
-    sbx_crossover(problem_, settings_.crossover_prob, settings_.crossover_eta,
-                  parents_.X.row(p1).data(), parents_.X.row(p2).data(), c1, c2, random_);
+    sbx_crossover(problem_, settings_.crossover_prob, settings_.crossover_eta, parents_.X.row(p1).data(),
+                  parents_.X.row(p2).data(), c1, c2, random_);
     polynomial_mutation(problem_, mutation_prob_, settings_.mutation_eta, c1, random_);
     polynomial_mutation(problem_, mutation_prob_, settings_.mutation_eta, c2, random_);
   }
@@ -154,8 +149,7 @@ void Nsga2::survive() {
   chosen.reserve(static_cast<size_t>(n));
   chosen_crowding.reserve(static_cast<size_t>(n));
   for (int k = 0; k < fronts_.count() && static_cast<int>(chosen.size()) < n; ++k) {
-    selected_.assign(fronts_.members.begin() + fronts_.start[k],
-                     fronts_.members.begin() + fronts_.start[k + 1]);
+    selected_.assign(fronts_.members.begin() + fronts_.start[k], fronts_.members.begin() + fronts_.start[k + 1]);
     crowding_distance(pool_F_, selected_, front_crowding_);
     std::vector<int> order(selected_.size());
     std::iota(order.begin(), order.end(), 0);
@@ -204,15 +198,14 @@ void Nsga2::record() {
 }
 
 void Nsga2::save_checkpoint(const std::string& path) const {
-  write_checkpoint(path, checkpoint_fingerprint(problem_, settings_), generation_, evaluations_,
-                   random_.state(), parents_, history_);
+  write_checkpoint(path, checkpoint_fingerprint(problem_, settings_), generation_, evaluations_, random_.state(),
+                   parents_, history_);
 }
 
 void Nsga2::load_checkpoint(const std::string& path) {
   std::array<std::uint64_t, 4> random_state;
-  read_checkpoint(path, checkpoint_fingerprint(problem_, settings_), settings_.pop_size,
-                  problem_.n_var(), problem_.n_obj(), generation_, evaluations_, random_state,
-                  parents_, history_);
+  read_checkpoint(path, checkpoint_fingerprint(problem_, settings_), settings_.pop_size, problem_.n_var(),
+                  problem_.n_obj(), generation_, evaluations_, random_state, parents_, history_);
   random_.set_state(random_state);
 }
 
@@ -222,8 +215,7 @@ void run_nsga2(Nsga2& engine, const Nsga2Settings& settings, const GenerationCal
   bool stop = callback && callback(engine);
   while (!stop && engine.generation() < settings.generations) {
     engine.step();
-    if (checkpoints && settings.checkpoint_every > 0 &&
-        engine.generation() % settings.checkpoint_every == 0) {
+    if (checkpoints && settings.checkpoint_every > 0 && engine.generation() % settings.checkpoint_every == 0) {
       engine.save_checkpoint(settings.checkpoint_path);
       saved_at = engine.generation();
     }

@@ -26,9 +26,8 @@ double wrap(double y, double lo, double hi) {
 
 }  // namespace
 
-void sbx_crossover(const Problem& problem, double crossover_prob, double crossover_eta,
-                   const double* parent1, const double* parent2, double* child1, double* child2,
-                   Random& random) {
+void sbx_crossover(const Problem& problem, double crossover_prob, double crossover_eta, const double* parent1,
+                   const double* parent2, double* child1, double* child2, Random& random) {
   const int n = problem.n_var();
   std::copy(parent1, parent1 + n, child1);
   std::copy(parent2, parent2 + n, child2);
@@ -64,8 +63,7 @@ void sbx_crossover(const Problem& problem, double crossover_prob, double crossov
   }
 }
 
-void polynomial_mutation(const Problem& problem, double mutation_prob, double mutation_eta,
-                         double* x, Random& random) {
+void polynomial_mutation(const Problem& problem, double mutation_prob, double mutation_eta, double* x, Random& random) {
   for (int i = 0; i < problem.n_var(); ++i) {
     if (random.uniform() > mutation_prob) continue;
     const double lo = problem.lower()[i], hi = problem.upper()[i];

@@ -75,7 +75,8 @@ void PlanningSettings::validate(const Robot& robot) const {
   if (repair_tries < 0) SENSORPLAN_THROW(InvalidArgument, "planning: repair_tries must be >= 0");
   if (home.size() != 0) {
     robot.check_configuration(home);
-    if (!robot.within_limits(home)) SENSORPLAN_THROW(InvalidArgument, "planning: the home configuration is outside the joint limits");
+    if (!robot.within_limits(home))
+      SENSORPLAN_THROW(InvalidArgument, "planning: the home configuration is outside the joint limits");
   }
   if (!base_pose.matrix().allFinite()) SENSORPLAN_THROW(InvalidArgument, "planning: robot base pose must be finite");
 }
@@ -204,14 +205,16 @@ PlanningProblem::PlanningProblem(const Robot& robot, const Scene& scene, const P
       motion_(MotionModel::for_robot(robot_, settings.motion, settings.joint_weights)),
       base_inverse_(settings.base_pose.inverse(Eigen::Isometry)) {
   if (settings_.home.size() == 0) settings_.home = Eigen::VectorXd::Zero(robot_.dof());
-  if (settings_.cache_entries > 0 && robot_.dof() <= kMaxCachedDof) cache_ = std::make_unique<Cache>(settings_.cache_entries);
+  if (settings_.cache_entries > 0 && robot_.dof() <= kMaxCachedDof)
+    cache_ = std::make_unique<Cache>(settings_.cache_entries);
   reserve_threads(1);
 }
 
 PlanningProblem::~PlanningProblem() = default;
 
 void PlanningProblem::reserve_threads(int threads) {
-  while (static_cast<int>(states_.size()) < threads) states_.push_back(std::make_unique<ThreadState>(robot_, settings_.ik));
+  while (static_cast<int>(states_.size()) < threads)
+    states_.push_back(std::make_unique<ThreadState>(robot_, settings_.ik));
 }
 
 PlanningProblem::ThreadState& PlanningProblem::state(int thread) { return *states_.at(thread); }
@@ -383,7 +386,8 @@ void PlanningProblem::repair(Eigen::Ref<RowMatrixXd> X, int threads) {
 }
 
 SphereSurvey PlanningProblem::survey(double step_deg, int threads) {
-  if (!(std::isfinite(step_deg) && step_deg > 0)) SENSORPLAN_THROW(InvalidArgument, "survey: step must be > 0, got ", step_deg);
+  if (!(std::isfinite(step_deg) && step_deg > 0))
+    SENSORPLAN_THROW(InvalidArgument, "survey: step must be > 0, got ", step_deg);
   const bool periodic = settings_.azimuth_upper - settings_.azimuth_lower >= 360.0;
   const double span_a = settings_.azimuth_upper - settings_.azimuth_lower;
   const double span_b = settings_.elevation_upper - settings_.elevation_lower;

@@ -64,8 +64,7 @@ RowMatrixXd simplex_lattice(int n_obj, int k) {
 
 class Zdt : public TestProblem {
  public:
-  Zdt(int which, int n_var)
-      : TestProblem(2, lower_bounds(which, n_var), upper_bounds(which, n_var)), which_(which) {}
+  Zdt(int which, int n_var) : TestProblem(2, lower_bounds(which, n_var), upper_bounds(which, n_var)), which_(which) {}
 
   std::string name() const override { return "zdt" + std::to_string(which_); }
 
@@ -137,9 +136,12 @@ class Zdt : public TestProblem {
     const double r = f1 / g;
     switch (which_) {
       case 2:
-      case 6: return g * (1.0 - r * r);
-      case 3: return g * (1.0 - std::sqrt(r) - r * std::sin(10.0 * kPi * f1));
-      default: return g * (1.0 - std::sqrt(r));
+      case 6:
+        return g * (1.0 - r * r);
+      case 3:
+        return g * (1.0 - std::sqrt(r) - r * std::sin(10.0 * kPi * f1));
+      default:
+        return g * (1.0 - std::sqrt(r));
     }
   }
 
@@ -149,8 +151,7 @@ class Zdt : public TestProblem {
 class Dtlz : public TestProblem {
  public:
   Dtlz(int which, int n_var, int n_obj)
-      : TestProblem(n_obj, Eigen::VectorXd::Zero(check(which, n_var, n_obj)),
-                    Eigen::VectorXd::Ones(n_var)),
+      : TestProblem(n_obj, Eigen::VectorXd::Zero(check(which, n_var, n_obj)), Eigen::VectorXd::Ones(n_var)),
         which_(which) {}
 
   std::string name() const override { return "dtlz" + std::to_string(which_); }
@@ -188,11 +189,10 @@ class Dtlz : public TestProblem {
 
  private:
   static int check(int which, int n_var, int n_obj) {
-    if (which != 1 && which != 2)
-      SENSORPLAN_THROW(InvalidArgument, "DTLZ problems are 1 and 2, got ", which);
+    if (which != 1 && which != 2) SENSORPLAN_THROW(InvalidArgument, "DTLZ problems are 1 and 2, got ", which);
     if (n_obj < 2 || n_var < n_obj)
-      SENSORPLAN_THROW(InvalidArgument, "DTLZ needs n_obj >= 2 and n_var >= n_obj, got n_obj=",
-                       n_obj, ", n_var=", n_var);
+      SENSORPLAN_THROW(InvalidArgument, "DTLZ needs n_obj >= 2 and n_var >= n_obj, got n_obj=", n_obj,
+                       ", n_var=", n_var);
     return n_var;
   }
   int which_;
@@ -244,9 +244,7 @@ class Tnk : public TestProblem {
 
 }  // namespace
 
-std::unique_ptr<TestProblem> make_zdt(int which, int n_var) {
-  return std::make_unique<Zdt>(which, n_var);
-}
+std::unique_ptr<TestProblem> make_zdt(int which, int n_var) { return std::make_unique<Zdt>(which, n_var); }
 std::unique_ptr<TestProblem> make_dtlz(int which, int n_var, int n_obj) {
   return std::make_unique<Dtlz>(which, n_var, n_obj);
 }

@@ -34,8 +34,7 @@ double Random::uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53;
 
 std::uint64_t Random::below(std::uint64_t n) {
   // Rejection of the top partial block keeps every value equally likely.
-  const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() -
-                              std::numeric_limits<std::uint64_t>::max() % n;
+  const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % n;
   std::uint64_t r;
   do r = next();
   while (r >= limit);

@@ -117,13 +117,15 @@ Robot Robot::from_dh(const std::vector<DhRow>& rows, const Eigen::Isometry3d& to
 
 void Robot::check_configuration(const Eigen::VectorXd& q) const {
   if (q.size() != dof()) {
-    SENSORPLAN_THROW(InvalidArgument, "joint configuration has ", q.size(), " values, the robot has ", dof(), " joints");
+    SENSORPLAN_THROW(InvalidArgument, "joint configuration has ", q.size(), " values, the robot has ", dof(),
+                     " joints");
   }
   if (!q.allFinite()) SENSORPLAN_THROW(InvalidArgument, "joint configuration must be finite (got NaN or inf)");
 }
 
 bool Robot::within_limits(const Eigen::VectorXd& q, double tolerance) const {
-  return q.size() == dof() && ((q.array() >= lower_.array() - tolerance) && (q.array() <= upper_.array() + tolerance)).all();
+  return q.size() == dof() &&
+         ((q.array() >= lower_.array() - tolerance) && (q.array() <= upper_.array() + tolerance)).all();
 }
 
 Eigen::Isometry3d Robot::fk(const Eigen::VectorXd& q) const {

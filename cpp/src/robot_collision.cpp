@@ -1,11 +1,12 @@
 #include "sensorplan/robot_collision.hpp"
 
-#include <algorithm>
-#include <cmath>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
+
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <sstream>
 
@@ -73,16 +74,16 @@ RobotCollision::RobotCollision(const std::vector<CollisionShape>& shapes, int nu
     if (!s.origin.matrix().allFinite()) {
       SENSORPLAN_THROW(InvalidArgument, "collision shape of link '", s.link_name, "': origin must be finite");
     }
-    const bool may_touch = std::find(options.table_contact_links.begin(), options.table_contact_links.end(),
-                                     s.link) != options.table_contact_links.end();
+    const bool may_touch = std::find(options.table_contact_links.begin(), options.table_contact_links.end(), s.link) !=
+                           options.table_contact_links.end();
     shapes_.push_back({shape_geometry(s, mesh_cache), s.origin, s.link, may_touch, s.link_name});
   }
 }
 
 RobotCollision::RobotCollision(const Robot& robot, const Scene& scene, const Eigen::Isometry3d& base_pose,
                                const RobotCollisionOptions& options)
-    : RobotCollision(robot.collision_shapes(), static_cast<int>(robot.link_names().size()), scene, base_pose,
-                     options) {}
+    : RobotCollision(robot.collision_shapes(), static_cast<int>(robot.link_names().size()), scene, base_pose, options) {
+}
 
 std::optional<RobotContact> RobotCollision::first_contact(const std::vector<Eigen::Isometry3d>& link_frames) const {
   if (static_cast<int>(link_frames.size()) != num_links_) {

@@ -22,8 +22,8 @@ bool dominates(const Eigen::Ref<const RowMatrixXd>& F, int a, int b) {
 // Two objectives (Jensen 2003's sweep): visit by (f1, f2) ascending; every earlier point has f1 <= the
 // current one, and the last point placed in a front has that front's smallest f2, so whether a front
 // dominates the point is one comparison, and that is monotone over the fronts: binary search.
-void sort_two_objectives(const Eigen::Ref<const RowMatrixXd>& F, std::vector<int>& feasible,
-                         std::vector<int>& rank, int& n_fronts) {
+void sort_two_objectives(const Eigen::Ref<const RowMatrixXd>& F, std::vector<int>& feasible, std::vector<int>& rank,
+                         int& n_fronts) {
   std::sort(feasible.begin(), feasible.end(), [&](int a, int b) {
     if (F(a, 0) != F(b, 0)) return F(a, 0) < F(b, 0);
     if (F(a, 1) != F(b, 1)) return F(a, 1) < F(b, 1);
@@ -31,20 +31,20 @@ void sort_two_objectives(const Eigen::Ref<const RowMatrixXd>& F, std::vector<int
   });
   std::vector<int> last;  // last member of each front
   for (int p : feasible) {
-    auto front_dominates = [&](int q) {
-      return F(q, 1) < F(p, 1) || (F(q, 1) == F(p, 1) && F(q, 0) < F(p, 0));
-    };
+    auto front_dominates = [&](int q) { return F(q, 1) < F(p, 1) || (F(q, 1) == F(p, 1) && F(q, 0) < F(p, 0)); };
     const auto it = std::partition_point(last.begin(), last.end(), front_dominates);
     rank[p] = static_cast<int>(it - last.begin());
-    if (it == last.end()) last.push_back(p);
-    else *it = p;
+    if (it == last.end())
+      last.push_back(p);
+    else
+      *it = p;
   }
   n_fronts = static_cast<int>(last.size());
 }
 
 // Deb 2002's fast non-dominated sort, O(M N^2).
-void sort_general(const Eigen::Ref<const RowMatrixXd>& F, const std::vector<int>& feasible,
-                  std::vector<int>& rank, int& n_fronts) {
+void sort_general(const Eigen::Ref<const RowMatrixXd>& F, const std::vector<int>& feasible, std::vector<int>& rank,
+                  int& n_fronts) {
   const size_t n = feasible.size();
   std::vector<std::vector<int>> dominated(n);
   std::vector<int> count(n, 0), current, next;
@@ -75,21 +75,21 @@ void sort_general(const Eigen::Ref<const RowMatrixXd>& F, const std::vector<int>
 
 }  // namespace
 
-void non_dominated_sort(const Eigen::Ref<const RowMatrixXd>& F,
-                        const Eigen::Ref<const Eigen::VectorXd>& violation, Fronts& fronts) {
+void non_dominated_sort(const Eigen::Ref<const RowMatrixXd>& F, const Eigen::Ref<const Eigen::VectorXd>& violation,
+                        Fronts& fronts) {
   const int n = static_cast<int>(F.rows());
   if (violation.size() != n)
-    SENSORPLAN_THROW(InvalidArgument, "violation has ", violation.size(), " entries for ", n,
-                     " individuals");
+    SENSORPLAN_THROW(InvalidArgument, "violation has ", violation.size(), " entries for ", n, " individuals");
   fronts.rank.assign(static_cast<size_t>(n), 0);
   std::vector<int> feasible, infeasible;
   for (int i = 0; i < n; ++i) (violation[i] > 0 ? infeasible : feasible).push_back(i);
   int n_fronts = 0;
-  if (F.cols() == 2) sort_two_objectives(F, feasible, fronts.rank, n_fronts);
-  else sort_general(F, feasible, fronts.rank, n_fronts);
+  if (F.cols() == 2)
+    sort_two_objectives(F, feasible, fronts.rank, n_fronts);
+  else
+    sort_general(F, feasible, fronts.rank, n_fronts);
   // Infeasible solutions follow all feasible fronts, one front per distinct violation value.
-  std::stable_sort(infeasible.begin(), infeasible.end(),
-                   [&](int a, int b) { return violation[a] < violation[b]; });
+  std::stable_sort(infeasible.begin(), infeasible.end(), [&](int a, int b) { return violation[a] < violation[b]; });
   for (size_t k = 0; k < infeasible.size(); ++k) {
     if (k > 0 && violation[infeasible[k]] != violation[infeasible[k - 1]]) ++n_fronts;
     fronts.rank[infeasible[k]] = n_fronts;

@@ -1,10 +1,9 @@
 #include "sensorplan/uncertainty.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include <Eigen/Eigenvalues>
 
 #include "sensorplan/errors.hpp"
 #include "sensorplan/parallel.hpp"
@@ -44,8 +43,7 @@ Eigen::Matrix3d regularised_inverse(const Eigen::Matrix3d& information) {
 
 void check_views(std::size_t count) {
   if (count < 2) {
-    SENSORPLAN_THROW(InvalidArgument, "insufficient views: a point needs at least 2 observing cameras, got ",
-                     count);
+    SENSORPLAN_THROW(InvalidArgument, "insufficient views: a point needs at least 2 observing cameras, got ", count);
   }
 }
 
@@ -61,8 +59,8 @@ double reprojection_cost(const Camera* const* cameras, const Eigen::Vector2d* pi
 // normalised image coordinates (P = [R | t] world-to-camera); with the homogeneous coordinate fixed to
 // 1 they are linear in the point, solved in weighted least squares. Weighting by f / sigma puts the
 // equations on the scale of pixel errors (up to depth), so the start is already close to the optimum.
-Eigen::Vector3d linear_triangulation(const Camera* const* cameras, const Eigen::Vector2d* pixels,
-                                     const double* weights, std::size_t n) {
+Eigen::Vector3d linear_triangulation(const Camera* const* cameras, const Eigen::Vector2d* pixels, const double* weights,
+                                     std::size_t n) {
   Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
   Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < n; ++i) {
@@ -84,8 +82,8 @@ Eigen::Vector3d linear_triangulation(const Camera* const* cameras, const Eigen::
 
 // Gauss-Newton on the weighted reprojection error from the linear solution; a step that raises the
 // cost is halved, so a degenerate network still ends at a finite point.
-Triangulation triangulate_unchecked(const Camera* const* cameras, const Eigen::Vector2d* pixels,
-                                    const double* weights, std::size_t n) {
+Triangulation triangulate_unchecked(const Camera* const* cameras, const Eigen::Vector2d* pixels, const double* weights,
+                                    std::size_t n) {
   Eigen::Vector3d point = linear_triangulation(cameras, pixels, weights, n);
   double cost = reprojection_cost(cameras, pixels, weights, n, point);
   int iterations = 0;
@@ -124,8 +122,7 @@ std::vector<double> triangulation_weights(const std::vector<const Camera*>& came
     if (camera == nullptr) SENSORPLAN_THROW(InvalidArgument, "triangulate: a camera is null");
   }
   if (!variances.empty() && variances.size() != cameras.size()) {
-    SENSORPLAN_THROW(InvalidArgument, "triangulate: ", variances.size(), " variances for ", cameras.size(),
-                     " cameras");
+    SENSORPLAN_THROW(InvalidArgument, "triangulate: ", variances.size(), " variances for ", cameras.size(), " cameras");
   }
   std::vector<double> weights(cameras.size(), 1.0);
   for (std::size_t i = 0; i < variances.size(); ++i) {
@@ -178,8 +175,8 @@ double incidence_angle(const Eigen::Vector3d& camera_position, const Eigen::Vect
   return std::atan2(ray.cross(normal).norm(), ray.dot(normal)) * kRadToDeg;
 }
 
-Eigen::Matrix3d point_information(const Observation* observations, std::size_t count,
-                                  const Eigen::Vector3d& point, const NoiseModel& noise) {
+Eigen::Matrix3d point_information(const Observation* observations, std::size_t count, const Eigen::Vector3d& point,
+                                  const NoiseModel& noise) {
   noise.validate();
   Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
   for (std::size_t i = 0; i < count; ++i) {
@@ -202,8 +199,8 @@ Eigen::Matrix3d covariance_from_information(const Eigen::Matrix3d& information) 
   return regularised_inverse(information);
 }
 
-Eigen::Matrix3d point_covariance(const Observation* observations, std::size_t count,
-                                 const Eigen::Vector3d& point, const NoiseModel& noise) {
+Eigen::Matrix3d point_covariance(const Observation* observations, std::size_t count, const Eigen::Vector3d& point,
+                                 const NoiseModel& noise) {
   check_views(count);
   if (!point.allFinite()) SENSORPLAN_THROW(InvalidArgument, "point covariance: the point must be finite");
   return covariance_from_information(point_information(observations, count, point, noise));  // Eq. 1
@@ -270,8 +267,7 @@ std::vector<Eigen::Vector3d> triangulate_batch(const std::vector<const Camera*>&
   const std::vector<double> weights = triangulation_weights(cameras, variances);
   const std::size_t n = cameras.size();
   if (pixels.size() % n != 0) {
-    SENSORPLAN_THROW(InvalidArgument, "triangulate: ", pixels.size(), " pixels is not a multiple of ", n,
-                     " cameras");
+    SENSORPLAN_THROW(InvalidArgument, "triangulate: ", pixels.size(), " pixels is not a multiple of ", n, " cameras");
   }
   check_pixels(pixels);
   std::vector<Eigen::Vector3d> points(pixels.size() / n);

@@ -1,6 +1,7 @@
 #include "sensorplan/urdf.hpp"
 
 #include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +9,6 @@
 #include <limits>
 #include <mutex>
 #include <sstream>
-#include <urdf_parser/urdf_parser.h>
 #include <utility>
 
 #include "detail/kdl_eigen.hpp"
@@ -61,9 +61,12 @@ urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const std::stri
 
 const char* joint_type_name(int type) {
   switch (type) {
-    case urdf::Joint::FLOATING: return "floating";
-    case urdf::Joint::PLANAR: return "planar";
-    default: return "unknown";
+    case urdf::Joint::FLOATING:
+      return "floating";
+    case urdf::Joint::PLANAR:
+      return "planar";
+    default:
+      return "unknown";
   }
 }
 
@@ -145,8 +148,10 @@ UrdfChain urdf_chain(const std::string& xml, const std::string& base_link, const
     }
     tip = link->name;
   }
-  if (!model->getLink(base)) SENSORPLAN_THROW(InvalidArgument, source, ": base_link '", base, "' is not a link of the URDF");
-  if (!model->getLink(tip)) SENSORPLAN_THROW(InvalidArgument, source, ": tip_link '", tip, "' is not a link of the URDF");
+  if (!model->getLink(base))
+    SENSORPLAN_THROW(InvalidArgument, source, ": base_link '", base, "' is not a link of the URDF");
+  if (!model->getLink(tip))
+    SENSORPLAN_THROW(InvalidArgument, source, ": tip_link '", tip, "' is not a link of the URDF");
 
   // Walk from the tip up to the base, then build the chain top-down (as kdl_parser does).
   std::vector<urdf::JointConstSharedPtr> joints;

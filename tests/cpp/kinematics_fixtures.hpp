@@ -2,13 +2,12 @@
 // with their FK written directly, the DH formula, random configurations, the bundled robots.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "sensorplan/robot.hpp"
 
@@ -69,23 +68,27 @@ inline Eigen::Isometry3d reference_fk(const std::vector<RandomJoint>& joints, co
 }
 
 // Standard DH: T_i = Rz(q + offset) Tz(d) Tx(a) Rx(alpha).
-inline Eigen::Isometry3d dh_fk(const std::vector<DhRow>& rows, const Eigen::Isometry3d& tool, const Eigen::VectorXd& q) {
+inline Eigen::Isometry3d dh_fk(const std::vector<DhRow>& rows, const Eigen::Isometry3d& tool,
+                               const Eigen::VectorXd& q) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto& r = rows[i];
-    T = T * Eigen::AngleAxisd(q[i] + r.theta_offset, Eigen::Vector3d::UnitZ()) *
-        Eigen::Translation3d(r.a, 0, r.d) * Eigen::AngleAxisd(r.alpha, Eigen::Vector3d::UnitX());
+    T = T * Eigen::AngleAxisd(q[i] + r.theta_offset, Eigen::Vector3d::UnitZ()) * Eigen::Translation3d(r.a, 0, r.d) *
+        Eigen::AngleAxisd(r.alpha, Eigen::Vector3d::UnitX());
   }
   return T * tool;
 }
 
 inline Eigen::VectorXd random_configuration(const Robot& robot, std::mt19937_64& rng) {
   Eigen::VectorXd q(robot.dof());
-  for (int j = 0; j < robot.dof(); ++j) q[j] = std::uniform_real_distribution<double>(robot.lower()[j], robot.upper()[j])(rng);
+  for (int j = 0; j < robot.dof(); ++j)
+    q[j] = std::uniform_real_distribution<double>(robot.lower()[j], robot.upper()[j])(rng);
   return q;
 }
 
-inline double axis_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
+inline double axis_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
 
 inline Robot bundled(const std::string& name) {
   return Robot::from_urdf_file(kData + "/robots/" + name + ".urdf", "base_link", "camera_optical_frame");

@@ -56,11 +56,11 @@ inline sp::Mesh box_mesh(const Vector3d& lo, const Vector3d& hi) {
 // A geodesic sphere: the convex mesh of the line-of-sight test (20 * 4^levels triangles).
 inline sp::Mesh sphere_mesh(double radius, int levels) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Vector3d> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                             {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  std::vector<Vector3i> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                             {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4}, {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-                             {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},  {9, 8, 1}};
+  std::vector<Vector3d> v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                             {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<Vector3i> f = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                             {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+                             {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (int l = 0; l < levels; ++l) {
     std::vector<Vector3i> next;
     for (const auto& tri : f) {
@@ -84,7 +84,7 @@ inline sp::Mesh sphere_mesh(double radius, int levels) {
 
 // The segment [p, q] crosses triangle abc (closed), by signed volumes.
 inline bool segment_crosses_triangle(const Vector3d& p, const Vector3d& q, const Vector3d& a, const Vector3d& b,
-                              const Vector3d& c) {
+                                     const Vector3d& c) {
   auto vol = [](const Vector3d& w, const Vector3d& x, const Vector3d& y, const Vector3d& z) {
     return (x - w).cross(y - w).dot(z - w);
   };
@@ -132,7 +132,7 @@ inline double segment_segment_distance(const Vector3d& p1, const Vector3d& q1, c
 }
 
 inline double segment_triangle_distance(const Vector3d& p, const Vector3d& q, const Vector3d& a, const Vector3d& b,
-                                 const Vector3d& c) {
+                                        const Vector3d& c) {
   if (segment_crosses_triangle(p, q, a, b, c)) return 0.0;
   return std::min({(p - closest_on_triangle(p, a, b, c)).norm(), (q - closest_on_triangle(q, a, b, c)).norm(),
                    segment_segment_distance(p, q, a, b), segment_segment_distance(p, q, b, c),
@@ -146,7 +146,8 @@ struct BruteForce {
   bool crosses(const Vector3d& o, const Vector3d& t) const {
     const Vector3d e = shortened(o, t);
     for (const auto& f : mesh.faces()) {
-      if (segment_crosses_triangle(o, e, mesh.vertices()[f[0]], mesh.vertices()[f[1]], mesh.vertices()[f[2]])) return true;
+      if (segment_crosses_triangle(o, e, mesh.vertices()[f[0]], mesh.vertices()[f[1]], mesh.vertices()[f[2]]))
+        return true;
     }
     return false;
   }
@@ -154,7 +155,8 @@ struct BruteForce {
     const Vector3d e = shortened(o, t);
     double d = INFINITY;
     for (const auto& f : mesh.faces()) {
-      d = std::min(d, segment_triangle_distance(o, e, mesh.vertices()[f[0]], mesh.vertices()[f[1]], mesh.vertices()[f[2]]));
+      d = std::min(
+          d, segment_triangle_distance(o, e, mesh.vertices()[f[0]], mesh.vertices()[f[1]], mesh.vertices()[f[2]]));
     }
     return d;
   }

@@ -1,9 +1,8 @@
-#include "sensorplan/camera.hpp"
+#include <gtest/gtest.h>
 
 #include <cmath>
 
-#include <gtest/gtest.h>
-
+#include "sensorplan/camera.hpp"
 #include "sensorplan/errors.hpp"
 
 namespace sp = sensorplan;
@@ -18,9 +17,9 @@ sp::Camera test_camera() {
   k.cx = 310.0;
   k.cy = 250.0;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = (Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()) *
-                   Eigen::AngleAxisd(M_PI / 9, Eigen::Vector3d::UnitX()))
-                      .toRotationMatrix();
+  pose.linear() =
+      (Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(M_PI / 9, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   pose.translation() = Eigen::Vector3d(1.0, 2.0, 3.0);
   return sp::Camera(k, pose);
 }

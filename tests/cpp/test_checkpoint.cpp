@@ -1,5 +1,3 @@
-#include "sensorplan/checkpoint.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -8,6 +6,7 @@
 #include <string>
 
 #include "nsga2_fixtures.hpp"
+#include "sensorplan/checkpoint.hpp"
 #include "sensorplan/errors.hpp"
 #include "sensorplan/nsga2.hpp"
 #include "sensorplan/problems.hpp"

@@ -1,11 +1,10 @@
 // Environment tests: the table and obstacles, their line of sight against sampled segments.
-#include "sensorplan/environment.hpp"
-
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "scene_fixtures.hpp"
+#include "sensorplan/environment.hpp"
 #include "sensorplan/errors.hpp"
 
 namespace sp = sensorplan;
@@ -21,9 +20,9 @@ TEST(Environment, TableAndObstaclesBlockAndContain) {
   EXPECT_TRUE(env.contains(Vector3d(0, 0, -0.01)));
   EXPECT_TRUE(env.contains(Vector3d(0.04, 0.9, 1.9)));
   EXPECT_FALSE(env.contains(Vector3d(0.06, 0, 1)));
-  EXPECT_TRUE(env.occluded(Vector3d(-1, 0, 1), Vector3d(1, 0, 1), kEndEpsilon));         // through the wall
-  EXPECT_FALSE(env.occluded(Vector3d(-1, 0, 2.5), Vector3d(1, 0, 2.5), kEndEpsilon));    // over it
-  EXPECT_TRUE(env.occluded(Vector3d(1, 0, 0.5), Vector3d(2, 0, -0.5), kEndEpsilon));     // into the table
+  EXPECT_TRUE(env.occluded(Vector3d(-1, 0, 1), Vector3d(1, 0, 1), kEndEpsilon));       // through the wall
+  EXPECT_FALSE(env.occluded(Vector3d(-1, 0, 2.5), Vector3d(1, 0, 2.5), kEndEpsilon));  // over it
+  EXPECT_TRUE(env.occluded(Vector3d(1, 0, 0.5), Vector3d(2, 0, -0.5), kEndEpsilon));   // into the table
   EXPECT_FALSE(env.occluded(Vector3d(1, 0, 0.5), Vector3d(2, 0, 0.01), kEndEpsilon));
   EXPECT_THROW(sp::Environment(0.0, wall, {}), sp::InvalidArgument);
   sp::Box flat = wall;

@@ -1,15 +1,13 @@
 // Features tests: the CSV reader and sampling on the mesh.
-#include "sensorplan/features.hpp"
-
 #include <gtest/gtest.h>
 
 #include <random>
 #include <string>
 
-#include "sensorplan/mesh.hpp"
-
 #include "scene_fixtures.hpp"
 #include "sensorplan/errors.hpp"
+#include "sensorplan/features.hpp"
+#include "sensorplan/mesh.hpp"
 
 namespace sp = sensorplan;
 using Eigen::Vector3d;
@@ -21,7 +19,7 @@ TEST(Features, ReadsCsvWithHeaderAndComments) {
   const auto f = sp::Features::load_csv(path);
   ASSERT_EQ(f.size(), 2);
   EXPECT_TRUE(f.points[1].isApprox(Vector3d(4, 5, 6)));
-  EXPECT_TRUE(f.normals[0].isApprox(Vector3d(0, 0, 1)));   // normalised
+  EXPECT_TRUE(f.normals[0].isApprox(Vector3d(0, 0, 1)));  // normalised
   EXPECT_TRUE(f.normals[1].isApprox(Vector3d(0, -1, 0)));
 }
 

@@ -1,18 +1,16 @@
 // IK round trips, the reach bound against reachable poses and the PUMA's geometry, determinism and
 // thread safety with per-thread solvers.
-#include "sensorplan/ik.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 #include <vector>
 
-#include "sensorplan/parallel.hpp"
-#include "sensorplan/robot.hpp"
-
 #include "kinematics_fixtures.hpp"
 #include "sensorplan/errors.hpp"
+#include "sensorplan/ik.hpp"
+#include "sensorplan/parallel.hpp"
+#include "sensorplan/robot.hpp"
 
 using namespace sensorplan;
 using namespace kinematics_fixtures;

@@ -1,7 +1,5 @@
 // Mesh tests: validation and loading, containment, line of sight against a brute-force
 // segment-triangle test.
-#include "sensorplan/mesh.hpp"
-
 #include <gtest/gtest.h>
 
 #include <random>
@@ -9,6 +7,7 @@
 
 #include "scene_fixtures.hpp"
 #include "sensorplan/errors.hpp"
+#include "sensorplan/mesh.hpp"
 
 namespace sp = sensorplan;
 using Eigen::Vector3d;
@@ -39,7 +38,8 @@ TEST(Mesh, DropsDegenerateTrianglesAndCountsThem) {
 }
 
 TEST(Mesh, LoadsObjAndStlWithTheSameGeometry) {
-  const std::string obj = temp_file("tet.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  const std::string obj =
+      temp_file("tet.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
   const sp::Mesh a = sp::Mesh::load(obj);
   EXPECT_EQ(a.num_triangles(), 4);
   EXPECT_EQ(a.source(), obj);
@@ -52,7 +52,9 @@ TEST(Mesh, LoadsObjAndStlWithTheSameGeometry) {
     double c[9];
     for (double& x : c) in >> x;
     stl += "facet normal 0 0 0\nouter loop\n";
-    for (int k = 0; k < 3; ++k) stl += "vertex " + std::to_string(c[3 * k]) + " " + std::to_string(c[3 * k + 1]) + " " + std::to_string(c[3 * k + 2]) + "\n";
+    for (int k = 0; k < 3; ++k)
+      stl += "vertex " + std::to_string(c[3 * k]) + " " + std::to_string(c[3 * k + 1]) + " " +
+             std::to_string(c[3 * k + 2]) + "\n";
     stl += "endloop\nendfacet\n";
   }
   stl += "endsolid t\n";
@@ -63,9 +65,10 @@ TEST(Mesh, LoadsObjAndStlWithTheSameGeometry) {
 }
 
 TEST(Mesh, LoadsPlyAndColladaZUpInMillimetres) {
-  const sp::Mesh ply = sp::Mesh::load(temp_file("tri.ply",
-      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n2 0 0\n0 1 0\n3 0 1 2\n"));
+  const sp::Mesh ply = sp::Mesh::load(
+      temp_file("tri.ply",
+                "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n2 0 0\n0 1 0\n3 0 1 2\n"));
   EXPECT_EQ(ply.num_triangles(), 1);
   EXPECT_NEAR(ply.surface_area(), 1.0, 1e-12);
   // A right triangle in the z = 100 mm plane, Z up: read in metres, not turned to Y up.

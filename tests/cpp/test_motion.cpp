@@ -93,8 +93,8 @@ TEST(Motion, MetricsMatchTheirDefinitions) {
   EXPECT_NEAR(motion_step(MotionModel::for_robot(robot, MotionMetric::Joint), qa, qb), std::sqrt(0.36 + 0.36), 1e-15);
   Eigen::VectorXd w(2);
   w << 4.0, 1.0;
-  EXPECT_NEAR(motion_step(MotionModel::for_robot(robot, MotionMetric::Weighted, w), qa, qb),
-              std::sqrt(4 * 0.36 + 0.36), 1e-15);
+  EXPECT_NEAR(motion_step(MotionModel::for_robot(robot, MotionMetric::Weighted, w), qa, qb), std::sqrt(4 * 0.36 + 0.36),
+              1e-15);
   // time: joint 1 needs 0.6 / 2.0 = 0.3 s, joint 2 needs 0.6 / 0.5 = 1.2 s
   EXPECT_NEAR(motion_step(MotionModel::for_robot(robot, MotionMetric::Time), qa, qb), 1.2, 1e-15);
 }

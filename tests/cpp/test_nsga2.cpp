@@ -1,5 +1,3 @@
-#include "sensorplan/nsga2.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,6 +7,7 @@
 
 #include "nsga2_fixtures.hpp"
 #include "sensorplan/errors.hpp"
+#include "sensorplan/nsga2.hpp"
 #include "sensorplan/problems.hpp"
 
 using namespace sensorplan;
@@ -67,8 +66,7 @@ TEST(Nsga2, TnkEndsAllFeasibleOnItsFront) {
   for (int i = 0; i < pop.X.rows(); ++i) {
     EXPECT_EQ(pop.violation[i], 0.0);
     EXPECT_EQ(pop.rank[i], 0);
-    for (int j = 0; j < front.rows(); ++j)
-      nearest[i] = std::min(nearest[i], (front.row(j) - pop.F.row(i)).norm());
+    for (int j = 0; j < front.rows(); ++j) nearest[i] = std::min(nearest[i], (front.row(j) - pop.F.row(i)).norm());
   }
   std::sort(nearest.begin(), nearest.end());
   EXPECT_LT(nearest[nearest.size() / 2], 1e-3);  // median distance to the front
@@ -127,7 +125,8 @@ class Broken : public ParallelProblem {
  public:
   explicit Broken(double objective, double violation)
       : ParallelProblem(2, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Ones(2)),
-        objective_(objective), violation_(violation) {}
+        objective_(objective),
+        violation_(violation) {}
 
  protected:
   double evaluate_one(const double* x, double* f, int) override {

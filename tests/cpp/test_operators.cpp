@@ -1,9 +1,8 @@
-#include "sensorplan/operators.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "sensorplan/operators.hpp"
 #include "sensorplan/problem.hpp"
 #include "sensorplan/random.hpp"
 
@@ -13,8 +12,7 @@ namespace {
 class Box : public ParallelProblem {
  public:
   Box(double lo, double hi, bool periodic)
-      : ParallelProblem(1, Eigen::VectorXd::Constant(1, lo), Eigen::VectorXd::Constant(1, hi),
-                        {periodic}) {}
+      : ParallelProblem(1, Eigen::VectorXd::Constant(1, lo), Eigen::VectorXd::Constant(1, hi), {periodic}) {}
 
  protected:
   double evaluate_one(const double* x, double* f, int) override {

@@ -1,5 +1,3 @@
-#include "sensorplan/problem.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,6 +6,7 @@
 #include "nsga2_fixtures.hpp"
 #include "sensorplan/nsga2.hpp"
 #include "sensorplan/parallel.hpp"
+#include "sensorplan/problem.hpp"
 
 using namespace sensorplan;
 using sensorplan::fixtures::zdt_settings;
@@ -25,8 +24,10 @@ class ThreadAware : public ParallelProblem {
     per_thread.resize(static_cast<size_t>(std::max<int>(threads, int(per_thread.size()))), 0);
   }
   double evaluate_one(const double* x, double* f, int thread) override {
-    if (thread >= static_cast<int>(per_thread.size())) out_of_range = true;
-    else ++per_thread[static_cast<size_t>(thread)];
+    if (thread >= static_cast<int>(per_thread.size()))
+      out_of_range = true;
+    else
+      ++per_thread[static_cast<size_t>(thread)];
     f[0] = x[0];
     f[1] = 1 - x[0] + x[1] + x[2];
     return 0;

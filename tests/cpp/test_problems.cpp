@@ -1,10 +1,9 @@
-#include "sensorplan/problems.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "sensorplan/errors.hpp"
+#include "sensorplan/problems.hpp"
 
 using namespace sensorplan;
 
@@ -109,8 +108,8 @@ TEST(Tnk, ViolationAndFront) {
   Eigen::VectorXd fviol(200);
   tnk->evaluate(front, fv, fviol, 1);
   EXPECT_LT(fviol.maxCoeff(), 1e-9);  // on g1's boundary, inside g2
-  EXPECT_GT(front(0, 1), 1.0);          // the front spans from near the x2 axis...
-  EXPECT_GT(front(199, 0), 1.0);        // ...to near the x1 axis
+  EXPECT_GT(front(0, 1), 1.0);        // the front spans from near the x2 axis...
+  EXPECT_GT(front(199, 0), 1.0);      // ...to near the x1 axis
 }
 
 TEST(Problems, RejectBadDefinitions) {

@@ -1,8 +1,8 @@
-#include "sensorplan/random.hpp"
-
 #include <gtest/gtest.h>
 
 #include <vector>
+
+#include "sensorplan/random.hpp"
 
 using namespace sensorplan;
 

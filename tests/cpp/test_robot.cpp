@@ -1,6 +1,4 @@
 // Robot: DH robots against the DH formula, and the documented errors of its factories and FK.
-#include "sensorplan/robot.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,17 +6,17 @@
 #include <string>
 #include <vector>
 
-#include "sensorplan/ik.hpp"
-
 #include "kinematics_fixtures.hpp"
 #include "sensorplan/errors.hpp"
+#include "sensorplan/ik.hpp"
+#include "sensorplan/robot.hpp"
 
 using namespace sensorplan;
 using namespace kinematics_fixtures;
 
 TEST(Kinematics, DhFkMatchesDhFormula) {
-  const std::vector<DhRow> rows = {{0.1, 1.2, 0.3, 0.2, -3, 3, 1}, {0.4, -0.7, 0.0, -0.4, -2, 2, 1},
-                                   {0.0, 1.5707963267948966, 0.25, 0.0, -3, 3, 1}};
+  const std::vector<DhRow> rows = {
+      {0.1, 1.2, 0.3, 0.2, -3, 3, 1}, {0.4, -0.7, 0.0, -0.4, -2, 2, 1}, {0.0, 1.5707963267948966, 0.25, 0.0, -3, 3, 1}};
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
   tool.translation() << 0.01, 0.02, 0.1;
   tool.linear() = rpy_matrix({0.3, -0.2, 1.0});

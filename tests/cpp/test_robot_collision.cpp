@@ -1,17 +1,15 @@
 // Robot collision tests: hand-built shapes, mesh shapes, the bundled Puma through a table.
-#include "sensorplan/robot_collision.hpp"
-
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
 
-#include "sensorplan/ik.hpp"
-#include "sensorplan/robot.hpp"
-#include "sensorplan/scene.hpp"
-
 #include "scene_fixtures.hpp"
 #include "sensorplan/errors.hpp"
+#include "sensorplan/ik.hpp"
+#include "sensorplan/robot.hpp"
+#include "sensorplan/robot_collision.hpp"
+#include "sensorplan/scene.hpp"
 
 namespace sp = sensorplan;
 using Eigen::Vector3d;
@@ -19,7 +17,8 @@ using Eigen::Vector3i;
 using namespace scene_fixtures;
 
 namespace {
-sp::CollisionShape shape(sp::CollisionShape::Kind kind, const Vector3d& size, int link, const Vector3d& offset = Vector3d::Zero()) {
+sp::CollisionShape shape(sp::CollisionShape::Kind kind, const Vector3d& size, int link,
+                         const Vector3d& offset = Vector3d::Zero()) {
   sp::CollisionShape s;
   s.kind = kind;
   s.size = size;
@@ -53,8 +52,8 @@ TEST(RobotCollision, HandBuiltShapes) {
   // Base: a cylinder standing 1 cm into the table (allowed to touch it); link 1: a 0.4 m cylinder; link 2:
   // a 2 cm sphere.
   const std::vector<sp::CollisionShape> shapes = {shape(Kind::Cylinder, Vector3d(0.1, 0.2, 0), 0, Vector3d(0, 0, 0.09)),
-                                                   shape(Kind::Cylinder, Vector3d(0.03, 0.4, 0), 1),
-                                                   shape(Kind::Sphere, Vector3d(0.02, 0, 0), 2)};
+                                                  shape(Kind::Cylinder, Vector3d(0.03, 0.4, 0), 1),
+                                                  shape(Kind::Sphere, Vector3d(0.02, 0, 0), 2)};
   const sp::RobotCollision robot(shapes, 3, scene, at(Vector3d(-0.5, 0, 0)));
   // Link frames in the base frame; the base sits at x = -0.5 in the world.
   const Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
@@ -99,7 +98,7 @@ TEST(RobotCollision, MeshShapesAndBadShapes) {
   const sp::RobotCollision robot({cube}, 2, scene);
   const Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
   EXPECT_FALSE(robot.in_collision({base, at(Vector3d(-0.5, 0, 0.2))}));
-  EXPECT_TRUE(robot.in_collision({base, at(Vector3d(-0.5, 0, -0.05))}));  // half below the table
+  EXPECT_TRUE(robot.in_collision({base, at(Vector3d(-0.5, 0, -0.05))}));     // half below the table
   EXPECT_TRUE(robot.in_collision({base, at(Vector3d(-0.05, -0.05, 0.1))}));  // into the upright
   auto missing = cube;
   missing.mesh_path = "/nonexistent/link.stl";

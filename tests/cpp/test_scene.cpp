@@ -1,19 +1,17 @@
 // Scene tests: visibility cases built by hand, and the batch against an independent evaluation.
-#include "sensorplan/scene.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 #include <vector>
 
+#include "scene_fixtures.hpp"
 #include "sensorplan/camera.hpp"
 #include "sensorplan/environment.hpp"
+#include "sensorplan/errors.hpp"
 #include "sensorplan/features.hpp"
 #include "sensorplan/mesh.hpp"
-
-#include "scene_fixtures.hpp"
-#include "sensorplan/errors.hpp"
+#include "sensorplan/scene.hpp"
 
 namespace sp = sensorplan;
 using Eigen::Vector3d;
@@ -124,8 +122,8 @@ TEST(Visibility, BatchMatchesAnIndependentEvaluation) {
       const Vector3d pc = world_to_cam * p;
       const double u = 800 * pc.x() / pc.z() + 320, v = 800 * pc.y() / pc.z() + 240;
       const double incidence = std::acos(n.dot((eye - p).normalized())) * 180 / M_PI;
-      const bool expected = pc.z() > 0 && u >= 0 && u <= 640 && v >= 0 && v <= 480 && incidence <= 80 &&
-                            !brute.crosses(eye, p);
+      const bool expected =
+          pc.z() > 0 && u >= 0 && u <= 640 && v >= 0 && v <= 480 && incidence <= 80 && !brute.crosses(eye, p);
       const std::size_t k = i * static_cast<std::size_t>(m) + static_cast<std::size_t>(j);
       EXPECT_NEAR(serial.incidence[k], incidence, 1e-9);
       seen += serial.visible[k];

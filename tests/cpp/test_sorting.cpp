@@ -1,5 +1,3 @@
-#include "sensorplan/sorting.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,6 +6,7 @@
 #include <vector>
 
 #include "sensorplan/random.hpp"
+#include "sensorplan/sorting.hpp"
 
 using namespace sensorplan;
 
@@ -37,8 +36,7 @@ std::vector<int> brute_force_ranks(const RowMatrixXd& F, const Eigen::VectorXd& 
     for (int i = 0; i < n; ++i) {
       if (rank[i] >= 0) continue;
       bool dominated = false;
-      for (int j = 0; j < n && !dominated; ++j)
-        dominated = rank[j] < 0 && j != i && constrained_dominates(F, v, j, i);
+      for (int j = 0; j < n && !dominated; ++j) dominated = rank[j] < 0 && j != i && constrained_dominates(F, v, j, i);
       if (!dominated) front.push_back(i);
     }
     for (int i : front) rank[i] = k;
@@ -68,8 +66,10 @@ std::vector<double> brute_force_crowding(const RowMatrixXd& F, const std::vector
         if (before(m, i, j) && (next < 0 || before(m, j, static_cast<size_t>(next)))) next = long(j);
       }
       if (!(hi > lo)) continue;
-      if (prev < 0 || next < 0) d[i] = inf;
-      else d[i] += (F(members[next], m) - F(members[prev], m)) / (hi - lo);
+      if (prev < 0 || next < 0)
+        d[i] = inf;
+      else
+        d[i] += (F(members[next], m) - F(members[prev], m)) / (hi - lo);
     }
   }
   return d;
@@ -77,8 +77,7 @@ std::vector<double> brute_force_crowding(const RowMatrixXd& F, const std::vector
 
 // Random objective sets with many exact ties (values on a coarse grid), duplicated rows, an optional
 // flat objective and some infeasible rows with tied violations.
-void random_set(Random& random, int n, int m, bool flat, bool constrained, RowMatrixXd& F,
-                Eigen::VectorXd& v) {
+void random_set(Random& random, int n, int m, bool flat, bool constrained, RowMatrixXd& F, Eigen::VectorXd& v) {
   F.resize(n, m);
   v.setZero(n);
   for (int i = 0; i < n; ++i) {
@@ -141,8 +140,10 @@ TEST(CrowdingDistance, MatchesBruteForceIncludingFlatObjectivesAndDuplicates) {
     ASSERT_EQ(d.size(), expected.size());
     for (size_t i = 0; i < d.size(); ++i) {
       ASSERT_FALSE(std::isnan(d[i]));
-      if (std::isinf(expected[i])) EXPECT_TRUE(std::isinf(d[i]));
-      else EXPECT_NEAR(d[i], expected[i], 1e-12);
+      if (std::isinf(expected[i]))
+        EXPECT_TRUE(std::isinf(d[i]));
+      else
+        EXPECT_NEAR(d[i], expected[i], 1e-12);
     }
   }
 }

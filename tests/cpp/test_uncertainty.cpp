@@ -1,5 +1,6 @@
-#include "sensorplan/uncertainty.hpp"
+#include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -8,11 +9,8 @@
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-
-#include <Eigen/Eigenvalues>
-
 #include "sensorplan/errors.hpp"
+#include "sensorplan/uncertainty.hpp"
 
 namespace sp = sensorplan;
 
@@ -129,7 +127,8 @@ TEST(Triangulation, MinimisesTheWeightedReprojectionError) {
   const std::vector<double> var = {0.02, 0.5, 0.1, 1.0};
   std::vector<Eigen::Vector2d> pixels;
   for (std::size_t i = 0; i < net.cameras.size(); ++i) {
-    pixels.push_back(net.cameras[i].project(kPoint) + Eigen::Vector2d(0.7 * (i % 2 ? 1 : -1), 0.4 * static_cast<double>(i)));
+    pixels.push_back(net.cameras[i].project(kPoint) +
+                     Eigen::Vector2d(0.7 * (i % 2 ? 1 : -1), 0.4 * static_cast<double>(i)));
   }
   const Eigen::Vector3d x = sp::triangulate(net.pointers(), pixels, var).point;
   auto cost = [&](const Eigen::Vector3d& q) {
@@ -261,8 +260,8 @@ TEST(PointCovariance, TwiceTheDistanceFourTimesTheCovariance) {
 TEST(PointCovariance, RotatingTheSceneRotatesTheCovariance) {
   const Network net(kViews, kPoint, 1.2, kNormal);
   const Eigen::Matrix3d before = sp::point_covariance(net.observations, kPoint);
-  const Eigen::Isometry3d motion = Eigen::Translation3d(0.4, -1.0, 2.0) *
-                                   Eigen::AngleAxisd(0.9, Eigen::Vector3d(1, -2, 0.5).normalized());
+  const Eigen::Isometry3d motion =
+      Eigen::Translation3d(0.4, -1.0, 2.0) * Eigen::AngleAxisd(0.9, Eigen::Vector3d(1, -2, 0.5).normalized());
   std::vector<sp::Camera> moved;
   for (const sp::Camera& c : net.cameras) moved.emplace_back(c.intrinsics(), motion * c.pose());
   std::vector<sp::Observation> obs;

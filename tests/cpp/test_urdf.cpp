@@ -1,17 +1,15 @@
 // URDF -> KDL against an independent reference: FK of random URDF chains against a direct Eigen
 // composition of the same origins and axis rotations; the bundled robots.
-#include "sensorplan/urdf.hpp"
-
 #include <gtest/gtest.h>
 
 #include <random>
 #include <vector>
 
-#include "sensorplan/ik.hpp"
-#include "sensorplan/robot.hpp"
-
 #include "kinematics_fixtures.hpp"
 #include "sensorplan/errors.hpp"
+#include "sensorplan/ik.hpp"
+#include "sensorplan/robot.hpp"
+#include "sensorplan/urdf.hpp"
 
 using namespace sensorplan;
 using namespace kinematics_fixtures;

@@ -50,12 +50,10 @@ class Camera {
 
 // The point (alpha, beta) of the viewing sphere: alpha the azimuth about the world z axis from +x,
 // beta the elevation above the sphere's equator, both in degrees (Eq. 6 encodes a plan by them).
-Eigen::Vector3d viewing_sphere_point(double alpha_deg, double beta_deg, const Eigen::Vector3d& center,
-                                     double radius);
+Eigen::Vector3d viewing_sphere_point(double alpha_deg, double beta_deg, const Eigen::Vector3d& center, double radius);
 
 // The camera pose at (alpha, beta) looking at the centre: z toward the centre, x horizontal (its
 // roll is free and left to the IK), y completing a right-handed frame. At the poles x is world +y.
-Eigen::Isometry3d look_at_pose(double alpha_deg, double beta_deg, const Eigen::Vector3d& center,
-                               double radius);
+Eigen::Isometry3d look_at_pose(double alpha_deg, double beta_deg, const Eigen::Vector3d& center, double radius);
 
 }  // namespace sensorplan

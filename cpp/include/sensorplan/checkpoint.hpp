@@ -6,12 +6,11 @@
 // rank, crowding), the history, and an end marker that catches truncated files.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "sensorplan/nsga2.hpp"
 #include "sensorplan/problem.hpp"
@@ -23,16 +22,15 @@ namespace sensorplan {
 std::string checkpoint_fingerprint(const Problem& problem, const Nsga2Settings& settings);
 
 // Writes the state atomically (a temporary file in the same directory, then rename).
-void write_checkpoint(const std::string& path, const std::string& fingerprint, int generation,
-                      long evaluations, const std::array<std::uint64_t, 4>& random_state,
-                      const Population& parents, const std::vector<GenerationRecord>& history);
+void write_checkpoint(const std::string& path, const std::string& fingerprint, int generation, long evaluations,
+                      const std::array<std::uint64_t, 4>& random_state, const Population& parents,
+                      const std::vector<GenerationRecord>& history);
 
 // Reads the state back, checking the fingerprint and that the arrays hold pop_size individuals of
 // n_var genes and n_obj objectives. Throws FileNotFound, ParseError (truncated, corrupt, another
 // format version) or InvalidArgument (written for another run).
-void read_checkpoint(const std::string& path, const std::string& fingerprint, Eigen::Index pop_size,
-                     Eigen::Index n_var, Eigen::Index n_obj, int& generation, long& evaluations,
-                     std::array<std::uint64_t, 4>& random_state, Population& parents,
-                     std::vector<GenerationRecord>& history);
+void read_checkpoint(const std::string& path, const std::string& fingerprint, Eigen::Index pop_size, Eigen::Index n_var,
+                     Eigen::Index n_obj, int& generation, long& evaluations, std::array<std::uint64_t, 4>& random_state,
+                     Population& parents, std::vector<GenerationRecord>& history);
 
 }  // namespace sensorplan

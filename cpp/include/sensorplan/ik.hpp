@@ -13,12 +13,12 @@
 namespace sensorplan {
 
 struct IkOptions {
-  int max_iterations = 100;        // Levenberg-Marquardt iterations per attempt
-  int restarts = 64;               // deterministic random restarts after the warm attempt
+  int max_iterations = 100;          // Levenberg-Marquardt iterations per attempt
+  int restarts = 64;                 // deterministic random restarts after the warm attempt
   double position_tolerance = 1e-7;  // m, accepted solution
   double axis_tolerance = 1e-7;      // rad, accepted solution (angle between optical axes)
   unsigned long long restart_seed = 0x5eed5eedULL;
-  bool reach_check = true;           // refuse goals beyond the chain's reach (may_reach) before iterating
+  bool reach_check = true;  // refuse goals beyond the chain's reach (may_reach) before iterating
 };
 
 // Per-thread kinematics: FK, link frames and the free-roll IK, on a private copy of the chain.
@@ -37,8 +37,7 @@ class KinematicsSolver {
   // Joint configuration, within the limits, that puts the tip at the goal's position with its z axis
   // along the goal's z axis; with free_roll false the full orientation is matched. Warm-started from
   // seed, then deterministic restarts. Same arguments -> same answer. nullopt when unreachable.
-  std::optional<Eigen::VectorXd> ik(const Eigen::Isometry3d& goal, const Eigen::VectorXd& seed,
-                                    bool free_roll = true);
+  std::optional<Eigen::VectorXd> ik(const Eigen::Isometry3d& goal, const Eigen::VectorXd& seed, bool free_roll = true);
 
   // False only when no configuration can reach the goal (base frame): the point where the last joint
   // axis meets the tip's optical axis lies farther from the first joint axis than the links reach.

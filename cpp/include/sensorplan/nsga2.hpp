@@ -9,12 +9,11 @@
 // across a checkpoint and resume.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "sensorplan/problem.hpp"
 #include "sensorplan/random.hpp"
@@ -30,7 +29,7 @@ struct Nsga2Settings {
   double crossover_eta = 20.0;
   double mutation_prob = -1.0;  // per variable; < 0 means 1 / n_var
   double mutation_eta = 20.0;
-  int threads = 0;              // <= 0: all available
+  int threads = 0;  // <= 0: all available
   bool record_history = false;
   std::string checkpoint_path;  // empty: no checkpoints
   int checkpoint_every = 0;     // generations between checkpoints (0: only at the end of the run)

@@ -65,9 +65,9 @@ struct PlanningSettings {
   double penalty = 2.0;
   int repair_tries = 100;
   bool write_back = false;  // the genome takes the repaired (alpha, beta) (Lamarckian repair)
-  Eigen::VectorXd home;                                     // first IK seed; empty: zeros
+  Eigen::VectorXd home;     // first IK seed; empty: zeros
   Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  // robot base in the world
-  std::size_t cache_entries = 1 << 16;                      // viewpoint cache bound (0: no cache)
+  std::size_t cache_entries = 1 << 16;                          // viewpoint cache bound (0: no cache)
   // IK budget per viewpoint: 40 iterations from the seed and one restart. Less than a one-off solve
   // (kinematics.hpp), because an unreachable viewpoint is repaired anyway and a failing attempt costs
   // its whole budget; measured on the paper scenario, more restarts cost time without a better front.
@@ -89,32 +89,32 @@ struct Viewpoint {
   bool valid = false;
   bool repaired = false;
   int repair_draws = 0;
-  Eigen::VectorXd joints;                                   // valid only
+  Eigen::VectorXd joints;                                         // valid only
   Eigen::Isometry3d camera_pose = Eigen::Isometry3d::Identity();  // world, as the robot holds it
-  std::vector<std::uint8_t> visible;                        // per feature
-  std::vector<double> incidence;                            // deg, per feature
+  std::vector<std::uint8_t> visible;                              // per feature
+  std::vector<double> incidence;                                  // deg, per feature
 };
 
 // Everything about one plan, for results and checks.
 struct PlanEvaluation {
-  std::vector<Viewpoint> viewpoints;   // in genome order
-  std::vector<int> order;              // visiting order (indices of valid viewpoints)
-  std::vector<int> view_counts;        // per feature
+  std::vector<Viewpoint> viewpoints;         // in genome order
+  std::vector<int> order;                    // visiting order (indices of valid viewpoints)
+  std::vector<int> view_counts;              // per feature
   std::vector<Eigen::Matrix3d> covariances;  // per feature; NaN where views < max(2, min_views)
-  double f1 = 0.0, f2 = 0.0;           // as given to the engine
-  double violation = 0.0;              // missing views + lost viewpoints
-  bool feasible = false;               // violation == 0
-  int repairs = 0;                     // viewpoints that were repaired
-  int lost = 0;                        // viewpoints that could not be repaired
+  double f1 = 0.0, f2 = 0.0;                 // as given to the engine
+  double violation = 0.0;                    // missing views + lost viewpoints
+  bool feasible = false;                     // violation == 0
+  int repairs = 0;                           // viewpoints that were repaired
+  int lost = 0;                              // viewpoints that could not be repaired
 };
 
 // What a grid over the viewing sphere can do, each grid viewpoint decoded from home without repair:
 // the pre-flight check that a scenario can have a feasible plan at all.
 struct SphereSurvey {
-  double step = 0.0;               // deg between grid lines
-  int viewpoints = 0;              // grid viewpoints decoded
-  int valid = 0;                   // of which valid
-  std::vector<int> seen_from;      // per feature: valid grid viewpoints that see it
+  double step = 0.0;           // deg between grid lines
+  int viewpoints = 0;          // grid viewpoints decoded
+  int valid = 0;               // of which valid
+  std::vector<int> seen_from;  // per feature: valid grid viewpoints that see it
 };
 
 // Counts over all evaluations so far, and (when profiling) wall time per part of the evaluation in

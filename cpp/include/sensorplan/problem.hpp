@@ -3,9 +3,8 @@
 // parallel (ParallelProblem).
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 namespace sensorplan {
 

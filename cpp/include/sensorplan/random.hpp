@@ -12,8 +12,8 @@ class Random {
  public:
   explicit Random(std::uint64_t seed = 1);
   std::uint64_t next();
-  double uniform();                       // in [0, 1), 53 random bits
-  std::uint64_t below(std::uint64_t n);   // uniform in [0, n), n > 0, without modulo bias
+  double uniform();                      // in [0, 1), 53 random bits
+  std::uint64_t below(std::uint64_t n);  // uniform in [0, n), n > 0, without modulo bias
   bool coin() { return (next() >> 63) != 0; }
   const std::array<std::uint64_t, 4>& state() const { return s_; }
   void set_state(const std::array<std::uint64_t, 4>& s) { s_ = s; }

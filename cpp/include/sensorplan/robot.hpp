@@ -26,9 +26,9 @@ struct CollisionShape {
   // Box: full side lengths (x, y, z). Cylinder: (radius, length, 0), axis along z. Sphere: (radius, 0, 0).
   // Mesh: the scale.
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
-  std::string mesh_path;           // Mesh only: absolute path of the file
+  std::string mesh_path;                                     // Mesh only: absolute path of the file
   Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // in the link frame
-  int link = 0;                    // index into Robot::link_frames(): 0 is the base link
+  int link = 0;                                              // index into Robot::link_frames(): 0 is the base link
   std::string link_name;
 };
 
@@ -55,8 +55,7 @@ class Robot {
                                 const std::string& tip_link = "", const std::string& source = "<string>",
                                 const std::string& mesh_dir = "");
   // A revolute chain from a DH table, with a fixed tool transform (e.g. the camera mount) at the tip.
-  static Robot from_dh(const std::vector<DhRow>& rows,
-                       const Eigen::Isometry3d& tool = Eigen::Isometry3d::Identity());
+  static Robot from_dh(const std::vector<DhRow>& rows, const Eigen::Isometry3d& tool = Eigen::Isometry3d::Identity());
 
   Robot(const Robot& other);
   Robot& operator=(const Robot& other);

@@ -2,9 +2,8 @@
 // 2002, §III), the ranking that NSGA-II's selection and survival use (nsga2.hpp).
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "sensorplan/problem.hpp"
 
@@ -20,8 +19,8 @@ struct Fronts {
 // Constrained domination (Deb 2002, §VI): a feasible solution (violation 0) dominates an infeasible
 // one; of two infeasible ones the smaller violation dominates; of two feasible ones Pareto dominance.
 // Two objectives: O(N log N) sweep; more: Deb's fast non-dominated sort, O(M N^2).
-void non_dominated_sort(const Eigen::Ref<const RowMatrixXd>& F,
-                        const Eigen::Ref<const Eigen::VectorXd>& violation, Fronts& fronts);
+void non_dominated_sort(const Eigen::Ref<const RowMatrixXd>& F, const Eigen::Ref<const Eigen::VectorXd>& violation,
+                        Fronts& fronts);
 
 // Crowding distance (Deb 2002, §III-B) of the rows `members` of F, taken as one front, written to
 // distance[k] for members[k]. Per objective the members are ordered by (value, index); the two

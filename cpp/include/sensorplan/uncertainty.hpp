@@ -25,11 +25,10 @@
 // error, never a number; callers check data sufficiency first (DESIGN.md §1).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "sensorplan/camera.hpp"
 
@@ -67,18 +66,18 @@ constexpr double kInformationRegularisation = 1e-12;
 
 // A = sum_i J_i^T Lambda_p,i^-1 J_i (see the header comment). Throws InvalidArgument if the point
 // is not in front of a camera or an incidence is out of range.
-Eigen::Matrix3d point_information(const Observation* observations, std::size_t count,
-                                  const Eigen::Vector3d& point, const NoiseModel& noise = {});
+Eigen::Matrix3d point_information(const Observation* observations, std::size_t count, const Eigen::Vector3d& point,
+                                  const NoiseModel& noise = {});
 
 // The degenerate rule: (A + epsilon trace(A) I)^-1, symmetric, finite for any finite A != 0.
 Eigen::Matrix3d covariance_from_information(const Eigen::Matrix3d& information);
 
 // Eq. 1: the 3x3 covariance (m^2) of the point triangulated from these observations. Throws
 // InvalidArgument "insufficient views" for fewer than 2 observations. No heap allocation.
-Eigen::Matrix3d point_covariance(const Observation* observations, std::size_t count,
-                                 const Eigen::Vector3d& point, const NoiseModel& noise = {});
-inline Eigen::Matrix3d point_covariance(const std::vector<Observation>& observations,
-                                        const Eigen::Vector3d& point, const NoiseModel& noise = {}) {
+Eigen::Matrix3d point_covariance(const Observation* observations, std::size_t count, const Eigen::Vector3d& point,
+                                 const NoiseModel& noise = {});
+inline Eigen::Matrix3d point_covariance(const std::vector<Observation>& observations, const Eigen::Vector3d& point,
+                                        const NoiseModel& noise = {}) {
   return point_covariance(observations.data(), observations.size(), point, noise);
 }
 
@@ -94,8 +93,7 @@ AccuracyMetric accuracy_metric_from_name(const std::string& name);  // throws fo
 double accuracy_metric(const Eigen::Matrix3d& covariance, AccuracyMetric metric);
 
 // f1: the worst metric over all features' covariances (Eq. 3 for MaxDiagonal). Throws for none.
-double accuracy(const std::vector<Eigen::Matrix3d>& covariances,
-                AccuracyMetric metric = AccuracyMetric::MaxDiagonal);
+double accuracy(const std::vector<Eigen::Matrix3d>& covariances, AccuracyMetric metric = AccuracyMetric::MaxDiagonal);
 
 // A triangulated point and its weighted squared reprojection error sum_i r_i^T Lambda_p,i^-1 r_i.
 struct Triangulation {
@@ -109,8 +107,7 @@ struct Triangulation {
 // Lambda_p,i^-1 = I / variances[i] (pixels^2; empty = all 1). Its normal equations use the
 // degenerate rule above, so near-parallel rays give a finite point. Throws InvalidArgument for
 // fewer than 2 views, mismatched sizes, non-finite pixels or non-positive variances.
-Triangulation triangulate(const std::vector<const Camera*>& cameras,
-                          const std::vector<Eigen::Vector2d>& pixels,
+Triangulation triangulate(const std::vector<const Camera*>& cameras, const std::vector<Eigen::Vector2d>& pixels,
                           const std::vector<double>& variances = {});
 
 // Triangulates `sets` pixel sets of one camera network: pixels[s * n + i] is the pixel of set s in
@@ -118,7 +115,6 @@ Triangulation triangulate(const std::vector<const Camera*>& cameras,
 // the result does not depend on the thread count.
 std::vector<Eigen::Vector3d> triangulate_batch(const std::vector<const Camera*>& cameras,
                                                const std::vector<Eigen::Vector2d>& pixels,
-                                               const std::vector<double>& variances = {},
-                                               int threads = 0);
+                                               const std::vector<double>& variances = {}, int threads = 0);
 
 }  // namespace sensorplan

@@ -14,7 +14,7 @@ namespace sensorplan {
 struct UrdfChain {
   KDL::Chain chain;
   std::string base_link, tip_link;
-  std::vector<std::string> link_names;  // the base link, then the child link of each segment
+  std::vector<std::string> link_names;   // the base link, then the child link of each segment
   std::vector<std::string> joint_names;  // the movable joints, base to tip
   std::vector<JointType> joint_types;
   std::vector<double> lower, upper, max_velocity;

@@ -1,10 +1,10 @@
 // FCL shapes with their local bounding boxes computed, for the environment and the robot's links.
 #pragma once
 
+#include <fcl/geometry/collision_geometry.h>
+
 #include <memory>
 #include <utility>
-
-#include <fcl/geometry/collision_geometry.h>
 
 namespace sensorplan::detail {
 

@@ -25,7 +25,7 @@ constexpr double kSightMargin = 1e-6;
 // Does the segment p + t d, t in [0, 1], meet the box (centre, axes as columns, half sizes) grown by
 // kSightMargin? Slabs in the box's frame.
 inline bool segment_meets_box(const Eigen::Vector3d& center, const Eigen::Matrix3d& axes, const Eigen::Vector3d& half,
-                       const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
+                              const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
   const Eigen::Vector3d o = axes.transpose() * (p - center);
   const Eigen::Vector3d v = axes.transpose() * d;
   double t0 = 0.0, t1 = 1.0;
@@ -46,8 +46,8 @@ inline bool segment_meets_box(const Eigen::Vector3d& center, const Eigen::Matrix
 // The segment origin -> target without its last end_epsilon metres, as p + t d; nullopt when
 // nothing is left of it.
 inline std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> sight_segment(const Eigen::Vector3d& origin,
-                                                                         const Eigen::Vector3d& target,
-                                                                         double end_epsilon) {
+                                                                                const Eigen::Vector3d& target,
+                                                                                double end_epsilon) {
   const Eigen::Vector3d d = target - origin;
   const double length = d.norm();
   if (!(length - end_epsilon > 0.0)) return std::nullopt;
