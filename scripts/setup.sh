@@ -12,6 +12,9 @@ dev=0
 
 apt_packages=(build-essential cmake pkg-config liborocos-kdl-dev liburdfdom-dev libfcl-dev
               libeigen3-dev libassimp-dev libgtest-dev)
+# --dev only: the browser the report's tests drive (through Playwright, pointed at the system browser).
+dev_apt_packages=(chromium)
+[ $dev -eq 1 ] && apt_packages+=("${dev_apt_packages[@]}")
 missing=()
 for p in "${apt_packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

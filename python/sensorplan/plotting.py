@@ -239,6 +239,9 @@ def plot_networks(data: RunData) -> Figure:
     return fig
 
 
+#: Per format, the metadata left out so that the same data gives the same file.
+_METADATA: dict[str, dict[str, Any]] = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None}}
+
 PLOTS = {"front": plot_front, "networks": plot_networks, "convergence": plot_convergence}
 
 
@@ -247,9 +250,12 @@ def render_all(data: RunData, outdir: str | Path) -> list[Path]:
     return _render({name: PLOTS[name] for name in FIGURES}, data, outdir)
 
 
-def _render(plots: dict[str, Any], what: Any, outdir: str | Path) -> list[Path]:
-    """Draw each of ``plots`` (file stem -> function of ``what``) and save it as PNG and SVG, each file
-    written beside its place and renamed into it, so that a file there is always a whole figure."""
+def _render(
+    plots: dict[str, Any], what: Any, outdir: str | Path, formats: tuple[str, ...] = ("png", "svg")
+) -> list[Path]:
+    """Draw each of ``plots`` (file stem -> function of ``what``) and save it in ``formats`` (PNG and
+    SVG), each file written beside its place and renamed into it, so that a file there is always a
+    whole figure."""
     import os
     import tempfile
 
@@ -261,7 +267,9 @@ def _render(plots: dict[str, Any], what: Any, outdir: str | Path) -> list[Path]:
     with matplotlib.rc_context({"svg.hashsalt": "sensorplan", "svg.fonttype": "path"}):
         for name, draw in plots.items():
             fig = draw(what)
-            for ext, meta in (("png", {"Software": None}), ("svg", {"Date": None, "Creator": None})):
+            for ext, meta in _METADATA.items():
+                if ext not in formats:
+                    continue
                 path = outdir / f"{name}.{ext}"
                 fd, tmp = tempfile.mkstemp(dir=outdir, prefix=f".{path.name}.")
                 os.close(fd)

@@ -7,6 +7,7 @@
                     run statistics, the scenario as resolved, the sensorplan version and the seed
     timings.json    wall-clock figures of the run (kept apart so that plans.json is reproducible)
     front.png/.svg, networks.png/.svg, convergence.png/.svg   the figures (``sensorplan.plotting``)
+    report.html     the interactive report, one self-contained page (``sensorplan.report``)
 
 and ``read_results(outdir)`` reads plans.json back into the same :class:`RunData` the figures are
 drawn from, so ``sensorplan plot`` redraws exactly what ``sensorplan run`` drew.
@@ -34,7 +35,7 @@ import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .run_data import FIGURES, FORMAT, LABELS, VOLATILE_STATISTICS, RunData, plain
+from .run_data import FIGURE_OUTPUTS, FIGURES, FORMAT, LABELS, VOLATILE_STATISTICS, RunData, plain
 
 if TYPE_CHECKING:
     from .planner import PlanResult
@@ -74,13 +75,13 @@ def write_results(
         for name, content in files.items():
             (staging / name).write_bytes(content)
         if figures:
-            from .plotting import render_all
+            from .render import render_outputs
 
-            render_all(data, staging)
+            render_outputs(data, staging, timings=timings)
         checkpoint = outdir / CHECKPOINT_NAME
         if checkpoint.is_file():
             shutil.copy2(checkpoint, staging / CHECKPOINT_NAME)
-    names = list(files) + ([f"{f}.{ext}" for f in FIGURES for ext in ("png", "svg")] if figures else [])
+    names = list(files) + (list(FIGURE_OUTPUTS) if figures else [])
     return {name: outdir / name for name in names}
 
 

@@ -18,13 +18,29 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
+    from .kinematics import Robot
     from .planner import PlanningContext, PlanResult
 
-__all__ = ["FIGURES", "FORMAT", "LABELS", "MOTION_UNITS", "VOLATILE_STATISTICS", "Geometry", "RunData", "plain"]
+__all__ = [
+    "FIGURES",
+    "FIGURE_OUTPUTS",
+    "FORMAT",
+    "LABELS",
+    "MOTION_UNITS",
+    "REPORT",
+    "VOLATILE_STATISTICS",
+    "Geometry",
+    "RunData",
+    "plain",
+]
 
 FORMAT = "sensorplan-plans/1"
 #: The figures, by file stem (each written as .png and .svg).
 FIGURES = ("front", "networks", "convergence")
+#: The interactive report (:mod:`sensorplan.report`), written with the figures.
+REPORT = "report.html"
+#: The files a run writes when it draws its figures: each figure as PNG and SVG, and the report.
+FIGURE_OUTPUTS = (*(f"{f}.{ext}" for f in FIGURES for ext in ("png", "svg")), REPORT)
 #: Labels of the chosen plans, as in the paper's Fig. 2 and 3 (A: most accurate).
 LABELS = "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
 #: Unit of f2 for each motion metric (Eq. 5's Psi).
@@ -50,6 +66,8 @@ class Geometry:
     link_frames: NDArray[np.float64]
     #: (k, n, m) which features each camera of each plan sees (the scene's visibility test)
     visible: NDArray[np.bool_]
+    #: the robot, for posing the arm between views (the HTML report)
+    robot: Robot | None = None
 
 
 @dataclass
@@ -250,4 +268,5 @@ def _geometry(ctx: PlanningContext, joints: NDArray[np.float64], poses: NDArray[
         robot_base=base,
         link_frames=frames,
         visible=visible,
+        robot=ctx.robot,
     )
