@@ -2,6 +2,7 @@
 
     sensorplan run [SCENARIO.toml]   plan a scenario (default: the paper's experiment), write its files
     sensorplan plot OUTDIR           redraw the figures of a run from its plans.json
+    sensorplan report OUTDIR         write the interactive report.html of a run (or of a sweep) again
     sensorplan sweep SWEEP.toml      plan every run of a sweep on Dask, compare the settings over seeds
     sensorplan validate SCENARIO     check a scenario file and print it as resolved
     sensorplan robots                list the bundled robots
@@ -179,6 +180,25 @@ def cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_report(args: argparse.Namespace) -> int:
+    outdir = Path(args.outdir)
+    if (outdir / "sweep.json").is_file():
+        from .sweep.analysis import analyse
+
+        path = analyse(outdir).files["report.html"]
+    else:
+        from .report import write_report
+        from .results import read_results
+
+        data = read_results(outdir)
+        data.ensure_geometry(str(outdir / "plans.json"))
+        timings_file = outdir / "timings.json"
+        timings = json.loads(timings_file.read_text()) if timings_file.is_file() else None
+        path = write_report(data, outdir, timings)
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB): open it in a browser")
+    return 0
+
+
 def cmd_validate(args: argparse.Namespace) -> int:
     from .planner import build_problem
     from .scenario import Scenario
@@ -293,6 +313,15 @@ def build_parser() -> argparse.ArgumentParser:
         sub, "plot", "redraw the figures of a run from its plans.json", "sensorplan plot sensorplan-out/paper", cmd_plot
     )
     plot.add_argument("outdir", metavar="OUTDIR", help="output directory of `sensorplan run`")
+
+    report = _command(
+        sub,
+        "report",
+        "write the interactive report.html of a run (or of a sweep) from its files",
+        "sensorplan report sensorplan-out/paper",
+        cmd_report,
+    )
+    report.add_argument("outdir", metavar="OUTDIR", help="output directory of `sensorplan run` or `sensorplan sweep`")
 
     validate = _command(
         sub,

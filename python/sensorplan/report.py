@@ -206,9 +206,20 @@ def payload(data: RunData, timings: dict[str, Any] | None = None) -> dict[str, A
 
 
 # -- the page ---------------------------------------------------------------------------------------
+def _finite(value: Any) -> Any:
+    """NaN and infinities as None (null): JSON has no other word for them."""
+    if isinstance(value, float):
+        return value if np.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    return value
+
+
 def _script_json(obj: Any) -> str:
     """JSON safe inside a <script> element."""
-    text = json.dumps(obj, ensure_ascii=False, allow_nan=False, separators=(",", ":"))
+    text = json.dumps(_finite(obj), ensure_ascii=False, allow_nan=False, separators=(",", ":"))
     return text.replace("</", "<\\/").replace("\u2028", "\\u2028").replace("\u2029", "\\u2029")
 
 
