@@ -93,14 +93,16 @@ def test_the_sphere_shape_has_its_radius() -> None:
 def test_the_arm_shapes_are_the_urdf_collision_shapes() -> None:
     robot = sp.Robot.bundled("puma560")
     shapes = link_shapes(robot.urdf_path, robot.link_names)
-    assert shapes is not None and shapes.source == "collision"
+    assert shapes is not None
+    assert shapes.source == "collision"
     # one <collision> per shape: as many as the core counts
     assert robot.urdf_path is not None
     text = robot.urdf_path.read_text()
     assert text.count("<collision>") == robot.native.n_collision_shapes
     # base_link's cylinder (radius 0.12, length 0.58, origin z 0.29) spans z in [0, 0.58]
     base = shapes.vertices[shapes.link == 0]
-    assert base[:, 2].min() == pytest.approx(0.0) and base[:, 2].max() == pytest.approx(0.58)
+    assert base[:, 2].min() == pytest.approx(0.0)
+    assert base[:, 2].max() == pytest.approx(0.58)
     assert np.max(np.hypot(base[:, 0], base[:, 1])) == pytest.approx(0.12)
 
 
@@ -297,7 +299,8 @@ def test_a_screenshot_is_not_blank(page: Page, run_dir: Path, tmp_path: Path) ->
     from matplotlib.image import imread
 
     pixels = imread(BytesIO(shot), format="png")[..., :3]
-    assert pixels.shape[0] > 300 and pixels.shape[1] > 300
+    assert pixels.shape[0] > 300
+    assert pixels.shape[1] > 300
     # many colours, and not all near white: the cell, the arm and the cameras are drawn
     colours = np.unique((pixels * 255).astype(np.uint8).reshape(-1, 3), axis=0)
     assert len(colours) > 200
