@@ -184,8 +184,9 @@ def cmd_report(args: argparse.Namespace) -> int:
     outdir = Path(args.outdir)
     if (outdir / "sweep.json").is_file():
         from .sweep.analysis import analyse
+        from .sweep.report import write_sweep_report
 
-        path = analyse(outdir).files["report.html"]
+        path = write_sweep_report(analyse(outdir), outdir)
     else:
         from .report import write_report
         from .results import read_results

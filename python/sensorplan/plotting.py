@@ -24,7 +24,15 @@ from .transforms import rpy_rotation
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["camera_frustum", "plot_convergence", "plot_front", "plot_networks", "render_all"]
+__all__ = [
+    "camera_frustum",
+    "plot_convergence",
+    "plot_front",
+    "plot_networks",
+    "render_all",
+    "render_figures",
+    "sphere_grid",
+]
 
 ACCURACY_NAMES = {
     "max_diagonal": "largest covariance diagonal element",
@@ -123,7 +131,8 @@ def camera_frustum(pose: NDArray[np.float64], K: dict[str, float], depth: float)
     return np.vstack([pose[:3, 3], corners @ pose[:3, :3].T + pose[:3, 3]])
 
 
-def _sphere_grid(geo: Geometry, scenario: dict[str, Any]) -> tuple[NDArray[np.float64], ...]:
+def sphere_grid(geo: Geometry, scenario: dict[str, Any]) -> tuple[NDArray[np.float64], ...]:
+    """The allowed part of the viewing sphere as a grid of points (X, Y, Z), 25 azimuths by 7 elevations."""
     from ._core import viewing_sphere_point
 
     s = scenario["sphere"]
@@ -160,7 +169,7 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
     mesh = Poly3DCollection(V[T], facecolors=_shaded(V, T), edgecolors="none")
     mesh.set_rasterized(True)  # thousands of triangles: a bitmap inside the SVG keeps it small
     ax.add_collection3d(mesh)
-    ax.plot_wireframe(*_sphere_grid(geo, data.scenario), color="0.6", lw=0.4, alpha=0.6)
+    ax.plot_wireframe(*sphere_grid(geo, data.scenario), color="0.6", lw=0.4, alpha=0.6)
     if geo.table is not None:
         t = geo.table
         _draw_box(
@@ -247,10 +256,10 @@ PLOTS = {"front": plot_front, "networks": plot_networks, "convergence": plot_con
 
 def render_all(data: RunData, outdir: str | Path) -> list[Path]:
     """Write every figure into ``outdir`` as PNG and SVG."""
-    return _render({name: PLOTS[name] for name in FIGURES}, data, outdir)
+    return render_figures({name: PLOTS[name] for name in FIGURES}, data, outdir)
 
 
-def _render(
+def render_figures(
     plots: dict[str, Any], what: Any, outdir: str | Path, formats: tuple[str, ...] = ("png", "svg")
 ) -> list[Path]:
     """Draw each of ``plots`` (file stem -> function of ``what``) and save it in ``formats`` (PNG and
@@ -412,7 +421,7 @@ SWEEP_PLOTS = {"fronts": plot_sweep_fronts, "hypervolume": plot_sweep_hypervolum
 
 def render_sweep(analysis: Any, outdir: str | Path) -> list[Path]:
     """Write the sweep figures (fronts, hypervolume) into ``outdir`` as PNG and SVG."""
-    return _render(SWEEP_PLOTS, analysis, outdir)
+    return render_figures(SWEEP_PLOTS, analysis, outdir)
 
 
 __all__ += ["plot_sweep_fronts", "plot_sweep_hypervolume", "render_sweep"]

@@ -32,14 +32,14 @@ _JOB: dict[str, Any] = {}
 
 
 def _run(task: tuple[str, tuple[str, ...]]) -> list[str]:
-    from .plotting import PLOTS, _render
+    from .plotting import PLOTS, render_figures
     from .report import write_report
 
     name, formats = task
     data, outdir, timings = _JOB["data"], _JOB["outdir"], _JOB["timings"]
     if name == "report":
         return [str(write_report(data, outdir, timings))]
-    return [str(p) for p in _render({name: PLOTS[name]}, data, outdir, formats)]
+    return [str(p) for p in render_figures({name: PLOTS[name]}, data, outdir, formats)]
 
 
 def _workers() -> int:

@@ -133,9 +133,9 @@ def _boxes(geo: Geometry) -> dict[str, Any] | None:
 
 def _sphere_lines(geo: Geometry, scenario: dict[str, Any]) -> list[Any]:
     """The viewing sphere's grid (within the azimuth and elevation ranges) as polylines split by None."""
-    from .plotting import _sphere_grid
+    from .plotting import sphere_grid
 
-    X, Y, Z = _sphere_grid(geo, scenario)
+    X, Y, Z = sphere_grid(geo, scenario)
     xyz: list[list[float | None]] = [[], [], []]
     for lines in ((X, Y, Z), (X.T, Y.T, Z.T)):
         for row in range(lines[0].shape[0]):

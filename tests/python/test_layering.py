@@ -175,7 +175,13 @@ def test_a_sweep_flows_from_its_spec_through_its_execution_to_its_analysis() -> 
         "sensorplan.sweep.spec": set(),
         "sensorplan.sweep.layout": {"sensorplan.sweep.spec"},
         "sensorplan.sweep.analysis": {"sensorplan.sweep.layout", "sensorplan.sweep.spec"},
-        "sensorplan.sweep.execution": {"sensorplan.sweep.analysis", "sensorplan.sweep.layout", "sensorplan.sweep.spec"},
+        "sensorplan.sweep.report": {"sensorplan.sweep.analysis"},
+        "sensorplan.sweep.execution": {
+            "sensorplan.sweep.analysis",
+            "sensorplan.sweep.layout",
+            "sensorplan.sweep.report",
+            "sensorplan.sweep.spec",
+        },
     }
 
 

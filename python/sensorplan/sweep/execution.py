@@ -12,9 +12,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..run_data import REPORT
 from ..scenario import Scenario, ScenarioError
 from .analysis import Analysis, analyse
 from .layout import ERROR_FILE, FORMAT, RUN_FILE, SWEEP_FILE, is_done, run_dir, write_atomic
+from .report import write_sweep_report
 from .spec import Sweep, SweepError, SweepRun, scenario_key
 
 __all__ = [
@@ -158,6 +160,8 @@ def run_sweep(
     ]
     write_atomic(outdir / "failures.json", json.dumps(failures, indent=2) + "\n")
     analysis = analyse(outdir)
+    if analysis.fronts:
+        analysis.files[REPORT] = write_sweep_report(analysis, outdir)
     return SweepResult(outdir, done, skipped, failed, analysis.files, analysis)
 
 

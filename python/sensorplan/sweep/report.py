@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import html
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..report import page, write_page
 from ..run_data import REPORT, plain
-from .analysis import Analysis
+
+if TYPE_CHECKING:
+    from .analysis import Analysis
 
 __all__ = ["sweep_payload", "write_sweep_report"]
 
