@@ -126,7 +126,7 @@
     );
     traces.push({
       type: "scatter3d", mode: "lines", name: "viewing sphere", x: scene.sphere[0], y: scene.sphere[1],
-      z: scene.sphere[2], line: { color: "rgba(120,130,150,0.35)", width: 1 }, hoverinfo: "skip",
+      z: scene.sphere[2], line: { color: "rgba(70,80,100,0.35)", width: 1.5 }, hoverinfo: "skip",
     });
     return traces;
   }
@@ -155,6 +155,7 @@
       },
     };
     const sx = [], sy = [], sz = [], fx = [], fy = [], fz = [], cx = [], cy = [], cz = [], ct = [], ch = [];
+    const nx = [], ny = [], nz = [];
     P.frustums.forEach((fr, s) => {
       const c = fr[0];
       for (const f of P.sees[s]) {
@@ -178,6 +179,11 @@
       cx.push(c[0]);
       cy.push(c[1]);
       cz.push(c[2]);
+      // the number a little beyond the frustum's far face, clear of the camera body on the arm
+      const far = [0, 1, 2].map((a) => (fr[1][a] + fr[2][a] + fr[3][a] + fr[4][a]) / 4);
+      nx.push(c[0] + 1.25 * (far[0] - c[0]));
+      ny.push(c[1] + 1.25 * (far[1] - c[1]));
+      nz.push(c[2] + 1.25 * (far[2] - c[2]));
       ct.push(String(s + 1));
       ch.push(`camera ${s + 1} of ${n}: sees ${P.sees[s].length} features` + (P.repaired[s] ? " (repaired)" : ""));
     });
@@ -191,10 +197,13 @@
       line: { color: colour3, width: 5 }, hoverinfo: "skip",
     };
     const cameras = {
-      type: "scatter3d", mode: "markers+text", name: "cameras", x: cx, y: cy, z: cz, text: ct, hovertext: ch,
-      hovertemplate: "%{hovertext}<extra></extra>", textposition: "top center",
-      textfont: { size: 15, color: colour3, family: "system-ui, sans-serif" },
-      marker: { size: 4, color: colour3 },
+      type: "scatter3d", mode: "markers", name: "cameras", x: cx, y: cy, z: cz, hovertext: ch,
+      hovertemplate: "%{hovertext}<extra></extra>", marker: { size: 4, color: colour3 },
+    };
+    const numbers = {
+      type: "scatter3d", mode: "text", name: "visiting order", x: nx, y: ny, z: nz, text: ct, hovertext: ch,
+      hovertemplate: "%{hovertext}<extra></extra>", showlegend: false,
+      textfont: { size: 18, color: colour3, family: "system-ui, sans-serif" },
     };
     const views = [];
     for (let s = 1; s <= n; s++) views.push(s * steps);
@@ -209,11 +218,11 @@
       },
       line: { name: "arm", line: { color: "#2d3440", width: 8 }, marker: { size: 3, color: "#2d3440" } },
     });
-    return [features, sight, frustums, cameras, ghosts, moving];
+    return [features, sight, frustums, cameras, numbers, ghosts, moving];
   }
-  const ARM = fixed.length + 5;
+  const ARM = fixed.length + 6;
   const eye = (function () {
-    const az = (-125 * Math.PI) / 180, el = (22 * Math.PI) / 180, r = 1.9;
+    const az = (-125 * Math.PI) / 180, el = (24 * Math.PI) / 180, r = 1.45;
     return { x: r * Math.cos(el) * Math.cos(az), y: r * Math.cos(el) * Math.sin(az), z: r * Math.sin(el) };
   })();
   const axis = (t) => ({
