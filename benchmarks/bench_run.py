@@ -24,6 +24,7 @@ import time
 from pathlib import Path
 
 import sensorplan as sp
+from sensorplan.plotting import render_all
 from sensorplan.render import render_outputs
 from sensorplan.report import write_report
 from sensorplan.run_data import RunData
@@ -78,10 +79,12 @@ def main() -> None:
     assert isinstance(data, RunData)
     print(f"plan {t_plan:.2f} s, run data {t_data:.2f} s")
     with tempfile.TemporaryDirectory() as tmp:
+        figures_only, _ = timed(lambda: render_all(data, tmp), args.repeat)
         serial, _ = timed(lambda: render_outputs(data, tmp, workers=1), args.repeat)
         concurrent, _ = timed(lambda: render_outputs(data, tmp), args.repeat)
         t_report, path = timed(lambda: write_report(data, tmp), args.repeat)
         size = Path(str(path)).stat().st_size
+    print(f"figures alone (plotting.render_all, as before): {figures_only:.2f} s")
     print(
         f"figures + report: one after the other {serial:.2f} s, in forked workers {concurrent:.2f} s (best of "
         f"{args.repeat})"

@@ -40,7 +40,7 @@ def small_run(
 def test_run_writes_every_file(small_run: tuple[Path, str]) -> None:
     out, _ = small_run
     names = {p.name for p in out.iterdir()}
-    expected = {"front.csv", "plans.json", "timings.json"} | {
+    expected = {"front.csv", "plans.json", "timings.json", "report.html"} | {
         f"{f}.{e}" for f in ("front", "networks", "convergence") for e in ("png", "svg")
     }
     assert names == expected

@@ -332,3 +332,21 @@ def test_write_report_from_run_data_alone(small_plan: sp.PlanResult, tmp_path: P
     data = RunData.from_result(small_plan)
     path = write_report(data, tmp_path)
     assert path.stat().st_size > 1_000_000  # plotly inline
+
+
+def test_a_task_failing_in_a_worker_fails_the_write_and_keeps_the_old_set(
+    small_plan: sp.PlanResult, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "plans.json").write_text("old")
+
+    def broken(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("disk full in a worker")
+
+    # the forked workers inherit the patched module: the report task raises there, not here
+    monkeypatch.setattr("sensorplan.report.write_report", broken)
+    with pytest.raises(RuntimeError, match="disk full in a worker"):
+        write_results(small_plan, out)
+    assert [p.name for p in out.iterdir()] == ["plans.json"]
+    assert (out / "plans.json").read_text() == "old"

@@ -106,7 +106,7 @@ def test_failed_write_leaves_the_old_set(
     def broken(*args: object, **kwargs: object) -> None:
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr("sensorplan.plotting.render_all", broken)
+    monkeypatch.setattr("sensorplan.render.render_outputs", broken)  # the figures and the report
     with pytest.raises(RuntimeError, match="disk full"):
         write_results(small_plan, out)
     assert [p.name for p in out.iterdir()] == ["plans.json"]

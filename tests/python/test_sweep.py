@@ -29,7 +29,7 @@ from sensorplan.sweep import (
 )
 
 #: What `sensorplan run` writes (test_cli.py checks the command itself against the same set).
-RUN_FILES = {"front.csv", "plans.json", "timings.json"} | {
+RUN_FILES = {"front.csv", "plans.json", "timings.json", "report.html"} | {
     f"{f}.{e}" for f in ("front", "networks", "convergence") for e in ("png", "svg")
 }
 SMALL_BASE = 'name = "small"\n\n[nsga2]\npopulation = 12\ngenerations = 4\n'
@@ -175,6 +175,7 @@ def test_every_run_directory_holds_what_sensorplan_run_writes(swept) -> None:
         "fronts.svg",
         "hypervolume.png",
         "hypervolume.svg",
+        "report.html",
     ):
         assert (out / name).is_file()
         assert result.files[name] == out / name

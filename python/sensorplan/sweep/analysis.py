@@ -16,7 +16,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..quality import log10_f1, normalised, normalised_hypervolume
-from ..run_data import REPORT
 from .layout import SWEEP_FILE, finished_results, write_atomic
 from .spec import value_text
 
@@ -336,9 +335,6 @@ def _write_analysis(outdir: Path, analysis: Analysis, record: dict[str, Any], hv
 
         for path in render_sweep(analysis, outdir):
             files[path.name] = path
-        from .report import write_sweep_report
-
-        files[REPORT] = write_sweep_report(analysis, outdir)
     return files
 
 
