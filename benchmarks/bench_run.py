@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -30,31 +31,45 @@ from sensorplan.report import write_report
 from sensorplan.run_data import RunData
 
 
-def end_to_end(trees: dict[str, str], repeat: int) -> dict[str, list[float]]:
-    """Wall-clock seconds of `sensorplan run` per tree, the trees taking turns (so that a machine
-    shared with other work loads each alike)."""
-    times: dict[str, list[float]] = {name: [] for name in trees}
+def end_to_end(trees: dict[str, str], repeat: int) -> dict[str, list[tuple[float, float]]]:
+    """Wall-clock and CPU seconds (user + system, the process and its children) of `sensorplan run`
+    per tree, the trees taking turns (so that a machine shared with other work loads each alike)."""
+    times: dict[str, list[tuple[float, float]]] = {name: [] for name in trees}
     for _ in range(repeat):
         for name, tree in trees.items():
             with tempfile.TemporaryDirectory() as tmp:
-                t = time.perf_counter()
+                t, c = time.perf_counter(), _children_cpu()
                 subprocess.run(
                     [sys.executable, "-m", "sensorplan", "run", "-o", str(Path(tmp) / "out")],
                     env=dict(os.environ, PYTHONPATH=tree),
                     check=True,
                     stdout=subprocess.DEVNULL,
                 )
-                times[name].append(time.perf_counter() - t)
+                times[name].append((time.perf_counter() - t, _children_cpu() - c))
     return times
 
 
-def timed(f: object, repeat: int) -> tuple[float, object]:
-    best, out = float("inf"), None
+def _children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def timed(f: object, repeat: int) -> tuple[float, object, float]:
+    """Best wall-clock seconds of ``repeat`` calls, the last result, and the CPU seconds (this
+    process and its children) of the best call."""
+    best, out, best_cpu = float("inf"), None, 0.0
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), _cpu()
         out = f()  # type: ignore[operator]
-        best = min(best, time.perf_counter() - t)
-    return best, out
+        wall = time.perf_counter() - t
+        if wall < best:
+            best, best_cpu = wall, _cpu() - c
+    return best, out, best_cpu
+
+
+def _cpu() -> float:
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
 
 
 def main() -> None:
@@ -68,26 +83,27 @@ def main() -> None:
         f"load average {os.getloadavg()[0]:.1f}, sensorplan {sp.__version__}"
     )
     trees = {"this tree": here, **({"--tree": args.tree} if args.tree else {})}
-    for name, times in end_to_end(trees, args.repeat).items():
+    for name, runs in end_to_end(trees, args.repeat).items():
+        wall, cpu = [w for w, _ in runs], [c for _, c in runs]
         print(
-            f"end to end ({name}, {trees[name]}): median {statistics.median(times):.2f} s, "
-            f"min {min(times):.2f} s over {len(times)}"
+            f"end to end ({name}, {trees[name]}): wall median {statistics.median(wall):.2f} s, min {min(wall):.2f} s; "
+            f"CPU median {statistics.median(cpu):.2f} s over {len(runs)}"
         )
 
-    t_plan, result = timed(lambda: sp.plan(sp.Scenario.default()), 1)
-    t_data, data = timed(lambda: RunData.from_result(result), 1)  # type: ignore[arg-type]
+    t_plan, result, _ = timed(lambda: sp.plan(sp.Scenario.default()), 1)
+    t_data, data, _ = timed(lambda: RunData.from_result(result), 1)  # type: ignore[arg-type]
     assert isinstance(data, RunData)
     print(f"plan {t_plan:.2f} s, run data {t_data:.2f} s")
     with tempfile.TemporaryDirectory() as tmp:
-        figures_only, _ = timed(lambda: render_all(data, tmp), args.repeat)
-        serial, _ = timed(lambda: render_outputs(data, tmp, workers=1), args.repeat)
-        concurrent, _ = timed(lambda: render_outputs(data, tmp), args.repeat)
-        t_report, path = timed(lambda: write_report(data, tmp), args.repeat)
+        figures_only, _, cpu_figures = timed(lambda: render_all(data, tmp), args.repeat)
+        serial, _, cpu_serial = timed(lambda: render_outputs(data, tmp, workers=1), args.repeat)
+        concurrent, _, cpu_concurrent = timed(lambda: render_outputs(data, tmp), args.repeat)
+        t_report, path, _ = timed(lambda: write_report(data, tmp), args.repeat)
         size = Path(str(path)).stat().st_size
-    print(f"figures alone (plotting.render_all, as before): {figures_only:.2f} s")
+    print(f"figures alone (plotting.render_all, as before): {figures_only:.2f} s (CPU {cpu_figures:.2f} s)")
     print(
-        f"figures + report: one after the other {serial:.2f} s, in forked workers {concurrent:.2f} s (best of "
-        f"{args.repeat})"
+        f"figures + report: one after the other {serial:.2f} s (CPU {cpu_serial:.2f} s), in forked workers "
+        f"{concurrent:.2f} s (CPU {cpu_concurrent:.2f} s); best of {args.repeat}"
     )
     print(f"report.html alone: {t_report:.2f} s, {size / 1e6:.2f} MB")
 

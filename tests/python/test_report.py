@@ -326,6 +326,10 @@ def test_the_sweep_report_links_each_run(page: Page, tmp_path: Path) -> None:
     # one line per setting and percentile; the setting's runs as points
     names = page.js("document.getElementById('fronts').data.map((t) => t.name)")
     assert sorted(n for n in names if n in result.done) == sorted(result.done)
+    # `sensorplan report` on the sweep's OUTDIR writes its page again
+    report.unlink()
+    assert cli.main(["report", str(tmp_path / "out")]) == 0
+    assert report.is_file()
 
 
 def test_write_report_from_run_data_alone(small_plan: sp.PlanResult, tmp_path: Path) -> None:
