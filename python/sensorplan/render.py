@@ -17,29 +17,33 @@ from typing import Any
 
 from .run_data import FIGURES, RunData
 
-__all__ = ["TASKS", "render_outputs"]
+__all__ = ["TASKS", "groups", "render_outputs"]
 
-#: The tasks, longest first: (figure stem, file formats), or ("report", ()).
-TASKS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("networks", ("png",)),
-    ("front", ("png", "svg")),
-    ("networks", ("svg",)),
-    ("convergence", ("png", "svg")),
-    ("report", ()),
+#: The tasks, with their cost relative to the longest (measured: benchmarks/bench_run.py), longest first:
+#: (figure stem, file formats) or ("report", ()).
+TASKS: tuple[tuple[tuple[str, tuple[str, ...]], float], ...] = (
+    (("networks", ("png",)), 1.0),
+    (("front", ("png", "svg")), 0.5),
+    (("networks", ("svg",)), 0.45),
+    (("report", ()), 0.25),
+    (("convergence", ("png", "svg")), 0.2),
 )
 
 _JOB: dict[str, Any] = {}
 
 
-def _run(task: tuple[str, tuple[str, ...]]) -> list[str]:
+def _run(tasks: list[tuple[str, tuple[str, ...]]]) -> list[str]:
     from .plotting import PLOTS, render_figures
     from .report import write_report
 
-    name, formats = task
     data, outdir, timings = _JOB["data"], _JOB["outdir"], _JOB["timings"]
-    if name == "report":
-        return [str(write_report(data, outdir, timings))]
-    return [str(p) for p in render_figures({name: PLOTS[name]}, data, outdir, formats)]
+    written = []
+    for name, formats in tasks:
+        if name == "report":
+            written.append(str(write_report(data, outdir, timings)))
+        else:
+            written += [str(p) for p in render_figures({name: PLOTS[name]}, data, outdir, formats)]
+    return written
 
 
 def _workers() -> int:
@@ -48,23 +52,45 @@ def _workers() -> int:
     return min(len(TASKS), len(os.sched_getaffinity(0)))
 
 
+def groups(workers: int) -> list[list[tuple[str, tuple[str, ...]]]]:
+    """The tasks shared among ``workers`` processes, longest first onto the least loaded (LPT)."""
+    bins: list[list[tuple[str, tuple[str, ...]]]] = [[] for _ in range(max(1, min(workers, len(TASKS))))]
+    load = [0.0] * len(bins)
+    for task, cost in TASKS:
+        b = load.index(min(load))
+        bins[b].append(task)
+        load[b] += cost
+    return bins
+
+
 def render_outputs(
     data: RunData, outdir: str | Path, *, timings: dict[str, Any] | None = None, workers: int | None = None
 ) -> list[Path]:
-    """Write the figures (PNG and SVG) and report.html of ``data`` into ``outdir``; ``workers``
-    processes (default: one per core, at most one per task; 1: all here)."""
+    """Write the figures (PNG and SVG) and report.html of ``data`` into ``outdir`` with ``workers``
+    processes: this one and ``workers - 1`` forked from it (default: one per core, at most one per
+    task; 1: all here)."""
     from concurrent.futures import ProcessPoolExecutor
 
     data.ensure_geometry()  # once, here, rather than in every worker
-    workers = _workers() if workers is None else workers
+    shares = groups(_workers() if workers is None else workers)
     _JOB.update(data=data, outdir=Path(outdir), timings=timings)
     try:
-        if workers <= 1:
-            done = [_run(t) for t in TASKS]
+        if len(shares) == 1:
+            done = [_run(shares[0])]
         else:
-            with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
-                done = list(pool.map(_run, TASKS))
+            _preload()  # imported once here, inherited by every worker
+            with ProcessPoolExecutor(len(shares) - 1, mp_context=multiprocessing.get_context("fork")) as pool:
+                others = [pool.submit(_run, share) for share in shares[1:]]
+                done = [_run(shares[0])] + [f.result() for f in others]
     finally:
         _JOB.clear()
-    assert {t[0] for t in TASKS} == {*FIGURES, "report"}
+    assert {t[0][0] for t in TASKS} == {*FIGURES, "report"}
     return [Path(p) for paths in done for p in paths]
+
+
+def _preload() -> None:
+    """matplotlib (with its 3-D axes and the Agg canvas) and plotly, imported before the fork."""
+    import importlib
+
+    for module in ("matplotlib.figure", "matplotlib.backends.backend_agg", "mpl_toolkits.mplot3d", "plotly.offline"):
+        importlib.import_module(module)

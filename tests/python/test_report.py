@@ -354,3 +354,37 @@ def test_a_task_failing_in_a_worker_fails_the_write_and_keeps_the_old_set(
         write_results(small_plan, out)
     assert [p.name for p in out.iterdir()] == ["plans.json"]
     assert (out / "plans.json").read_text() == "old"
+
+
+def test_the_table_and_an_obstacle_are_boxes_where_the_scenario_puts_them(run_dir: Path) -> None:
+    import dataclasses
+
+    from sensorplan.transforms import rpy_rotation
+
+    data = read_results(run_dir)
+    geo = data.ensure_geometry()
+    obstacle = {"center": [0.5, -0.2, 0.6], "size": [0.1, 0.2, 0.3], "rpy": [0.0, 0.0, 0.5]}
+    data.geometry = dataclasses.replace(geo, obstacles=[obstacle])
+    boxes = payload(data)["scene"]["boxes"]
+    assert boxes is not None
+    V = np.array(boxes["vertices"]).T
+    assert boxes["obstacle"] == [0] * 12 + [1] * 12
+    t = geo.table
+    assert t is not None
+    # the table's top at its height, its footprint its size about its centre
+    assert V[:8, 2].max() == pytest.approx(t["height"])
+    np.testing.assert_allclose(np.ptp(V[:8, :2], axis=0), t["size"], atol=1e-5)
+    # the obstacle's corners: centre + R (±size/2), computed here
+    R = rpy_rotation(obstacle["rpy"])
+    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * np.array(obstacle["size"]) / 2
+    np.testing.assert_allclose(V[8:], corners @ R.T + obstacle["center"], atol=1e-5)
+
+
+@pytest.mark.parametrize("workers", [1, 2, 3, 5, 9])
+def test_every_task_is_drawn_once_whatever_the_workers(workers: int) -> None:
+    from sensorplan.render import TASKS, groups
+
+    shares = groups(workers)
+    assert len(shares) == min(workers, len(TASKS))
+    assert sorted(t for share in shares for t in share) == sorted(t for t, _ in TASKS)
+    assert shares[0][0] == TASKS[0][0]  # the longest is drawn here, in the process that forks the others
