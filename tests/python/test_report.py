@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import base64
 import json
+import os
 import re
 import shutil
 from collections.abc import Iterator
@@ -169,10 +170,18 @@ def test_the_figures_are_the_same_drawn_concurrently_or_not(run_dir: Path, tmp_p
 
 # -- the page in a real browser -------------------------------------------------------------------
 def _browser() -> Any:
+    """Playwright and Debian's chromium; in CI (``CI`` set) their absence fails, never skips."""
     chromium = shutil.which("chromium")
-    sync_api = pytest.importorskip("playwright.sync_api")
-    if chromium is None:
-        pytest.skip("no chromium (scripts/setup.sh --dev installs it)")
+    try:
+        import playwright.sync_api as sync_api
+    except ImportError:
+        sync_api = None
+    if sync_api is None or chromium is None:
+        missing = "playwright" if sync_api is None else "chromium"
+        message = f"no {missing} (scripts/setup.sh --dev installs it)"
+        if os.environ.get("CI"):
+            pytest.fail(f"{message}: the browser tests must run in CI")
+        pytest.skip(message)
     return sync_api, chromium
 
 
