@@ -100,6 +100,17 @@ void register_planning(py::module_& m) {
             s.base_pose.matrix() = p;
           })
       .def_readwrite("cache_entries", &PlanningSettings::cache_entries)
+      .def_readwrite("self_collision", &PlanningSettings::self_collision)
+      .def_property(
+          "self_collision_samples", [](const PlanningSettings& s) { return s.self_collision_options.samples; },
+          [](PlanningSettings& s, int v) { s.self_collision_options.samples = v; })
+      .def_property(
+          "disabled_collisions", [](const PlanningSettings& s) { return s.self_collision_options.disabled; },
+          [](PlanningSettings& s, const std::vector<std::pair<std::string, std::string>>& pairs) {
+            // An SRDF's <disable_collisions>: its pairs replace the sampling.
+            s.self_collision_options.disabled = pairs;
+            s.self_collision_options.sample = false;
+          })
       .def_property(
           "ik_restarts", [](const PlanningSettings& s) { return s.ik.restarts; },
           [](PlanningSettings& s, int v) { s.ik.restarts = v; })
@@ -153,6 +164,23 @@ void register_planning(py::module_& m) {
           py::arg("step") = 5.0, py::arg("threads") = 0,
           "Decodes a grid of the viewing sphere (step in degrees) from home without repair: how many grid "
           "viewpoints are valid and, per feature, how many valid ones see it.")
+      .def(
+          "self_collision",
+          [](const PlanningProblem& p) {
+            const SelfCollisionMatrix& m = p.self_collision();
+            const auto& names = p.robot().link_names();
+            std::vector<std::pair<std::string, std::string>> checked;
+            for (const auto& [a, b] : m.checked) checked.emplace_back(names[a], names[b]);
+            py::dict d;
+            d["checked"] = checked;
+            d["adjacent"] = m.adjacent;
+            d["never"] = m.never;
+            d["always"] = m.always;
+            d["disabled"] = m.disabled;
+            d["samples"] = m.samples;
+            return d;
+          },
+          "The link pairs checked for self-collision, and how many were skipped and why.")
       .def("set_profiling", &PlanningProblem::set_profiling, py::arg("on"),
            "Measure the time spent in IK, collision, visibility, covariance and motion.")
       .def("statistics", [](const PlanningProblem& p) {

@@ -44,24 +44,35 @@ void register_robot(py::module_& m) {
   py::class_<PyRobot>(m, "_Robot")
       .def_static(
           "from_urdf_file",
-          [](const std::string& path, const std::string& base, const std::string& tip) {
-            return std::make_unique<PyRobot>(Robot::from_urdf_file(path, base, tip));
+          [](const std::string& path, const std::string& base, const std::string& tip,
+             const std::vector<std::string>& package_dirs) {
+            return std::make_unique<PyRobot>(Robot::from_urdf_file(path, base, tip, package_dirs));
           },
-          py::arg("path"), py::arg("base_link") = "", py::arg("tip_link") = "")
+          py::arg("path"), py::arg("base_link") = "", py::arg("tip_link") = "",
+          py::arg("package_dirs") = std::vector<std::string>{})
       .def_static(
           "from_urdf_string",
           [](const std::string& xml, const std::string& base, const std::string& tip, const std::string& source,
-             const std::string& mesh_dir) {
-            return std::make_unique<PyRobot>(Robot::from_urdf_string(xml, base, tip, source, mesh_dir));
+             const std::string& mesh_dir, const std::vector<std::string>& package_dirs) {
+            return std::make_unique<PyRobot>(Robot::from_urdf_string(xml, base, tip, source, mesh_dir, package_dirs));
           },
           py::arg("xml"), py::arg("base_link") = "", py::arg("tip_link") = "", py::arg("source") = "<string>",
-          py::arg("mesh_dir") = "")
+          py::arg("mesh_dir") = "", py::arg("package_dirs") = std::vector<std::string>{})
       .def_static(
           "from_dh",
           [](const std::vector<DhRow>& rows, const Eigen::Matrix4d& tool) {
             return std::make_unique<PyRobot>(Robot::from_dh(rows, to_isometry(tool, "tool")));
           },
           py::arg("rows"), py::arg("tool"))
+      .def(
+          "with_camera_mount",
+          [](const PyRobot& r, const std::string& parent, const Eigen::Matrix4d& mount, const Eigen::Vector3d& body_size,
+             const Eigen::Vector3d& body_offset) {
+            return std::make_unique<PyRobot>(
+                r.robot->with_camera_mount(parent, to_isometry(mount, "camera mount"), body_size, body_offset));
+          },
+          py::arg("parent"), py::arg("mount"), py::arg("body_size") = Eigen::Vector3d::Zero(),
+          py::arg("body_offset") = Eigen::Vector3d::Zero())
       .def_property_readonly("dof", [](const PyRobot& r) { return r.robot->dof(); })
       .def_property_readonly("joint_names", [](const PyRobot& r) { return r.robot->joint_names(); })
       .def_property_readonly("link_names", [](const PyRobot& r) { return r.robot->link_names(); })

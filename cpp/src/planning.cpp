@@ -205,6 +205,10 @@ PlanningProblem::PlanningProblem(const Robot& robot, const Scene& scene, const P
       motion_(MotionModel::for_robot(robot_, settings.motion, settings.joint_weights)),
       base_inverse_(settings.base_pose.inverse(Eigen::Isometry)) {
   if (settings_.home.size() == 0) settings_.home = Eigen::VectorXd::Zero(robot_.dof());
+  if (settings_.self_collision) {
+    self_collision_ = self_collision_matrix(robot_, collision_, settings_.self_collision_options);
+    collision_.set_self_pairs(self_collision_shape_pairs(collision_, self_collision_));
+  }
   if (settings_.cache_entries > 0 && robot_.dof() <= kMaxCachedDof)
     cache_ = std::make_unique<Cache>(settings_.cache_entries);
   reserve_threads(1);

@@ -1,5 +1,6 @@
 #include "sensorplan/robot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -50,7 +51,8 @@ Robot::Robot(Robot&&) noexcept = default;
 Robot& Robot::operator=(Robot&&) noexcept = default;
 Robot::~Robot() = default;
 
-Robot Robot::from_urdf_file(const std::string& path, const std::string& base_link, const std::string& tip_link) {
+Robot Robot::from_urdf_file(const std::string& path, const std::string& base_link, const std::string& tip_link,
+                            const std::vector<std::string>& package_dirs) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) SENSORPLAN_THROW(FileNotFound, path, ": URDF file not found");
@@ -59,13 +61,17 @@ Robot Robot::from_urdf_file(const std::string& path, const std::string& base_lin
   std::stringstream buffer;
   buffer << in.rdbuf();
   const std::string dir = fs::absolute(fs::path(path)).parent_path().string();
-  Robot robot = from_urdf_string(buffer.str(), base_link, tip_link, path, dir);
+  Robot robot = from_urdf_string(buffer.str(), base_link, tip_link, path, dir, package_dirs);
   robot.urdf_path_ = fs::absolute(fs::path(path)).string();
   return robot;
 }
 Robot Robot::from_urdf_string(const std::string& xml, const std::string& base_link, const std::string& tip_link,
-                              const std::string& source, const std::string& mesh_dir) {
-  UrdfChain urdf = urdf_chain(xml, base_link, tip_link, source, mesh_dir);
+                              const std::string& source, const std::string& mesh_dir,
+                              const std::vector<std::string>& package_dirs) {
+  PackageSearch search;
+  search.package_dirs = package_dirs;
+  search.urdf_dir = mesh_dir;
+  UrdfChain urdf = urdf_chain(xml, base_link, tip_link, source, search);
   Robot robot;
   robot.chain_ = std::move(urdf.chain);
   robot.joint_names_ = std::move(urdf.joint_names);
@@ -113,6 +119,52 @@ Robot Robot::from_dh(const std::vector<DhRow>& rows, const Eigen::Isometry3d& to
   robot.chain_.addSegment(KDL::Segment(robot.tip_link_, KDL::Joint("tool_mount", KDL::Joint::None), to_kdl(tool)));
   robot.link_names_.push_back(robot.tip_link_);
   return robot;
+}
+
+Robot Robot::with_camera_mount(const std::string& parent, const Eigen::Isometry3d& mount,
+                               const Eigen::Vector3d& body_size, const Eigen::Vector3d& body_offset) const {
+  const std::string link = parent.empty() ? tip_link_ : parent;
+  if (!mount.matrix().allFinite()) SENSORPLAN_THROW(InvalidArgument, "camera mount: the transform must be finite");
+  if (!body_size.allFinite() || !body_offset.allFinite() || body_size.minCoeff() < 0.0) {
+    SENSORPLAN_THROW(InvalidArgument, "camera body: size must be >= 0 and offset finite");
+  }
+  const auto it = std::find(link_names_.begin(), link_names_.end(), link);
+  if (it == link_names_.end()) {
+    std::ostringstream names;
+    for (std::size_t i = 0; i < link_names_.size(); ++i) names << (i ? ", " : "") << link_names_[i];
+    SENSORPLAN_THROW(InvalidArgument, "camera mount: parent '", link, "' is not a link of the chain ", base_link_,
+                     " -> ", tip_link_, " (its links: ", names.str(), ")");
+  }
+  if (std::find(link_names_.begin(), link_names_.end(), kMountedCameraLink) != link_names_.end()) {
+    SENSORPLAN_THROW(InvalidArgument, "camera mount: the chain already has a link '", kMountedCameraLink, "'");
+  }
+  // Segment s ends at link_names_[s + 1]: the segments after the parent are those from index p on.
+  const std::size_t p = static_cast<std::size_t>(it - link_names_.begin());
+  KDL::Frame parent_to_tip = KDL::Frame::Identity();
+  for (std::size_t s = p; s < chain_.segments.size(); ++s) {
+    const KDL::Segment& seg = chain_.segments[s];
+    if (seg.getJoint().getType() != KDL::Joint::None) {
+      SENSORPLAN_THROW(InvalidArgument, "camera mount: joint '", seg.getJoint().getName(), "' between parent '", link,
+                       "' and the tip '", tip_link_, "' moves; mount the camera on a link after the last movable joint");
+    }
+    parent_to_tip = parent_to_tip * seg.pose(0.0);
+  }
+  Robot out(*this);
+  const KDL::Frame tip_to_camera = parent_to_tip.Inverse() * to_kdl(mount);
+  out.chain_.addSegment(KDL::Segment(kMountedCameraLink, KDL::Joint("camera_mount", KDL::Joint::None), tip_to_camera));
+  out.link_names_.push_back(kMountedCameraLink);
+  out.tip_link_ = kMountedCameraLink;
+  if (body_size.minCoeff() > 0.0) {
+    CollisionShape body;
+    body.kind = CollisionShape::Kind::Box;
+    body.size = body_size;
+    body.origin = Eigen::Isometry3d::Identity();
+    body.origin.translation() = body_offset;
+    body.link = static_cast<int>(out.link_names_.size()) - 1;
+    body.link_name = kMountedCameraLink;
+    out.collision_shapes_.push_back(body);
+  }
+  return out;
 }
 
 void Robot::check_configuration(const Eigen::VectorXd& q) const {

@@ -104,6 +104,12 @@ std::optional<RobotContact> RobotCollision::first_contact(const std::vector<Eige
       }
     }
   }
+  for (const auto& [a, b] : self_pairs_) {
+    if (shapes_touch(a, b, link_frames)) {
+      return RobotContact{a, shapes_[static_cast<std::size_t>(a)].link_name,
+                          "link " + shapes_[static_cast<std::size_t>(b)].link_name};
+    }
+  }
   // FCL reports surface crossings only: a shape wholly inside the object touches none of its
   // triangles. Its origin inside the object's box is rare, so the parity test costs little overall.
   for (std::size_t k = 0; k < shapes_.size(); ++k) {
@@ -112,6 +118,23 @@ std::optional<RobotContact> RobotCollision::first_contact(const std::vector<Eige
     if (object_.contains(centre)) return RobotContact{static_cast<int>(k), s.link_name, "object"};
   }
   return std::nullopt;
+}
+
+void RobotCollision::set_self_pairs(std::vector<std::pair<int, int>> shape_pairs) {
+  for (const auto& [a, b] : shape_pairs) {
+    if (a < 0 || b < 0 || a >= num_shapes() || b >= num_shapes() || a == b) {
+      SENSORPLAN_THROW(InvalidArgument, "robot collision: self pair (", a, ", ", b, ") is not two of the ",
+                       num_shapes(), " shapes");
+    }
+  }
+  self_pairs_ = std::move(shape_pairs);
+}
+
+bool RobotCollision::shapes_touch(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const {
+  const Shape& sa = shapes_.at(static_cast<std::size_t>(a));
+  const Shape& sb = shapes_.at(static_cast<std::size_t>(b));
+  return collide(*sa.geometry, link_frames.at(static_cast<std::size_t>(sa.link)) * sa.origin, *sb.geometry,
+                 link_frames.at(static_cast<std::size_t>(sb.link)) * sb.origin);
 }
 
 bool RobotCollision::in_collision(const std::vector<Eigen::Isometry3d>& link_frames) const {

@@ -13,6 +13,7 @@
 
 #include "detail/kdl_eigen.hpp"
 #include "sensorplan/errors.hpp"
+#include "sensorplan/package_path.hpp"
 
 namespace sensorplan {
 
@@ -70,23 +71,7 @@ const char* joint_type_name(int type) {
   }
 }
 
-std::string resolve_mesh_path(const std::string& filename, const std::string& mesh_dir, const std::string& source,
-                              const std::string& link) {
-  namespace fs = std::filesystem;
-  std::string name = filename;
-  for (const char* scheme : {"file://", "package://"}) {
-    if (name.rfind(scheme, 0) == 0) name = name.substr(std::string(scheme).size());
-  }
-  fs::path p(name);
-  if (p.is_relative()) p = fs::path(mesh_dir) / p;
-  if (!fs::exists(p)) {
-    SENSORPLAN_THROW(FileNotFound, source, ": link '", link, "': collision mesh '", filename, "' not found (looked at ",
-                     p.string(), ")");
-  }
-  return fs::absolute(p).string();
-}
-
-void append_collision_shapes(const urdf::Link& link, int link_index, const std::string& mesh_dir,
+void append_collision_shapes(const urdf::Link& link, int link_index, const PackageSearch& search,
                              const std::string& source, std::vector<CollisionShape>& out) {
   for (const auto& collision : link.collision_array) {
     if (!collision || !collision->geometry) continue;
@@ -118,7 +103,8 @@ void append_collision_shapes(const urdf::Link& link, int link_index, const std::
         const auto& mesh = static_cast<const urdf::Mesh&>(g);
         shape.kind = CollisionShape::Kind::Mesh;
         shape.size = {mesh.scale.x, mesh.scale.y, mesh.scale.z};
-        shape.mesh_path = resolve_mesh_path(mesh.filename, mesh_dir, source, link.name);
+        shape.mesh_path =
+            resolve_mesh_uri(mesh.filename, search, source + ": link '" + link.name + "': collision mesh");
         break;
       }
     }
@@ -132,7 +118,7 @@ void append_collision_shapes(const urdf::Link& link, int link_index, const std::
 }  // namespace
 
 UrdfChain urdf_chain(const std::string& xml, const std::string& base_link, const std::string& tip_link,
-                     const std::string& source, const std::string& mesh_dir) {
+                     const std::string& source, const PackageSearch& search) {
   const auto model = parse_urdf(xml, source);
   const auto root = model->getRoot();
   if (!root) SENSORPLAN_THROW(ParseError, source, ": URDF has no root link");
@@ -169,7 +155,7 @@ UrdfChain urdf_chain(const std::string& xml, const std::string& base_link, const
   out.base_link = base;
   out.tip_link = tip;
   out.link_names.push_back(base);
-  append_collision_shapes(*model->getLink(base), 0, mesh_dir, source, out.collision_shapes);
+  append_collision_shapes(*model->getLink(base), 0, search, source, out.collision_shapes);
   std::vector<double> lower, upper, velocity;
   for (const auto& joint : joints) {
     const std::string& name = joint->name;
@@ -216,7 +202,7 @@ UrdfChain urdf_chain(const std::string& xml, const std::string& base_link, const
     out.chain.addSegment(KDL::Segment(joint->child_link_name, kdl_joint, origin));
     out.link_names.push_back(joint->child_link_name);
     append_collision_shapes(*model->getLink(joint->child_link_name), static_cast<int>(out.link_names.size()) - 1,
-                            mesh_dir, source, out.collision_shapes);
+                            search, source, out.collision_shapes);
   }
   if (out.joint_names.empty()) {
     SENSORPLAN_THROW(InvalidArgument, source, ": no movable joint between '", base, "' and '", tip, "'");

@@ -26,13 +26,27 @@ class DhRow:
 
 class _Robot:
     @staticmethod
-    def from_urdf_file(path: str, base_link: str = "", tip_link: str = "") -> _Robot: ...
+    def from_urdf_file(
+        path: str, base_link: str = "", tip_link: str = "", package_dirs: Sequence[str] = ...
+    ) -> _Robot: ...
     @staticmethod
     def from_urdf_string(
-        xml: str, base_link: str = "", tip_link: str = "", source: str = "<string>", mesh_dir: str = ""
+        xml: str,
+        base_link: str = "",
+        tip_link: str = "",
+        source: str = "<string>",
+        mesh_dir: str = "",
+        package_dirs: Sequence[str] = ...,
     ) -> _Robot: ...
     @staticmethod
     def from_dh(rows: Sequence[DhRow], tool: NDArray[np.float64]) -> _Robot: ...
+    def with_camera_mount(
+        self,
+        parent: str,
+        mount: NDArray[np.float64],
+        body_size: NDArray[np.float64] = ...,
+        body_offset: NDArray[np.float64] = ...,
+    ) -> _Robot: ...
     @property
     def dof(self) -> int: ...
     @property

@@ -73,17 +73,29 @@ class Robot:
         return cls.from_urdf(data_path("robots", f"{name}.urdf"), BUNDLED_BASE_LINK, BUNDLED_TIP_LINK)
 
     @classmethod
-    def from_urdf(cls, path: str | Path, base_link: str = "", tip_link: str = "") -> Robot:
+    def from_urdf(
+        cls,
+        path: str | Path,
+        base_link: str = "",
+        tip_link: str = "",
+        package_dirs: Sequence[str | Path] = (),
+    ) -> Robot:
         """The chain from ``base_link`` to ``tip_link`` of a URDF file.
 
-        Empty link names mean the root link and the single leaf below it. Raises FileNotFoundError for
-        a missing file (or collision mesh) and ValueError, naming the file and element, for a
-        malformed URDF or an unsupported joint (floating, planar, mimic, zero axis, missing limits).
+        Empty link names mean the root link and the single leaf below it. Mesh references
+        ``package://NAME/rest`` are looked for in ``package_dirs`` (directories that hold the package
+        folder ``NAME/``, as pinocchio's ``package_dirs``), then in ``ROS_PACKAGE_PATH`` and
+        ``AMENT_PREFIX_PATH`` (``<prefix>/share/NAME``), then in the URDF's folder and its parents;
+        ``file://`` and relative paths are taken from the URDF's folder. Raises FileNotFoundError for
+        a missing file (or a collision mesh: the message names every place tried) and ValueError,
+        naming the file and element, for a malformed URDF or an unsupported joint (floating, planar,
+        mimic, zero axis, missing limits).
         """
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"{path}: URDF file not found")
-        return cls(_core._Robot.from_urdf_file(str(path), base_link, tip_link))
+        dirs = [str(Path(d).expanduser()) for d in package_dirs]
+        return cls(_core._Robot.from_urdf_file(str(path), base_link, tip_link, dirs))
 
     @classmethod
     def from_urdf_string(cls, xml: str, base_link: str = "", tip_link: str = "") -> Robot:
@@ -125,6 +137,25 @@ class Robot:
             for i in range(n)
         ]
         return cls(_core._Robot.from_dh(rows, np.eye(4) if tool is None else _pose(tool, "tool")))
+
+    def with_camera_mount(
+        self,
+        mount: ArrayLike,
+        parent: str = "",
+        body_size: ArrayLike | None = None,
+        body_offset: ArrayLike | None = None,
+    ) -> Robot:
+        """This robot with its camera mounted on ``parent`` (a link of the chain; default the tip link).
+
+        ``mount`` (4x4) is the camera's optical frame (REP-103: z forward, x right, y down) in the
+        parent link's frame, as hand-eye calibration reports it. The chain gains a fixed last segment
+        (link ``"mounted_camera"``), so :meth:`fk` and :meth:`ik` are the camera's. ``body_size``
+        (3 side lengths, m) adds the camera's body, a box centred at ``body_offset`` in the optical
+        frame, to the robot's collision geometry.
+        """
+        size = np.zeros(3) if body_size is None else _vector(body_size, 3, "camera body size")
+        offset = np.zeros(3) if body_offset is None else _vector(body_offset, 3, "camera body offset")
+        return Robot(self._core.with_camera_mount(parent, _pose(mount, "camera mount"), size, offset))
 
     # -- description -------------------------------------------------------------------------------
     @property

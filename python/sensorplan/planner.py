@@ -51,9 +51,25 @@ class PlanningContext:
 
 
 def _robot(scn: Scenario) -> Robot:
+    robot = _chain(scn)
+    mount, body = scn.camera.mount, scn.camera.body
+    if mount is None and body is None:
+        return robot
+    try:
+        return robot.with_camera_mount(
+            np.eye(4) if mount is None else mount.matrix(),
+            "" if mount is None else mount.parent,
+            None if body is None else body.size,
+            None if body is None else body.offset,
+        )
+    except ValueError as e:
+        raise ScenarioError(f"{scn.source}: camera.mount: {e}") from None
+
+
+def _chain(scn: Scenario) -> Robot:
     r = scn.robot
     if r.urdf:
-        return Robot.from_urdf(r.urdf, r.base_link, r.tip_link)
+        return Robot.from_urdf(r.urdf, r.base_link, r.tip_link, r.package_dirs)
     bundled = Robot.bundled(r.model)
     if not (r.base_link or r.tip_link):
         return bundled

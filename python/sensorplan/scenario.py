@@ -9,14 +9,18 @@ Paths in a file are relative to that file. Unknown keys and bad values raise :cl
 from __future__ import annotations
 
 import copy
+import math
 import os
 import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
+import numpy as np
+from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .kinematics import bundled_robots, data_path
+from .transforms import pose_matrix, quaternion_rotation
 
 __all__ = [
     "InfeasibleScenario",
@@ -29,6 +33,13 @@ __all__ = [
 ]
 
 DEFAULT_SCENARIO = "paper"
+
+#: Keys that :meth:`Scenario.to_dict` leaves out at these (their default) values.
+OMITTED_AT_DEFAULT: dict[tuple[str, str], Any] = {
+    ("robot", "package_dirs"): [],
+    ("camera", "mount"): None,
+    ("camera", "body"): None,
+}
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 Probability = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
@@ -64,6 +75,7 @@ class RobotSection(_Section):
     tip_link: str
     base_pose: Pose
     home: list[Finite]
+    package_dirs: list[str]
 
     @field_validator("model")
     @classmethod
@@ -73,6 +85,39 @@ class RobotSection(_Section):
         return v
 
 
+class CameraMount(_Section):
+    """The camera's optical frame (REP-103: z forward, x right, y down) in a link's frame."""
+
+    parent: str = ""  # a link of the chain; empty: the tip link
+    xyz: Vec3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
+    rpy: Vec3 | None = None  # rad, URDF fixed-axis roll-pitch-yaw
+    quat_xyzw: Annotated[list[Finite], Field(min_length=4, max_length=4)] | None = None
+
+    @model_validator(mode="after")
+    def _one_rotation(self) -> CameraMount:
+        if self.rpy is not None and self.quat_xyzw is not None:
+            raise ValueError("give the rotation as rpy or as quat_xyzw, not both")
+        if self.quat_xyzw is not None and not math.isclose(math.hypot(*self.quat_xyzw), 1.0, abs_tol=1e-6):
+            raise ValueError(f"quat_xyzw must be a unit quaternion (norm {math.hypot(*self.quat_xyzw):.6g})")
+        return self
+
+    def matrix(self) -> NDArray[np.float64]:
+        """The 4x4 transform parent -> optical frame."""
+        if self.quat_xyzw is None:
+            return pose_matrix(self.xyz, self.rpy or [0.0, 0.0, 0.0])
+        T = np.eye(4)
+        T[:3, :3] = quaternion_rotation(self.quat_xyzw)
+        T[:3, 3] = self.xyz
+        return T
+
+
+class CameraBody(_Section):
+    """The camera's body: a box collision-checked with the arm, the object and the environment."""
+
+    size: Annotated[list[PositiveFloat], Field(min_length=3, max_length=3)]
+    offset: Vec3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])  # its centre in the optical frame
+
+
 class CameraSection(_Section):
     fx: PositiveFloat
     fy: PositiveFloat
@@ -80,6 +125,13 @@ class CameraSection(_Section):
     cy: Finite
     width: Annotated[int, Field(gt=0)]
     height: Annotated[int, Field(gt=0)]
+    mount: CameraMount | None = None  # None ({} in TOML): the tip link is the optical frame
+    body: CameraBody | None = None
+
+    @field_validator("mount", "body", mode="before")
+    @classmethod
+    def _empty_is_none(cls, v: Any) -> Any:
+        return None if v == {} else v
 
 
 class ObjectSection(_Section):
@@ -253,13 +305,22 @@ class Scenario(_Section):
         for key, value in (("robot.urdf", self.robot.urdf), ("object.features", self.object.features)):
             if value and not Path(value).is_file():
                 raise ScenarioError(f"{self.source}: {key}: file not found: {value}")
+        for d in self.robot.package_dirs:
+            if not Path(d).is_dir():
+                raise ScenarioError(f"{self.source}: robot.package_dirs: not a directory: {d}")
         mesh = self.object.mesh
         if is_file_path(mesh) and not Path(mesh).is_file():
             raise ScenarioError(f"{self.source}: object.mesh: file not found: {mesh}")
 
     def to_dict(self) -> dict[str, Any]:
-        """The resolved scenario as plain data (every key, paths absolute)."""
-        return self.model_dump(mode="json")
+        """The resolved scenario as plain data (every key, paths absolute). Keys added after the
+        first release are left out while they hold their default, so that a run that does not use
+        them records exactly what it recorded before they existed."""
+        data = self.model_dump(mode="json")
+        for (section, key), default in OMITTED_AT_DEFAULT.items():
+            if data.get(section, {}).get(key, None) == default:
+                del data[section][key]
+        return data
 
 
 def read_toml(path: Path, what: str, error: type[ScenarioError] = ScenarioError) -> dict[str, Any]:
@@ -301,8 +362,15 @@ def _resolve_paths(data: dict[str, Any], base_dir: Path | None) -> None:
     for section, key in (("robot", "urdf"), ("object", "mesh"), ("object", "features")):
         value = data.get(section, {}).get(key) if isinstance(data.get(section), dict) else None
         if isinstance(value, str) and value and (key != "mesh" or is_file_path(value)):
-            p = Path(value).expanduser()
-            data[section][key] = str(p if p.is_absolute() else (base_dir / p).resolve())
+            data[section][key] = _absolute(value, base_dir)
+    robot = data.get("robot")
+    if isinstance(robot, dict) and isinstance(robot.get("package_dirs"), list):
+        robot["package_dirs"] = [_absolute(d, base_dir) if isinstance(d, str) else d for d in robot["package_dirs"]]
+
+
+def _absolute(value: str, base_dir: Path) -> str:
+    p = Path(value).expanduser()
+    return str(p if p.is_absolute() else (base_dir / p).resolve())
 
 
 def overlay(base: dict[str, Any], over: dict[str, Any], source: str, prefix: str = "") -> dict[str, Any]:
@@ -313,7 +381,7 @@ def overlay(base: dict[str, Any], over: dict[str, Any], source: str, prefix: str
         if key not in base:
             known = ", ".join(sorted(k for k in base if k != "source"))
             raise ScenarioError(f"{source}: {where}: unknown key (known here: {known})")
-        if isinstance(base[key], dict) and key not in ("base_pose", "pose", "table"):
+        if isinstance(base[key], dict) and key not in ("base_pose", "pose", "table", "mount", "body"):
             if not isinstance(value, dict):
                 raise ScenarioError(f"{source}: {where}: must be a table (section), got {type(value).__name__}")
             out[key] = overlay(base[key], value, source, where + ".")

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["pose_matrix", "rpy_rotation"]
+__all__ = ["pose_matrix", "quaternion_rotation", "rpy_rotation"]
 
 
 def pose_matrix(xyz: Any, rpy: Any) -> NDArray[np.float64]:
@@ -30,3 +30,17 @@ def pose_matrix(xyz: Any, rpy: Any) -> NDArray[np.float64]:
 def rpy_rotation(rpy: Any) -> NDArray[np.float64]:
     """3x3 rotation of URDF roll-pitch-yaw angles (as in :func:`pose_matrix`)."""
     return pose_matrix([0, 0, 0], rpy)[:3, :3]
+
+
+def quaternion_rotation(xyzw: Any) -> NDArray[np.float64]:
+    """3x3 rotation of a unit quaternion (x, y, z, w), as ROS and URDF tools write it."""
+    x, y, z, w = (float(v) for v in xyzw)
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    x, y, z, w = x / n, y / n, z / n, w / n
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )

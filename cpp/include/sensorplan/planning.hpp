@@ -41,6 +41,7 @@
 #include "sensorplan/robot.hpp"
 #include "sensorplan/robot_collision.hpp"
 #include "sensorplan/scene.hpp"
+#include "sensorplan/self_collision.hpp"
 #include "sensorplan/uncertainty.hpp"
 
 namespace sensorplan {
@@ -72,6 +73,10 @@ struct PlanningSettings {
   // (kinematics.hpp), because an unreachable viewpoint is repaired anyway and a failing attempt costs
   // its whole budget; measured on the paper scenario, more restarts cost time without a better front.
   IkOptions ik = planning_ik_options();
+  // Self-collision of the arm (and the camera body): the pairs of self_collision.hpp are checked at
+  // every viewpoint with the object and the environment.
+  bool self_collision = true;
+  SelfCollisionOptions self_collision_options;
 
   static IkOptions planning_ik_options() {
     IkOptions o;
@@ -148,6 +153,8 @@ class PlanningProblem : public ParallelProblem {
 
   void set_profiling(bool on) { profiling_ = on; }
   PlanningStatistics statistics() const;
+  // The self-collision pairs in force (empty matrix when settings().self_collision is off).
+  const SelfCollisionMatrix& self_collision() const { return self_collision_; }
 
  protected:
   double evaluate_one(const double* x, double* f, int thread) override;
@@ -168,6 +175,7 @@ class PlanningProblem : public ParallelProblem {
   Scene scene_;
   PlanningSettings settings_;
   RobotCollision collision_;
+  SelfCollisionMatrix self_collision_;
   MotionModel motion_;
   Eigen::Isometry3d base_inverse_;
   std::vector<std::unique_ptr<ThreadState>> states_;

@@ -47,15 +47,29 @@ struct DhRow {
 class Robot {
  public:
   // Reads a URDF file and takes the chain from base_link to tip_link (empty: the root link, and the
-  // single leaf below it). Throws FileNotFound, ParseError (naming the file and element) or
-  // InvalidArgument.
+  // single leaf below it). Mesh references are looked for in package_dirs first (package_path.hpp).
+  // Throws FileNotFound, ParseError (naming the file and element) or InvalidArgument.
   static Robot from_urdf_file(const std::string& path, const std::string& base_link = "",
-                              const std::string& tip_link = "");
+                              const std::string& tip_link = "", const std::vector<std::string>& package_dirs = {});
+  // mesh_dir: the folder relative mesh paths (and the package:// fallback) start from.
   static Robot from_urdf_string(const std::string& xml, const std::string& base_link = "",
                                 const std::string& tip_link = "", const std::string& source = "<string>",
-                                const std::string& mesh_dir = "");
+                                const std::string& mesh_dir = "", const std::vector<std::string>& package_dirs = {});
   // A revolute chain from a DH table, with a fixed tool transform (e.g. the camera mount) at the tip.
   static Robot from_dh(const std::vector<DhRow>& rows, const Eigen::Isometry3d& tool = Eigen::Isometry3d::Identity());
+
+  // The name of the link a camera mount adds at the tip (with_camera_mount).
+  static constexpr const char* kMountedCameraLink = "mounted_camera";
+
+  // A copy with the camera's optical frame (REP-103: z forward, x right, y down) fixed to `parent`, a
+  // link of the chain (empty: the tip link), at `mount` (the optical frame in the parent's frame),
+  // as a last fixed segment kMountedCameraLink: the tip (fk, the IK) is then the camera, and every
+  // link of the chain is kept. Only fixed joints may lie between parent and the tip. With
+  // body_size > 0 the camera body, a box of those side lengths centred at body_offset (optical
+  // frame), is a collision shape of the new link. Throws InvalidArgument naming what is wrong.
+  Robot with_camera_mount(const std::string& parent, const Eigen::Isometry3d& mount,
+                          const Eigen::Vector3d& body_size = Eigen::Vector3d::Zero(),
+                          const Eigen::Vector3d& body_offset = Eigen::Vector3d::Zero()) const;
 
   Robot(const Robot& other);
   Robot& operator=(const Robot& other);

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sensorplan/environment.hpp"
@@ -53,7 +54,16 @@ class RobotCollision {
   // FCL sees surface crossings only) and the environment's solids; the table is skipped for the
   // table_contact_links. Throws InvalidArgument unless there are num_links() frames.
   bool in_collision(const std::vector<Eigen::Isometry3d>& link_frames) const;
+  // ... and, after those, the self-collision pairs (set_self_pairs): obstacle "link <name>".
   std::optional<RobotContact> first_contact(const std::vector<Eigen::Isometry3d>& link_frames) const;
+
+  // Self-collision: the shape-index pairs checked against each other (self_collision.hpp). Set once,
+  // before the object is used from several threads. Default: none.
+  void set_self_pairs(std::vector<std::pair<int, int>> shape_pairs);
+  const std::vector<std::pair<int, int>>& self_pairs() const { return self_pairs_; }
+  int shape_link(int shape) const { return shapes_.at(static_cast<std::size_t>(shape)).link; }
+  // Whether shapes a and b touch at these link frames (FCL, surfaces).
+  bool shapes_touch(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
 
  private:
   struct Shape {
@@ -64,6 +74,7 @@ class RobotCollision {
     std::string link_name;
   };
   std::vector<Shape> shapes_;
+  std::vector<std::pair<int, int>> self_pairs_;
   int num_links_;
   Eigen::Isometry3d base_pose_;
   Mesh object_;

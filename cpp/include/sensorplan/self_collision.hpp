@@ -1,0 +1,40 @@
+// Self-collision: which link pairs of the arm (and the camera body) are checked against each other.
+// As MoveIt's setup assistant does it: adjacent links (no more than one movable joint apart, links
+// joined by fixed joints being one body) are never checked, and of the others, those in contact in
+// every one or in none of many random configurations are skipped; or an SRDF's
+// <disable_collisions> pairs are skipped instead of sampling. The result is cached per robot.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sensorplan/robot.hpp"
+#include "sensorplan/robot_collision.hpp"
+
+namespace sensorplan {
+
+struct SelfCollisionOptions {
+  bool sample = true;  // false: check every pair that is not adjacent and not disabled (an SRDF)
+  int samples = 2000;  // random configurations, uniform within the joint limits
+  std::uint64_t seed = 0x5e1fc011ULL;
+  std::vector<std::pair<std::string, std::string>> disabled;  // link-name pairs never checked (SRDF)
+};
+
+struct SelfCollisionMatrix {
+  std::vector<std::pair<int, int>> checked;  // link-index pairs (a < b) that are checked
+  int adjacent = 0, never = 0, always = 0, disabled = 0;  // pairs skipped, by reason
+  int samples = 0;                                        // configurations sampled
+};
+
+// Link pairs to check, for the robot's collision shapes as `geometry` holds them (built from the
+// same robot). Deterministic for the options; computed once per robot and options in a process.
+SelfCollisionMatrix self_collision_matrix(const Robot& robot, const RobotCollision& geometry,
+                                          const SelfCollisionOptions& options = {});
+
+// The shape-index pairs of the checked link pairs, for RobotCollision::set_self_pairs.
+std::vector<std::pair<int, int>> self_collision_shape_pairs(const RobotCollision& geometry,
+                                                            const SelfCollisionMatrix& matrix);
+
+}  // namespace sensorplan

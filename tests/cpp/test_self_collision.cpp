@@ -1,0 +1,104 @@
+// Self-collision against geometry whose contacts are known in closed form: a planar arm of spheres,
+// with one link pair that touches only when the elbow folds back (|cos(q2/2)| < 0.2), pairs that
+// always touch and pairs that never do.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "scene_fixtures.hpp"
+#include "sensorplan/errors.hpp"
+#include "sensorplan/ik.hpp"
+#include "sensorplan/robot.hpp"
+#include "sensorplan/robot_collision.hpp"
+#include "sensorplan/self_collision.hpp"
+
+namespace sp = sensorplan;
+using Eigen::Vector3d;
+using namespace scene_fixtures;
+
+namespace {
+
+std::string link(const std::string& name, double radius, const std::string& xyz) {
+  return "<link name='" + name + "'><collision><origin xyz='" + xyz + "'/><geometry><sphere radius='" +
+         std::to_string(radius) + "'/></geometry></collision></link>";
+}
+std::string joint(const std::string& name, const std::string& parent, const std::string& child,
+                  const std::string& xyz) {
+  return "<joint name='" + name + "' type='revolute'><parent link='" + parent + "'/><child link='" + child +
+         "'/><origin xyz='" + xyz +
+         "'/><axis xyz='0 0 1'/><limit lower='-3.141592653589793' upper='3.141592653589793' effort='1' "
+         "velocity='1'/></joint>";
+}
+
+// l0..l4, bodies 0..4. l0 and l2 (centres 0.5 m out on links 1 and 2) touch when |cos(q2/2)| < 0.2;
+// l3's sphere (radius 2) always touches l0 and l1; l4's sphere 5 m up touches nothing.
+sp::Robot spheres_arm() {
+  const std::string urdf = "<robot name='spheres'>" + link("l0", 0.1, "0 0 0") + link("l1", 0.05, "0.25 0 0.3") +
+                           link("l2", 0.1, "0.5 0 0") + link("l3", 2.0, "0 0 0") + link("l4", 0.02, "0 0 5") +
+                           joint("j1", "l0", "l1", "0 0 0") + joint("j2", "l1", "l2", "0.5 0 0") +
+                           joint("j3", "l2", "l3", "0.5 0 0") + joint("j4", "l3", "l4", "0 0 0") + "</robot>";
+  return sp::Robot::from_urdf_string(urdf, "l0", "l4");
+}
+
+sp::Scene far_scene() {
+  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
+  return sp::Scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment());
+}
+
+}  // namespace
+
+TEST(SelfCollision, SampledMatrixAndAnalyticContacts) {
+  const sp::Robot robot = spheres_arm();
+  const sp::Scene scene = far_scene();
+  sp::RobotCollision geometry(robot, scene);
+  const sp::SelfCollisionMatrix m = sp::self_collision_matrix(robot, geometry);
+  ASSERT_EQ(m.checked.size(), 1u);
+  EXPECT_EQ(m.checked[0], std::make_pair(0, 2));
+  EXPECT_EQ(m.adjacent, 4);
+  EXPECT_EQ(m.always, 2);  // (l0, l3), (l1, l3)
+  EXPECT_EQ(m.never, 3);   // l4 with l0, l1, l2
+  EXPECT_EQ(m.samples, 2000);
+  geometry.set_self_pairs(sp::self_collision_shape_pairs(geometry, m));
+
+  sp::KinematicsSolver solver(robot);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-M_PI, M_PI);
+  std::vector<Eigen::Isometry3d> frames;
+  int hits = 0;
+  for (int k = 0; k < 2000; ++k) {
+    Eigen::VectorXd q(4);
+    q << u(rng), u(rng), u(rng), u(rng);
+    const double d = std::abs(std::cos(q[1] / 2.0));  // centre distance of l0 and l2 over 1 m
+    if (std::abs(d - 0.2) < 1e-6) continue;
+    solver.link_frames(q, frames);
+    const auto contact = geometry.first_contact(frames);
+    EXPECT_EQ(contact.has_value(), d < 0.2) << "q2 = " << q[1];
+    if (contact) {
+      EXPECT_EQ(contact->link_name, "l0");
+      EXPECT_EQ(contact->obstacle, "link l2");
+      ++hits;
+    }
+  }
+  EXPECT_GT(hits, 100);  // P(|cos(q2/2)| < 0.2) = 0.128
+}
+
+TEST(SelfCollision, SrdfPairsInsteadOfSampling) {
+  const sp::Robot robot = spheres_arm();
+  const sp::Scene scene = far_scene();
+  const sp::RobotCollision geometry(robot, scene);
+  sp::SelfCollisionOptions srdf;
+  srdf.sample = false;
+  srdf.disabled = {{"l2", "l0"}, {"l3", "l1"}};
+  const sp::SelfCollisionMatrix m = sp::self_collision_matrix(robot, geometry, srdf);
+  EXPECT_EQ(m.disabled, 2);
+  EXPECT_EQ(m.adjacent, 4);
+  EXPECT_EQ(m.samples, 0);
+  const std::vector<std::pair<int, int>> expected = {{0, 3}, {0, 4}, {1, 4}, {2, 4}};
+  EXPECT_EQ(m.checked, expected);
+  EXPECT_EQ(sp::self_collision_shape_pairs(geometry, m).size(), 4u);
+  sp::RobotCollision bad(robot, scene);
+  EXPECT_THROW(bad.set_self_pairs({{0, 0}}), sp::InvalidArgument);
+  EXPECT_THROW(bad.set_self_pairs({{0, 9}}), sp::InvalidArgument);
+}
