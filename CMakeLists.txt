@@ -41,6 +41,7 @@ add_library(sensorplan_core STATIC
   cpp/src/scene.cpp
   cpp/src/robot_collision.cpp
   cpp/src/self_collision.cpp
+  cpp/src/path_collision.cpp
   cpp/src/package_path.cpp
   cpp/src/urdf.cpp
   cpp/src/robot.cpp
@@ -101,7 +102,7 @@ if(SENSORPLAN_BUILD_TESTS)
   enable_testing()
   set(SENSORPLAN_TEST_AREAS urdf robot ik motion camera uncertainty
       problem random sorting operators nsga2 checkpoint problems
-      mesh features environment scene robot_collision planning package_path self_collision)
+      mesh features environment scene robot_collision planning package_path self_collision path_collision)
   include(GoogleTest)
   foreach(area ${SENSORPLAN_TEST_AREAS})
     add_executable(test_${area} tests/cpp/test_${area}.cpp)

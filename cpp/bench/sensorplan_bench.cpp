@@ -17,7 +17,9 @@
 #include "sensorplan/planning.hpp"
 #include "sensorplan/problems.hpp"
 #include "sensorplan/robot.hpp"
+#include "sensorplan/path_collision.hpp"
 #include "sensorplan/robot_collision.hpp"
+#include "sensorplan/self_collision.hpp"
 #include "sensorplan/scene.hpp"
 #include "sensorplan/uncertainty.hpp"
 
@@ -370,11 +372,90 @@ std::string bench_planning(const std::string& data_dir) {
 }  // namespace
 // ======================================================================== end bench: planning ====
 
+// ====================================================================== bench: collision ====
+// Self-collision and motion between views on the paper scenario's PUMA 560 (the planning bench's
+// scene): the cost of one viewpoint check without and with the self-collision pairs; of one path
+// check (a leg between two random valid configurations); and of a plan's evaluation (2000 random
+// plans, no cache, one thread) with each check off and on.
+namespace {
+std::string bench_collision(const std::string& data_dir) {
+  const Eigen::Isometry3d object_pose = pose_xyz_yaw(Eigen::Vector3d(0.6, 0.0, 0.35), M_PI);
+  Box table;
+  table.center = Eigen::Vector3d(0.6, 0.0, 0.325);
+  table.size = Eigen::Vector3d(1.0, 1.2, 0.05);
+  const Scene scene(Mesh::load(data_dir + "/objects/bracket.obj").transformed(object_pose),
+                    Features::load_csv(data_dir + "/objects/bracket_features.csv").transformed(object_pose),
+                    Environment(std::nullopt, table, {}));
+  const Robot robot = Robot::from_urdf_file(data_dir + "/robots/puma560.urdf", "base_link", "camera_optical_frame");
+  RobotCollision plain(robot, scene), with_self(robot, scene);
+  const SelfCollisionMatrix matrix = self_collision_matrix(robot, with_self);
+  with_self.set_self_pairs(self_collision_shape_pairs(with_self, matrix));
+  KinematicsSolver solver(robot);
+  std::mt19937_64 rng(3);
+  std::vector<std::vector<Eigen::Isometry3d>> frames;
+  std::vector<Eigen::VectorXd> free;
+  while (frames.size() < 2000) {
+    const Eigen::VectorXd q = random_configuration(robot, rng);
+    std::vector<Eigen::Isometry3d> f;
+    solver.link_frames(q, f);
+    if (with_self.in_collision(f)) continue;
+    frames.push_back(f);
+    free.push_back(q);
+  }
+  const long n = static_cast<long>(frames.size());
+  long sink = 0;
+  const double us_plain =
+      microseconds_per_call(n, [&](long k) { sink += plain.in_collision(frames[static_cast<std::size_t>(k)]); });
+  const double us_self =
+      microseconds_per_call(n, [&](long k) { sink += with_self.in_collision(frames[static_cast<std::size_t>(k)]); });
+  const PathCollision path(robot, with_self);
+  std::vector<Eigen::Isometry3d> scratch;
+  PathCheckCounts counts;
+  const double us_leg = microseconds_per_call(n - 1, [&](long k) {
+    sink += path.collides(free[static_cast<std::size_t>(k)], free[static_cast<std::size_t>(k + 1)], solver, scratch,
+                          &counts);
+  });
+  PlanningSettings settings;
+  settings.home.resize(6);
+  settings.home << 0.0, M_PI / 4, -M_PI, 0.0, M_PI / 4, 0.0;
+  settings.sphere_center = scene.object().bounds().center();
+  settings.cache_entries = 0;
+  Eigen::MatrixXd plans(2000, 2 * settings.cameras);
+  std::uniform_real_distribution<double> az(-180.0, 180.0), el(0.0, 90.0);
+  for (Eigen::Index r = 0; r < plans.rows(); ++r)
+    for (int i = 0; i < settings.cameras; ++i) {
+      plans(r, 2 * i) = az(rng);
+      plans(r, 2 * i + 1) = el(rng);
+    }
+  std::ostringstream out;
+  out.precision(4);
+  out << "\"collision\": {\"robot\": \"puma560\", \"self_pairs\": " << matrix.checked.size()
+      << ", \"check_us\": " << us_plain << ", \"check_with_self_us\": " << us_self << ", \"path_leg_us\": " << us_leg
+      << ", \"path_samples_per_leg\": " << static_cast<double>(counts.samples) / static_cast<double>(n - 1)
+      << ", \"path_exact_checks_per_leg\": " << static_cast<double>(counts.exact_checks) / static_cast<double>(n - 1)
+      << ", \"plan_evaluation_us\": {";
+  const std::pair<bool, bool> modes[] = {{false, false}, {true, false}, {false, true}, {true, true}};
+  for (const auto& [self, legs] : modes) {
+    settings.self_collision = self;
+    settings.path_collision = legs;
+    PlanningProblem problem(robot, scene, settings);
+    const double us = microseconds_per_call(plans.rows(), [&](long r) {
+      sink += static_cast<long>(problem.evaluate_plan(plans.row(r).transpose()).violation);
+    });
+    out << (self || legs ? ", " : "") << "\"self_" << (self ? "on" : "off") << "_path_" << (legs ? "on" : "off")
+        << "\": " << us;
+  }
+  out << "}, \"sink\": " << (sink % 2) << "}";
+  return out.str();
+}
+}  // namespace
+// ====================================================================== end bench: collision ====
+
 int main(int argc, char** argv) {
   const char* usage =
       "usage: sensorplan_bench [--section NAME]... [DATA_DIR]\n"
       "  Prints one JSON object with the figures of each section (default: all of them).\n"
-      "  NAME: kinematics, uncertainty, nsga2, scene, planning. DATA_DIR defaults to the source tree's\n"
+      "  NAME: kinematics, uncertainty, nsga2, scene, planning, collision. DATA_DIR defaults to the source tree's\n"
       "  python/sensorplan/data.\n";
   std::string data_dir = SENSORPLAN_DATA_DIR;
   std::vector<std::string> wanted;
@@ -400,6 +481,7 @@ int main(int argc, char** argv) {
       {"nsga2", [](const std::string&) { return bench_nsga2(); }},
       {"scene", bench_scene},
       {"planning", bench_planning},
+      {"collision", bench_collision},
   };
   for (const std::string& w : wanted) {
     if (std::none_of(all.begin(), all.end(), [&](const auto& s) { return s.first == w; })) {

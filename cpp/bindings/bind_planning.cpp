@@ -48,6 +48,7 @@ py::dict evaluation_dict(const PlanEvaluation& e, int dof) {
   d["feasible"] = e.feasible;
   d["repairs"] = e.repairs;
   d["lost"] = e.lost;
+  d["colliding_legs"] = e.colliding_legs;
   return d;
 }
 
@@ -101,6 +102,10 @@ void register_planning(py::module_& m) {
           })
       .def_readwrite("cache_entries", &PlanningSettings::cache_entries)
       .def_readwrite("self_collision", &PlanningSettings::self_collision)
+      .def_readwrite("path_collision", &PlanningSettings::path_collision)
+      .def_property(
+          "path_resolution", [](const PlanningSettings& s) { return s.path.resolution; },
+          [](PlanningSettings& s, double v) { s.path.resolution = v; })
       .def_property(
           "self_collision_samples", [](const PlanningSettings& s) { return s.self_collision_options.samples; },
           [](PlanningSettings& s, int v) { s.self_collision_options.samples = v; })

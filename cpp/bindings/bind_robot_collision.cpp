@@ -15,6 +15,8 @@
 #include "sensorplan/robot.hpp"
 #include "sensorplan/robot_collision.hpp"
 #include "sensorplan/scene.hpp"
+#include "sensorplan/self_collision.hpp"
+#include "sensorplan/path_collision.hpp"
 
 namespace py = pybind11;
 using namespace py::literals;
@@ -56,6 +58,34 @@ void register_robot_collision(py::module_& m) {
            }),
            "robot"_a, "scene"_a, "base_pose"_a, "table_contact_links"_a)
       .def_property_readonly("num_shapes", [](const PyRobotCollision& c) { return c.collision.num_shapes(); })
+      .def(
+          "enable_self_collision",
+          [](PyRobotCollision& c, int samples, const std::vector<std::pair<std::string, std::string>>& disabled,
+             bool sample) {
+            SelfCollisionOptions o;
+            o.samples = samples;
+            o.disabled = disabled;
+            o.sample = sample;
+            const SelfCollisionMatrix mx = self_collision_matrix(*c.robot, c.collision, o);
+            c.collision.set_self_pairs(self_collision_shape_pairs(c.collision, mx));
+            std::vector<std::pair<std::string, std::string>> checked;
+            for (const auto& [a, b] : mx.checked) checked.emplace_back(c.robot->link_names()[a], c.robot->link_names()[b]);
+            return py::dict("checked"_a = checked, "adjacent"_a = mx.adjacent, "never"_a = mx.never,
+                            "always"_a = mx.always, "disabled"_a = mx.disabled, "samples"_a = mx.samples);
+          },
+          "samples"_a = 2000, "disabled"_a = std::vector<std::pair<std::string, std::string>>{}, "sample"_a = true)
+      .def(
+          "path_collides",
+          [](PyRobotCollision& c, const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, double resolution) {
+            c.robot->check_configuration(qa);
+            c.robot->check_configuration(qb);
+            const PathCollision path(*c.robot, c.collision, PathCheckOptions{resolution});
+            std::vector<Eigen::Isometry3d> frames;
+            PathCheckCounts counts;
+            const bool hit = path.collides(qa, qb, c.solver, frames, &counts);
+            return py::make_tuple(hit, counts.samples, counts.exact_checks);
+          },
+          "qa"_a, "qb"_a, "resolution"_a = 0.005)
       .def(
           "in_collision", [](PyRobotCollision& c, const Eigen::VectorXd& q) { return c.first_contact(q).has_value(); },
           "q"_a)

@@ -1,5 +1,6 @@
 #include "sensorplan/planning.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -142,10 +143,24 @@ struct Sight {
 }  // namespace
 
 struct PlanningProblem::Cache {
-  explicit Cache(std::size_t entries) : viewpoints(entries), sights(entries) {}
+  explicit Cache(std::size_t entries) : viewpoints(entries), sights(entries), legs(entries) {}
   // Key of a viewpoint decode: (alpha, beta) and the IK seed; of a sight: the position's (alpha, beta).
   ShardedCache<2 + kMaxCachedDof, Viewpoint> viewpoints;
   ShardedCache<2, Sight> sights;
+  ShardedCache<2 * kMaxCachedDof, char> legs;  // path checks: whether the leg between two configurations collides
+
+  // Key of a leg: both ends, the lesser first (a leg collides both ways or neither).
+  static CacheKey<2 * kMaxCachedDof> leg_key(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb) {
+    CacheKey<2 * kMaxCachedDof> k{};
+    const bool swap = std::lexicographical_compare(qb.data(), qb.data() + qb.size(), qa.data(), qa.data() + qa.size());
+    const Eigen::VectorXd& first = swap ? qb : qa;
+    const Eigen::VectorXd& second = swap ? qa : qb;
+    for (Eigen::Index j = 0; j < first.size(); ++j) {
+      k[j] = bits_of(first[j]);
+      k[kMaxCachedDof + j] = bits_of(second[j]);
+    }
+    return k;
+  }
 
   static CacheKey<2 + kMaxCachedDof> viewpoint_key(double alpha, double beta, const Eigen::VectorXd& seed) {
     CacheKey<2 + kMaxCachedDof> k{};
@@ -209,6 +224,7 @@ PlanningProblem::PlanningProblem(const Robot& robot, const Scene& scene, const P
     self_collision_ = self_collision_matrix(robot_, collision_, settings_.self_collision_options);
     collision_.set_self_pairs(self_collision_shape_pairs(collision_, self_collision_));
   }
+  if (settings_.path_collision) path_ = std::make_unique<PathCollision>(robot_, collision_, settings_.path);
   if (settings_.cache_entries > 0 && robot_.dof() <= kMaxCachedDof)
     cache_ = std::make_unique<Cache>(settings_.cache_entries);
   reserve_threads(1);
@@ -255,6 +271,7 @@ PlanningStatistics PlanningProblem::statistics() const {
     total.visibility += s->stats.visibility;
     total.covariance += s->stats.covariance;
     total.motion += s->stats.motion;
+    total.path += s->stats.path;
     total.viewpoint_decodes += s->stats.viewpoint_decodes;
     total.evaluations += s->stats.evaluations;
     total.infeasible += s->stats.infeasible;
@@ -419,6 +436,16 @@ SphereSurvey PlanningProblem::survey(double step_deg, int threads) {
   return out;
 }
 
+bool PlanningProblem::leg_collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, ThreadState& st) {
+  if (!cache_) return path_->collides(qa, qb, st.solver, st.frames);
+  const auto key = Cache::leg_key(qa, qb);
+  char hit = 0;
+  if (cache_->legs.find(key, hit)) return hit != 0;
+  hit = path_->collides(qa, qb, st.solver, st.frames) ? 1 : 0;
+  cache_->legs.insert(key, hit);
+  return hit != 0;
+}
+
 PlanEvaluation PlanningProblem::evaluate_genes(const double* x, ThreadState& st, bool detail) {
   const int n = settings_.cameras;
   const int m = scene_.features().size();
@@ -472,9 +499,31 @@ PlanEvaluation PlanningProblem::evaluate_genes(const double* x, ThreadState& st,
   e.order.resize(configurations.size());
   for (std::size_t i = 0; i < e.order.size(); ++i) e.order[i] = static_cast<int>(i);
   double f2 = 0.0;
+  const int nc = static_cast<int>(configurations.size());
+  Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic> leg;  // -1 unknown, 0 free, 1 colliding
+  leg.setConstant(nc, nc, -1);
+  const auto collides = [&](int a, int b) {
+    if (leg(a, b) < 0) leg(a, b) = leg(b, a) = leg_collides(configurations[a], configurations[b], st) ? 1 : 0;
+    return leg(a, b) == 1;
+  };
   if (settings_.order == VisitingOrder::Shortest) {
     const Eigen::MatrixXd psi = motion_matrix(motion_, configurations, &st.solver);
-    e.order = shortest_order(psi);
+    if (path_) {
+      // The colliding legs made dear: the shortest order takes one only when every order must.
+      Eigen::MatrixXd avoid = psi;
+      const double dear = 1e6 * (1.0 + psi.cwiseAbs().maxCoeff());
+      for (int a = 0; a < nc; ++a)
+        for (int b = a + 1; b < nc; ++b)
+          if (collides(a, b)) avoid(a, b) = avoid(b, a) = psi(a, b) + dear;
+      e.order = shortest_order(avoid);
+      // An open path may be walked either way: start where the leg from home is free.
+      if (nc > 1 && leg_collides(settings_.home, configurations[e.order.front()], st) &&
+          psi.isApprox(psi.transpose()) && !leg_collides(settings_.home, configurations[e.order.back()], st)) {
+        std::reverse(e.order.begin(), e.order.end());
+      }
+    } else {
+      e.order = shortest_order(psi);
+    }
     f2 = path_cost(psi, e.order);
   } else {
     for (std::size_t t = 1; t < configurations.size(); ++t) {
@@ -486,8 +535,16 @@ PlanEvaluation PlanningProblem::evaluate_genes(const double* x, ThreadState& st,
   for (int i = 0; i < n; ++i) {
     if (e.viewpoints[i].valid) genome_index.push_back(i);
   }
-  for (int& k : e.order) k = genome_index[k];
   lap.add_to(st.stats.motion);
+  // Motion between views: home -> the first view, then view to view in the visiting order.
+  if (path_ && nc > 0) {
+    e.colliding_legs += leg_collides(settings_.home, configurations[e.order.front()], st) ? 1 : 0;
+    for (std::size_t t = 1; t < e.order.size(); ++t) e.colliding_legs += collides(e.order[t - 1], e.order[t]) ? 1 : 0;
+    e.violation += e.colliding_legs;
+    e.feasible = e.violation == 0.0;
+    lap.add_to(st.stats.path);
+  }
+  for (int& k : e.order) k = genome_index[k];
 
   if (e.feasible) {
     e.f1 = f1;

@@ -4,6 +4,7 @@
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
 
 #include <algorithm>
 #include <cmath>
@@ -21,6 +22,15 @@ using detail::make_shape;
 
 using Geometry = fcl::CollisionGeometry<double>;
 using GeometryPtr = std::shared_ptr<const Geometry>;
+
+// FCL's distance between two convex shapes; 0 when they touch.
+double distance(const Geometry& a, const Eigen::Isometry3d& tf_a, const Geometry& b, const Eigen::Isometry3d& tf_b) {
+  fcl::DistanceRequestd request;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  fcl::DistanceResultd result;
+  const double d = fcl::distance(&a, tf_a, &b, tf_b, request, result);
+  return std::max(0.0, d);
+}
 
 bool collide(const Geometry& a, const Eigen::Isometry3d& tf_a, const Geometry& b, const Eigen::Isometry3d& tf_b) {
   // The libccd solver: FCL's own GJK (GST_INDEP) misses contacts of thin shapes (DESIGN §3).
@@ -58,6 +68,26 @@ GeometryPtr shape_geometry(const CollisionShape& s, std::map<std::string, Geomet
   bad("unknown kind");
   return nullptr;
 }
+Eigen::AlignedBox3d mesh_bounds(const std::string& path, const Eigen::Vector3d& scale,
+                                std::map<std::string, Eigen::AlignedBox3d>& cache) {
+  std::ostringstream key;
+  key.precision(17);
+  key << path << '|' << scale.transpose();
+  const auto it = cache.find(key.str());
+  if (it != cache.end()) return it->second;
+  return cache[key.str()] = Mesh::load(path, scale).bounds();
+}
+
+// Distance from p to an oriented box (0 inside).
+double box_distance(const Box& b, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d local = b.rotation.transpose() * (p - b.center);
+  return (local.cwiseAbs() - 0.5 * b.size).cwiseMax(0.0).norm();
+}
+
+double aabb_distance(const Eigen::AlignedBox3d& b, const Eigen::Vector3d& p) {
+  return (b.min() - p).cwiseMax(p - b.max()).cwiseMax(0.0).norm();
+}
+
 }  // namespace
 
 RobotCollision::RobotCollision(const std::vector<CollisionShape>& shapes, int num_links, const Scene& scene,
@@ -66,6 +96,10 @@ RobotCollision::RobotCollision(const std::vector<CollisionShape>& shapes, int nu
   if (num_links <= 0) SENSORPLAN_THROW(InvalidArgument, "robot collision: num_links must be > 0, got ", num_links);
   if (!base_pose.matrix().allFinite()) SENSORPLAN_THROW(InvalidArgument, "robot base pose must be finite");
   std::map<std::string, GeometryPtr> mesh_cache;
+  std::map<std::string, Eigen::AlignedBox3d> bounds_cache;
+  const Eigen::AlignedBox3d object_bounds = object_.bounds();
+  object_box_ = make_shape(fcl::Boxd(object_bounds.sizes().cwiseMax(1e-9)));
+  object_box_pose_ = Eigen::Isometry3d(Eigen::Translation3d(object_bounds.center()));
   for (const auto& s : shapes) {
     if (s.link < 0 || s.link >= num_links) {
       SENSORPLAN_THROW(InvalidArgument, "collision shape of link '", s.link_name, "': link index ", s.link,
@@ -76,7 +110,33 @@ RobotCollision::RobotCollision(const std::vector<CollisionShape>& shapes, int nu
     }
     const bool may_touch = std::find(options.table_contact_links.begin(), options.table_contact_links.end(), s.link) !=
                            options.table_contact_links.end();
-    shapes_.push_back({shape_geometry(s, mesh_cache), s.origin, s.link, may_touch, s.link_name});
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    double radius = 0.0;
+    switch (s.kind) {
+      case CollisionShape::Kind::Box:
+        radius = 0.5 * s.size.norm();
+        break;
+      case CollisionShape::Kind::Cylinder:
+        radius = std::hypot(s.size.x(), 0.5 * s.size.y());
+        break;
+      case CollisionShape::Kind::Sphere:
+        radius = s.size.x();
+        break;
+      case CollisionShape::Kind::Mesh:
+        break;
+    }
+    auto geometry = shape_geometry(s, mesh_cache);
+    GeometryPtr proxy = geometry;
+    Eigen::Isometry3d proxy_origin = s.origin;
+    if (s.kind == CollisionShape::Kind::Mesh) {
+      const Eigen::AlignedBox3d box = mesh_bounds(s.mesh_path, s.size, bounds_cache);
+      centre = box.center();
+      radius = 0.5 * box.diagonal().norm();
+      proxy = make_shape(fcl::Boxd(box.sizes().cwiseMax(1e-9)));
+      proxy_origin = s.origin * Eigen::Translation3d(centre);
+    }
+    shapes_.push_back(
+        {geometry, s.origin, s.link, may_touch, s.link_name, s.origin * centre, radius, proxy, proxy_origin});
   }
 }
 
@@ -135,6 +195,61 @@ bool RobotCollision::shapes_touch(int a, int b, const std::vector<Eigen::Isometr
   const Shape& sb = shapes_.at(static_cast<std::size_t>(b));
   return collide(*sa.geometry, link_frames.at(static_cast<std::size_t>(sa.link)) * sa.origin, *sb.geometry,
                  link_frames.at(static_cast<std::size_t>(sb.link)) * sb.origin);
+}
+
+void RobotCollision::clearance_bounds(const std::vector<Eigen::Isometry3d>& link_frames,
+                                      std::vector<double>& shape_clearance, std::vector<double>& pair_clearance) const {
+  if (static_cast<int>(link_frames.size()) != num_links_) {
+    SENSORPLAN_THROW(InvalidArgument, "robot collision: expected ", num_links_, " link frames, got ",
+                     link_frames.size());
+  }
+  const Eigen::AlignedBox3d object_box = object_.bounds();
+  thread_local std::vector<Eigen::Vector3d> centres;
+  centres.resize(shapes_.size());
+  shape_clearance.resize(shapes_.size());
+  for (std::size_t k = 0; k < shapes_.size(); ++k) {
+    const Shape& s = shapes_[k];
+    const Eigen::Vector3d local = link_frames[static_cast<std::size_t>(s.link)] * s.sphere_center;
+    centres[k] = local;
+    const Eigen::Vector3d c = base_pose_ * local;
+    double d = aabb_distance(object_box, c);
+    if (!s.may_touch_table) {
+      if (environment_.table_height()) d = std::min(d, std::max(0.0, c.z() - *environment_.table_height()));
+      if (environment_.table_box()) d = std::min(d, box_distance(*environment_.table_box(), c));
+    }
+    for (const Box& b : environment_.obstacles()) d = std::min(d, box_distance(b, c));
+    shape_clearance[k] = d - s.sphere_radius;
+  }
+  pair_clearance.resize(self_pairs_.size());
+  for (std::size_t p = 0; p < self_pairs_.size(); ++p) {
+    const auto [a, b] = self_pairs_[p];
+    pair_clearance[p] = (centres[static_cast<std::size_t>(a)] - centres[static_cast<std::size_t>(b)]).norm() -
+                        shapes_[static_cast<std::size_t>(a)].sphere_radius -
+                        shapes_[static_cast<std::size_t>(b)].sphere_radius;
+  }
+}
+
+double RobotCollision::shape_clearance(int shape, const std::vector<Eigen::Isometry3d>& link_frames) const {
+  const Shape& s = shapes_.at(static_cast<std::size_t>(shape));
+  const Eigen::Isometry3d pose = base_pose_ * link_frames.at(static_cast<std::size_t>(s.link)) * s.proxy_origin;
+  double d = distance(*s.proxy, pose, *object_box_, object_box_pose_);
+  for (const auto& solid : environment_.solids()) {
+    if (solid.is_table && s.may_touch_table) continue;
+    if (solid.is_table && environment_.table_height()) {  // the plane: by the bounding sphere
+      const Eigen::Vector3d c = base_pose_ * link_frames[static_cast<std::size_t>(s.link)] * s.sphere_center;
+      d = std::min(d, c.z() - *environment_.table_height() - s.sphere_radius);
+      continue;
+    }
+    d = std::min(d, distance(*s.proxy, pose, *solid.geometry, solid.pose));
+  }
+  return d;
+}
+
+double RobotCollision::pair_clearance(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const {
+  const Shape& sa = shapes_.at(static_cast<std::size_t>(a));
+  const Shape& sb = shapes_.at(static_cast<std::size_t>(b));
+  return distance(*sa.proxy, link_frames.at(static_cast<std::size_t>(sa.link)) * sa.proxy_origin, *sb.proxy,
+                  link_frames.at(static_cast<std::size_t>(sb.link)) * sb.proxy_origin);
 }
 
 bool RobotCollision::in_collision(const std::vector<Eigen::Isometry3d>& link_frames) const {

@@ -3,6 +3,7 @@
     sensorplan run [SCENARIO.toml]   plan a scenario (default: the paper's experiment), write its files
     sensorplan plot OUTDIR           redraw the figures of a run from its plans.json
     sensorplan sweep SWEEP.toml      plan every run of a sweep on Dask, compare the settings over seeds
+    sensorplan export OUTDIR --plan A  write one plan as a joint trajectory (JSON or CSV)
     sensorplan validate SCENARIO     check a scenario file and print it as resolved
     sensorplan robots                list the bundled robots
     sensorplan objects               list the bundled objects
@@ -179,6 +180,29 @@ def cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_export(args: argparse.Namespace) -> int:
+    from .results import read_results
+    from .trajectory import trajectory, write_trajectory
+
+    outdir = Path(args.outdir)
+    data = read_results(outdir)
+    data.ensure_geometry(str(outdir / "plans.json"))
+    by_label = {label: i for i, label in data.labels.items()}
+    plan = args.plan.upper()
+    if plan in by_label:
+        index = by_label[plan]
+    elif args.plan.isdigit() and int(args.plan) < len(data.F):
+        index = int(args.plan)
+    else:
+        choices = ", ".join(sorted(by_label))
+        raise ValueError(f"--plan {args.plan}: not a chosen plan ({choices}) nor a front index below {len(data.F)}")
+    label = data.labels.get(index, str(index))
+    path = Path(args.output) if args.output else outdir / f"trajectory_{label}.{args.format}"
+    write_trajectory(trajectory(data, index), path, args.format)
+    print(f"plan {label}: {len(data.order[index]) + 1} waypoints (home, then the views in visiting order) -> {path}")
+    return 0
+
+
 def cmd_validate(args: argparse.Namespace) -> int:
     from .planner import build_problem
     from .scenario import Scenario
@@ -293,6 +317,20 @@ def build_parser() -> argparse.ArgumentParser:
         sub, "plot", "redraw the figures of a run from its plans.json", "sensorplan plot sensorplan-out/paper", cmd_plot
     )
     plot.add_argument("outdir", metavar="OUTDIR", help="output directory of `sensorplan run`")
+
+    export = _command(
+        sub,
+        "export",
+        "write one plan as a joint trajectory (JointTrajectory-like JSON, or CSV) a robot controller takes",
+        "sensorplan export sensorplan-out/paper --plan A --format json",
+        cmd_export,
+    )
+    export.add_argument("outdir", metavar="OUTDIR", help="output directory of `sensorplan run`")
+    export.add_argument("--plan", required=True, help="a chosen plan's letter (A-F) or a front index")
+    export.add_argument("--format", choices=("json", "csv"), default="json", help="file format (default: json)")
+    export.add_argument(
+        "-o", "--output", metavar="FILE", help="where to write (default: OUTDIR/trajectory_<plan>.<format>)"
+    )
 
     validate = _command(
         sub,

@@ -27,7 +27,7 @@ from .scenario import InfeasibleScenario, Scenario, ScenarioError, is_file_path
 from .scene import Box, Environment, Features, Mesh, Scene, bundled_object
 from .transforms import pose_matrix, rpy_rotation
 
-__all__ = ["PlanResult", "PlanningContext", "build_problem", "check_reachable", "plan"]
+__all__ = ["PlanResult", "PlanningContext", "build_problem", "check_reachable", "disabled_collisions", "plan", "robot_of"]
 
 #: Grid step (deg) of the pre-flight check of the viewing sphere.
 PREFLIGHT_STEP = 5.0
@@ -50,7 +50,8 @@ class PlanningContext:
     base_pose: NDArray[np.float64]
 
 
-def _robot(scn: Scenario) -> Robot:
+def robot_of(scn: Scenario) -> Robot:
+    """The scenario's robot: its chain, with the camera mount and body when the scenario gives them."""
     robot = _chain(scn)
     mount, body = scn.camera.mount, scn.camera.body
     if mount is None and body is None:
@@ -75,6 +76,23 @@ def _chain(scn: Scenario) -> Robot:
         return bundled
     assert bundled.urdf_path is not None, "every bundled robot is a URDF"
     return Robot.from_urdf(bundled.urdf_path, r.base_link or BUNDLED_BASE_LINK, r.tip_link or BUNDLED_TIP_LINK)
+
+
+def disabled_collisions(srdf: str | Path) -> list[tuple[str, str]]:
+    """The link pairs of an SRDF's ``<disable_collisions link1=".." link2=".."/>`` elements."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.parse(srdf).getroot()
+    except ET.ParseError as e:
+        raise ScenarioError(f"{srdf}: robot.srdf: malformed SRDF: {e}") from None
+    pairs = []
+    for k, el in enumerate(root.iter("disable_collisions")):
+        a, b = el.get("link1"), el.get("link2")
+        if not a or not b:
+            raise ScenarioError(f"{srdf}: robot.srdf: <disable_collisions> number {k + 1} needs link1 and link2")
+        pairs.append((a, b))
+    return pairs
 
 
 def _object(scn: Scenario) -> tuple[Mesh, Features]:
@@ -108,7 +126,7 @@ def _environment(scn: Scenario) -> Environment:
 
 def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext]:
     """The C++ planning problem of a scenario, and what it was built from."""
-    robot = _robot(scn)
+    robot = robot_of(scn)
     if len(scn.robot.home) != robot.dof:
         raise ScenarioError(
             f"{scn.source}: robot.home: {len(scn.robot.home)} values for a robot with {robot.dof} joints"
@@ -141,6 +159,11 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
     s.write_back = scn.constraints.write_back
     s.home = home
     s.base_pose = base_pose
+    s.self_collision = scn.constraints.self_collision
+    s.path_collision = scn.constraints.path_collisions
+    s.path_resolution = scn.constraints.path_resolution
+    if scn.robot.srdf:
+        s.disabled_collisions = disabled_collisions(scn.robot.srdf)
     try:
         problem = _core.PlanningProblem(robot.native, scene, s)
     except ValueError as e:
@@ -215,6 +238,16 @@ class PlanResult:
             if len(self)
             else "PlanResult(no feasible plan)"
         )
+
+    def trajectory(self, i: int) -> dict[str, Any]:
+        """Plan ``i`` as a JointTrajectory-like dict: ``joint_names``, ``points`` (home, then every
+        view in visiting order, with ``positions`` and ``time_from_start`` from the velocity limits)
+        and ``views`` (the camera pose and the features each view sees); see
+        :mod:`sensorplan.trajectory`."""
+        from .run_data import RunData
+        from .trajectory import trajectory
+
+        return trajectory(RunData.from_result(self), i, robot=self.context.robot)
 
     def pick(self, count: int = 6) -> list[int]:
         """Indices of ``count`` plans along the front like the paper's A-F (Fig. 2, 3): the two

@@ -37,6 +37,10 @@ DEFAULT_SCENARIO = "paper"
 #: Keys that :meth:`Scenario.to_dict` leaves out at these (their default) values.
 OMITTED_AT_DEFAULT: dict[tuple[str, str], Any] = {
     ("robot", "package_dirs"): [],
+    ("robot", "srdf"): "",
+    ("constraints", "self_collision"): True,
+    ("constraints", "path_collisions"): True,
+    ("constraints", "path_resolution"): 0.005,
     ("camera", "mount"): None,
     ("camera", "body"): None,
 }
@@ -76,6 +80,7 @@ class RobotSection(_Section):
     base_pose: Pose
     home: list[Finite]
     package_dirs: list[str]
+    srdf: str
 
     @field_validator("model")
     @classmethod
@@ -214,6 +219,9 @@ class ConstraintsSection(_Section):
     penalty: PositiveFloat
     repair_tries: Annotated[int, Field(ge=0)]
     write_back: bool
+    self_collision: bool
+    path_collisions: bool
+    path_resolution: PositiveFloat
 
 
 class Nsga2Section(_Section):
@@ -302,7 +310,8 @@ class Scenario(_Section):
         return Scenario.from_dict(overlay(data, sections, self.source), source=self.source)
 
     def _check_files(self) -> None:
-        for key, value in (("robot.urdf", self.robot.urdf), ("object.features", self.object.features)):
+        files = (("robot.urdf", self.robot.urdf), ("robot.srdf", self.robot.srdf), ("object.features", self.object.features))
+        for key, value in files:
             if value and not Path(value).is_file():
                 raise ScenarioError(f"{self.source}: {key}: file not found: {value}")
         for d in self.robot.package_dirs:
@@ -359,7 +368,7 @@ def is_file_path(value: str) -> bool:
 def _resolve_paths(data: dict[str, Any], base_dir: Path | None) -> None:
     if base_dir is None:
         return
-    for section, key in (("robot", "urdf"), ("object", "mesh"), ("object", "features")):
+    for section, key in (("robot", "urdf"), ("robot", "srdf"), ("object", "mesh"), ("object", "features")):
         value = data.get(section, {}).get(key) if isinstance(data.get(section), dict) else None
         if isinstance(value, str) and value and (key != "mesh" or is_file_path(value)):
             data[section][key] = _absolute(value, base_dir)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -66,13 +66,35 @@ class RobotCollision:
     table_contact_links : sequence of int
         Links (indices into ``robot.link_names``) that may touch the table: the base stands on it.
         Their contacts with the object and the obstacles still count.
+    self_collision : bool or sequence of (link, link)
+        Also check the arm against itself: True samples which link pairs to check (adjacent ones
+        never; pairs in contact in all or none of 2000 random configurations skipped, as MoveIt's
+        setup assistant); a sequence of link-name pairs (an SRDF's ``<disable_collisions>``) skips
+        those and adjacent ones instead. :attr:`self_collision_matrix` tells which pairs are checked.
     """
 
     def __init__(
-        self, robot: Robot, scene: Scene, base_pose: ArrayLike | None = None, table_contact_links: Sequence[int] = (0,)
+        self,
+        robot: Robot,
+        scene: Scene,
+        base_pose: ArrayLike | None = None,
+        table_contact_links: Sequence[int] = (0,),
+        self_collision: bool | Sequence[tuple[str, str]] = False,
     ) -> None:
         pose = np.eye(4) if base_pose is None else np.asarray(base_pose, dtype=float)
         self._core = _core._RobotCollision(robot.native, scene, pose, [int(k) for k in table_contact_links])
+        self.self_collision_matrix: dict[str, Any] | None = None
+        if self_collision is True:
+            self.self_collision_matrix = self._core.enable_self_collision()
+        elif self_collision is not False:
+            pairs = [(str(a), str(b)) for a, b in self_collision]
+            self.self_collision_matrix = self._core.enable_self_collision(disabled=pairs, sample=False)
+
+    def path_collides(self, qa: ArrayLike, qb: ArrayLike, resolution: float = 0.005) -> bool:
+        """Whether the straight joint path from ``qa`` to ``qb`` collides, checked so that no point of
+        the arm moves more than ``resolution`` metres between two checks (or proved free in between)."""
+        hit, _, _ = self._core.path_collides(np.asarray(qa, dtype=float), np.asarray(qb, dtype=float), resolution)
+        return bool(hit)
 
     @property
     def num_shapes(self) -> int:

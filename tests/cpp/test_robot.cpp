@@ -88,11 +88,11 @@ TEST(CameraMount, BundledCameraAsAMountAndOffAxisIk) {
     EXPECT_LE((mounted.fk(q).matrix() - builtin.fk(q).matrix()).cwiseAbs().maxCoeff(), 1e-12);
   }
 
-  // Off axis: 8 cm sideways, tilted 20 degrees, on wrist_3_link (fixed joints up to the flange tip).
+  // Off axis: 8 cm sideways, tilted 20 degrees, on link_6 (fixed joints up to the flange tip).
   Eigen::Isometry3d off = Eigen::Isometry3d::Identity();
   off.translation() << 0.08, -0.03, 0.05;
   off.linear() = rpy_matrix({0.35, -0.2, 0.7});
-  const Robot cam = flange.with_camera_mount("wrist_3_link", off, Eigen::Vector3d(0.05, 0.04, 0.06),
+  const Robot cam = flange.with_camera_mount("link_6", off, Eigen::Vector3d(0.05, 0.04, 0.06),
                                              Eigen::Vector3d(0, 0, -0.03));
   EXPECT_EQ(cam.collision_shapes().size(), flange.collision_shapes().size() + 1);
   EXPECT_EQ(cam.collision_shapes().back().link, static_cast<int>(cam.link_names().size()) - 1);
@@ -102,7 +102,7 @@ TEST(CameraMount, BundledCameraAsAMountAndOffAxisIk) {
     const Eigen::VectorXd q = random_configuration(cam, rng);
     std::vector<Eigen::Isometry3d> frames;
     solver.link_frames(q, frames);
-    const auto wrist3 = std::find(cam.link_names().begin(), cam.link_names().end(), "wrist_3_link");
+    const auto wrist3 = std::find(cam.link_names().begin(), cam.link_names().end(), "link_6");
     const Eigen::Isometry3d expected = frames[static_cast<std::size_t>(wrist3 - cam.link_names().begin())] * off;
     EXPECT_LE((cam.fk(q).matrix() - expected.matrix()).cwiseAbs().maxCoeff(), 1e-12);
     // A goal with another roll about the optical axis: the IK reaches its position and axis.
@@ -118,6 +118,6 @@ TEST(CameraMount, BundledCameraAsAMountAndOffAxisIk) {
   EXPECT_GE(solved, 40);  // reachable by construction; the restarts find nearly all
 
   EXPECT_THROW(flange.with_camera_mount("no_such_link", off), InvalidArgument);
-  EXPECT_THROW(flange.with_camera_mount("forearm_link", off), InvalidArgument);  // movable joints after it
+  EXPECT_THROW(flange.with_camera_mount("link_3", off), InvalidArgument);  // movable joints after it
   EXPECT_THROW(mounted.with_camera_mount("", off), InvalidArgument);             // mounted twice
 }

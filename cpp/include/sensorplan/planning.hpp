@@ -37,6 +37,7 @@
 #include "sensorplan/ik.hpp"
 #include "sensorplan/motion.hpp"
 #include "sensorplan/nsga2.hpp"
+#include "sensorplan/path_collision.hpp"
 #include "sensorplan/problem.hpp"
 #include "sensorplan/robot.hpp"
 #include "sensorplan/robot_collision.hpp"
@@ -77,6 +78,11 @@ struct PlanningSettings {
   // every viewpoint with the object and the environment.
   bool self_collision = true;
   SelfCollisionOptions self_collision_options;
+  // Motion between views (path_collision.hpp): the straight joint path home -> first view and between
+  // consecutive views is checked; a colliding leg counts in the violation like a lost viewpoint, and
+  // the shortest order avoids colliding legs where it can.
+  bool path_collision = true;
+  PathCheckOptions path;
 
   static IkOptions planning_ik_options() {
     IkOptions o;
@@ -111,6 +117,7 @@ struct PlanEvaluation {
   bool feasible = false;                     // violation == 0
   int repairs = 0;                           // viewpoints that were repaired
   int lost = 0;                              // viewpoints that could not be repaired
+  int colliding_legs = 0;                    // legs of the joint path that collide (path_collision)
 };
 
 // What a grid over the viewing sphere can do, each grid viewpoint decoded from home without repair:
@@ -128,7 +135,7 @@ struct SphereSurvey {
 struct PlanningStatistics {
   long evaluations = 0, infeasible = 0, repaired_viewpoints = 0, lost_viewpoints = 0;
   long viewpoint_decodes = 0, cache_hits = 0;
-  double ik = 0, collision = 0, visibility = 0, covariance = 0, motion = 0;
+  double ik = 0, collision = 0, visibility = 0, covariance = 0, motion = 0, path = 0;
 };
 
 class PlanningProblem : public ParallelProblem {
@@ -165,6 +172,7 @@ class PlanningProblem : public ParallelProblem {
   struct Cache;
   ThreadState& state(int thread);
   PlanEvaluation evaluate_genes(const double* x, ThreadState& st, bool detail);
+  bool leg_collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, ThreadState& st);
   // The viewpoints of a plan in genome order, each warm-started from the last valid one before it.
   void decode_plan(const double* x, ThreadState& st, PlanEvaluation& e);
   int threads_for(long rows, int threads) const;
@@ -176,6 +184,7 @@ class PlanningProblem : public ParallelProblem {
   PlanningSettings settings_;
   RobotCollision collision_;
   SelfCollisionMatrix self_collision_;
+  std::unique_ptr<PathCollision> path_;
   MotionModel motion_;
   Eigen::Isometry3d base_inverse_;
   std::vector<std::unique_ptr<ThreadState>> states_;

@@ -65,6 +65,20 @@ class RobotCollision {
   // Whether shapes a and b touch at these link frames (FCL, surfaces).
   bool shapes_touch(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
 
+  // A sphere holding the shape, in its link's frame (centre) and radius, m.
+  const Eigen::Vector3d& shape_sphere_center(int shape) const { return shapes_.at(shape).sphere_center; }
+  double shape_sphere_radius(int shape) const { return shapes_.at(shape).sphere_radius; }
+  // Lower bounds on distances at these frames, m (<= 0: the bound cannot tell them apart): per shape,
+  // from its bounding sphere to the object's bounding box and the environment's solids (the table
+  // skipped where the shape may touch it); per self pair (self_pairs order), between the two spheres.
+  void clearance_bounds(const std::vector<Eigen::Isometry3d>& link_frames, std::vector<double>& shape_clearance,
+                        std::vector<double>& pair_clearance) const;
+  // Tighter (and dearer) lower bounds, by FCL's distance between convex proxies: the shape itself
+  // (a primitive) or its mesh's bounding box, against the object's bounding box and the
+  // environment's boxes (the table plane by the bounding sphere); and between two shapes' proxies.
+  double shape_clearance(int shape, const std::vector<Eigen::Isometry3d>& link_frames) const;
+  double pair_clearance(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
+
  private:
   struct Shape {
     std::shared_ptr<const fcl::CollisionGeometry<double>> geometry;
@@ -72,7 +86,13 @@ class RobotCollision {
     int link;
     bool may_touch_table;
     std::string link_name;
+    Eigen::Vector3d sphere_center;  // in the link frame
+    double sphere_radius;
+    std::shared_ptr<const fcl::CollisionGeometry<double>> proxy;  // convex: the primitive or the mesh's box
+    Eigen::Isometry3d proxy_origin;                               // in the link frame
   };
+  std::shared_ptr<const fcl::CollisionGeometry<double>> object_box_;
+  Eigen::Isometry3d object_box_pose_ = Eigen::Isometry3d::Identity();
   std::vector<Shape> shapes_;
   std::vector<std::pair<int, int>> self_pairs_;
   int num_links_;

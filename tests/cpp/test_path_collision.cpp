@@ -1,0 +1,124 @@
+// Motion between views against brute force: an arm of spheres and a box obstacle, whose contact is
+// known in closed form (a sphere touches a box when its centre is closer than its radius); every
+// straight joint path is walked at 1e-4 of its length and compared with PathCollision. The motion
+// bounds are checked by Monte Carlo: no shape moves more than bound * |dq|.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "scene_fixtures.hpp"
+#include "sensorplan/errors.hpp"
+#include "sensorplan/ik.hpp"
+#include "sensorplan/path_collision.hpp"
+#include "sensorplan/robot.hpp"
+#include "sensorplan/robot_collision.hpp"
+
+namespace sp = sensorplan;
+using Eigen::Vector3d;
+using namespace scene_fixtures;
+
+namespace {
+
+std::string link(const std::string& name, double radius, const std::string& xyz) {
+  return "<link name='" + name + "'><collision><origin xyz='" + xyz + "'/><geometry><sphere radius='" +
+         std::to_string(radius) + "'/></geometry></collision></link>";
+}
+std::string joint(const std::string& name, const std::string& parent, const std::string& child,
+                  const std::string& xyz, const std::string& axis) {
+  return "<joint name='" + name + "' type='revolute'><parent link='" + parent + "'/><child link='" + child +
+         "'/><origin xyz='" + xyz + "' rpy='0.1 0.2 0.3'/><axis xyz='" + axis +
+         "'/><limit lower='-3.14' upper='3.14' effort='1' velocity='1'/></joint>";
+}
+
+// A 3-joint arm, spheres of radius 0.05 at the ends of its links, off the joint axes.
+sp::Robot arm() {
+  const std::string urdf = "<robot name='arm'><link name='l0'/>" + link("l1", 0.05, "0.1 0.05 0.3") +
+                           link("l2", 0.05, "0.4 0 0.02") + link("l3", 0.05, "0.3 0.02 -0.05") +
+                           joint("j1", "l0", "l1", "0 0 0.1", "0 0 1") + joint("j2", "l1", "l2", "0.1 0.05 0.3", "0 1 0") +
+                           joint("j3", "l2", "l3", "0.4 0 0.02", "0 1 0.3") + "</robot>";
+  return sp::Robot::from_urdf_string(urdf, "l0", "l3");
+}
+
+double box_distance(const sp::Box& b, const Vector3d& p) {
+  const Vector3d local = b.rotation.transpose() * (p - b.center);
+  return (local.cwiseAbs() - 0.5 * b.size).cwiseMax(0.0).norm();
+}
+
+}  // namespace
+
+TEST(PathCollision, MotionBoundsHoldByMonteCarlo) {
+  const sp::Robot robot = arm();
+  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
+  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment());
+  const sp::RobotCollision collision(robot, scene);
+  const sp::PathCollision path(robot, collision);
+  const Eigen::MatrixXd& W = path.motion_bounds();
+  ASSERT_EQ(W.rows(), 3);
+  ASSERT_EQ(W.cols(), 3);
+  EXPECT_EQ(W(0, 1), 0.0);  // link 1's sphere does not move with joint 2
+  sp::KinematicsSolver solver(robot);
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> u(-3.0, 3.0), small(-1e-3, 1e-3);
+  std::vector<Eigen::Isometry3d> fa, fb;
+  for (int k = 0; k < 5000; ++k) {
+    Eigen::VectorXd q(3), dq(3);
+    q << u(rng), u(rng), u(rng);
+    dq << small(rng), small(rng), small(rng);
+    solver.link_frames(q, fa);
+    solver.link_frames(q + dq, fb);
+    for (int s = 0; s < 3; ++s) {
+      const int l = collision.shape_link(s);
+      // any point of the sphere: its centre and the point of the sphere in some direction
+      for (const Vector3d& off : {Vector3d(0, 0, 0), Vector3d(0.05, 0, 0), Vector3d(0, -0.05, 0)}) {
+        const Vector3d p = collision.shape_sphere_center(s) + off;
+        const double moved = (fb[l] * p - fa[l] * p).norm();
+        EXPECT_LE(moved, (W.row(s) * dq.cwiseAbs())(0) * (1 + 1e-3) + 1e-12);
+      }
+    }
+  }
+}
+
+TEST(PathCollision, AgreesWithBruteForce) {
+  const sp::Robot robot = arm();
+  sp::Box box;
+  box.center = Vector3d(0.35, 0.2, 0.35);
+  box.size = Vector3d(0.05, 0.3, 0.4);
+  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
+  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}),
+                        sp::Environment(std::nullopt, std::nullopt, {box}));
+  const sp::RobotCollision collision(robot, scene);
+  const sp::PathCollision path(robot, collision);
+  sp::KinematicsSolver solver(robot);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  std::vector<Eigen::Isometry3d> frames;
+  int colliding = 0, free = 0;
+  long samples = 0, exact = 0;
+  for (int k = 0; k < 400; ++k) {
+    Eigen::VectorXd qa(3), qb(3);
+    qa << u(rng), u(rng), u(rng);
+    qb << u(rng), u(rng), u(rng);
+    // Brute force: the deepest penetration (radius - centre distance to the box) along the path.
+    double depth = -1e9;
+    for (int i = 0; i <= 10000; ++i) {
+      solver.link_frames(qa + (i / 10000.0) * (qb - qa), frames);
+      for (int s = 0; s < 3; ++s) {
+        const Vector3d c = frames[collision.shape_link(s)] * collision.shape_sphere_center(s);
+        depth = std::max(depth, 0.05 - box_distance(box, c));
+      }
+    }
+    if (depth > -1e-3 && depth < 0.01) continue;  // grazing: within the resolution, either answer is right
+    sp::PathCheckCounts counts;
+    const bool hit = path.collides(qa, qb, solver, frames, &counts);
+    EXPECT_EQ(hit, depth > 0.0) << "leg " << k << " depth " << depth;
+    (depth > 0.0 ? colliding : free) += 1;
+    samples += counts.samples;
+    exact += counts.exact_checks;
+  }
+  EXPECT_GT(colliding, 40);
+  EXPECT_GT(free, 40);
+  EXPECT_LT(exact, samples);  // the clearance bound spares exact checks
+  EXPECT_THROW(sp::PathCollision(robot, collision, sp::PathCheckOptions{0.0}), sp::InvalidArgument);
+}
