@@ -5,7 +5,8 @@ costs (wall time of the run, with and without).
 
 A front plan's path is judged by the planner's own path check (PathCollision, 5 mm resolution):
 the legs home -> first view and view to view in visiting order, with the object, the environment
-and the arm itself. Prints one table.
+and the arm itself. Each scenario is planned with the self-collision and the path checks off (the
+planner before issue #14), and with each on. Prints one table.
 
     .venv/bin/python benchmarks/bench_path_collisions.py
 """
@@ -31,15 +32,16 @@ def main() -> None:
         "default": sp.Scenario.default(),
         "cluttered (pole)": sp.Scenario.default().with_overrides(environment={"obstacles": [POLE]}),
     }
-    print(f"{'scenario':<18} {'path check':<10} {'front':>5} {'colliding':>9} {'seconds':>8}")
+    print(f"{'scenario':<18} {'self':<4} {'path':<4} {'front':>5} {'colliding':>9} {'seconds':>8}")
     for name, scn in scenarios.items():
-        for on in (False, True):
-            s = scn.with_overrides(constraints={"path_collisions": on})
+        for self_check, path_check in ((False, False), (True, False), (False, True), (True, True)):
+            s = scn.with_overrides(constraints={"self_collision": self_check, "path_collisions": path_check})
             started = time.perf_counter()
             result = sp.plan(s)
             seconds = time.perf_counter() - started
-            bad = colliding_front_plans(result, s)
-            print(f"{name:<18} {'on' if on else 'off':<10} {len(result):>5} {bad:>9} {seconds:>8.2f}")
+            bad = colliding_front_plans(result, s.with_overrides(constraints={"self_collision": True}))
+            on = {False: "off", True: "on"}
+            print(f"{name:<18} {on[self_check]:<4} {on[path_check]:<4} {len(result):>5} {bad:>9} {seconds:>8.2f}")
 
 
 if __name__ == "__main__":

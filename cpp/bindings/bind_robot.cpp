@@ -83,6 +83,22 @@ void register_robot(py::module_& m) {
       .def_property_readonly("tip_link", [](const PyRobot& r) { return r.robot->tip_link(); })
       .def_property_readonly("urdf_path", [](const PyRobot& r) { return r.robot->urdf_path(); })
       .def_property_readonly("n_collision_shapes", [](const PyRobot& r) { return r.robot->collision_shapes().size(); })
+      .def_property_readonly("collision_shapes",
+                             [](const PyRobot& r) {
+                               static const char* kinds[] = {"box", "cylinder", "sphere", "mesh"};
+                               py::list out;
+                               for (const auto& s : r.robot->collision_shapes()) {
+                                 py::dict d;
+                                 d["kind"] = kinds[static_cast<int>(s.kind)];
+                                 d["size"] = s.size;
+                                 d["mesh_path"] = s.mesh_path;
+                                 d["origin"] = Eigen::Matrix4d(s.origin.matrix());
+                                 d["link"] = s.link;
+                                 d["link_name"] = s.link_name;
+                                 out.append(d);
+                               }
+                               return out;
+                             })
       .def(
           "fk", [](PyRobot& r, const Eigen::VectorXd& q) -> Eigen::Matrix4d { return r.solver.fk(q).matrix(); },
           py::arg("q"))

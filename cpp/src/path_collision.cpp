@@ -9,6 +9,12 @@
 
 namespace sensorplan {
 
+namespace {
+// Where the cheap bounds (spheres, capsules) prove less than this many exact-check strides free, the
+// dearer FCL distance between convex proxies is asked for a longer stretch.
+constexpr double kRefine = 4.0;
+}  // namespace
+
 PathCollision::PathCollision(const Robot& robot, const RobotCollision& collision, const PathCheckOptions& options)
     : collision_(&collision), options_(options) {
   if (!(std::isfinite(options.resolution) && options.resolution > 0.0)) {
@@ -55,15 +61,37 @@ PathCollision::PathCollision(const Robot& robot, const RobotCollision& collision
       motion_bounds_(s, joint) = d;
     }
   }
+  const auto& shapes = robot.collision_shapes();
+  const bool same_shapes = static_cast<int>(shapes.size()) == collision.num_shapes();
+  const auto symmetric_about = [&](int shape, const KDL::Joint& j) {
+    if (!same_shapes || j.getType() == KDL::Joint::None) return false;
+    const CollisionShape& c = shapes[static_cast<std::size_t>(shape)];
+    const KDL::Vector ka = j.JointAxis(), ko = j.JointOrigin();
+    const Eigen::Vector3d axis = Eigen::Vector3d(ka.x(), ka.y(), ka.z()).normalized();
+    const Eigen::Vector3d o(ko.x(), ko.y(), ko.z());
+    const Eigen::Vector3d off = c.origin.translation() - o;
+    const bool centred = (off - off.dot(axis) * axis).norm() < 1e-9;
+    const bool revolute = j.getType() == KDL::Joint::RotAxis || j.getType() == KDL::Joint::RotX ||
+                          j.getType() == KDL::Joint::RotY || j.getType() == KDL::Joint::RotZ;
+    if (!centred || !revolute) return false;
+    if (c.kind == CollisionShape::Kind::Sphere) return true;
+    return c.kind == CollisionShape::Kind::Cylinder && c.origin.linear().col(2).cross(axis).norm() < 1e-9;
+  };
   const auto& pairs = collision.self_pairs();
   pair_bounds_ = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(pairs.size()), robot.dof());
   for (std::size_t p = 0; p < pairs.size(); ++p) {
     int a = pairs[p].first, b = pairs[p].second;
     if (collision.shape_link(a) > collision.shape_link(b)) std::swap(a, b);
-    // In link(a)'s frame, b moves with the segments link(a) .. link(b) - 1 only.
-    for (int i = collision.shape_link(a); i < collision.shape_link(b); ++i) {
+    // In link(a)'s frame, b moves with the segments link(a) .. link(b) - 1 only; and not with the
+    // first of them when a is symmetric about that joint's axis (a sphere centred on it, a cylinder
+    // along it: the PUMA's pedestal about its waist joint), which turns b about a without moving it
+    // nearer.
+    const int first = collision.shape_link(a);
+    for (int i = first; i < collision.shape_link(b); ++i) {
       const int joint = joint_of[static_cast<std::size_t>(i)];
-      if (joint >= 0) pair_bounds_(static_cast<Eigen::Index>(p), joint) = motion_bounds_(b, joint);
+      if (joint < 0) continue;
+      if (i == first && symmetric_about(a, segments[static_cast<std::size_t>(i)].getJoint())) continue;
+      pair_bounds_(static_cast<Eigen::Index>(p), joint) = motion_bounds_(b, joint);
     }
   }
 }
@@ -86,15 +114,17 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
     // The bounding spheres first; where they allow less than min_step, the convex proxies' distance.
     for (Eigen::Index s = 0; s < travel.size() && step >= min_step; ++s) {
       double c = shape_clearance[static_cast<std::size_t>(s)];
-      if (travel[s] > 0.0 ? c < min_step * travel[s] : c <= 0.0) {
-        c = collision_->shape_clearance(static_cast<int>(s), frames);
+      if (travel[s] > 0.0 ? c < kRefine * min_step * travel[s] : c <= 0.0) {
+        c = std::max(c, collision_->shape_clearance(static_cast<int>(s), frames));
       }
       step = std::min(step, travel[s] > 0.0 ? c / travel[s] : (c <= 0.0 ? 0.0 : step));
     }
     for (std::size_t p = 0; p < pairs.size() && step >= min_step; ++p) {
       const double moving = pair_travel[static_cast<Eigen::Index>(p)];
       double c = pair_clearance[p];
-      if (moving > 0.0 ? c < min_step * moving : c <= 0.0) c = collision_->pair_clearance(pairs[p].first, pairs[p].second, frames);
+      if (moving > 0.0 ? c < kRefine * min_step * moving : c <= 0.0) {
+        c = std::max(c, collision_->pair_clearance(pairs[p].first, pairs[p].second, frames));
+      }
       step = std::min(step, moving > 0.0 ? c / moving : (c <= 0.0 ? 0.0 : step));
     }
     if (counts) ++counts->samples;

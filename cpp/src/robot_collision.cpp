@@ -84,6 +84,35 @@ double box_distance(const Box& b, const Eigen::Vector3d& p) {
   return (local.cwiseAbs() - 0.5 * b.size).cwiseMax(0.0).norm();
 }
 
+// Distance between segments [p1, q1] and [p2, q2] (Ericson, Real-Time Collision Detection, 5.1.9).
+double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
+                        const Eigen::Vector3d& q2) {
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0.0, t = 0.0;
+  if (a <= 1e-18 && e <= 1e-18) return r.norm();
+  if (a <= 1e-18) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 1e-18) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > 1e-18 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return ((p1 + s * d1) - (p2 + t * d2)).norm();
+}
+
 double aabb_distance(const Eigen::AlignedBox3d& b, const Eigen::Vector3d& p) {
   return (b.min() - p).cwiseMax(p - b.max()).cwiseMax(0.0).norm();
 }
@@ -135,8 +164,26 @@ RobotCollision::RobotCollision(const std::vector<CollisionShape>& shapes, int nu
       proxy = make_shape(fcl::Boxd(box.sizes().cwiseMax(1e-9)));
       proxy_origin = s.origin * Eigen::Translation3d(centre);
     }
-    shapes_.push_back(
-        {geometry, s.origin, s.link, may_touch, s.link_name, s.origin * centre, radius, proxy, proxy_origin});
+    // The capsule: along a cylinder's axis, or a box's (or a mesh's bounding box's) longest side.
+    Eigen::Vector3d half = Eigen::Vector3d::Zero();
+    double capsule_radius = radius;
+    if (s.kind == CollisionShape::Kind::Cylinder) {
+      half = Eigen::Vector3d(0, 0, 0.5 * s.size.y());
+      capsule_radius = s.size.x();
+    } else if (s.kind == CollisionShape::Kind::Box || s.kind == CollisionShape::Kind::Mesh) {
+      const Eigen::Vector3d sides =
+          s.kind == CollisionShape::Kind::Box ? s.size : mesh_bounds(s.mesh_path, s.size, bounds_cache).sizes();
+      Eigen::Index axis = 0;
+      sides.maxCoeff(&axis);
+      half[axis] = 0.5 * sides[axis];
+      Eigen::Vector3d rest = 0.5 * sides;
+      rest[axis] = 0.0;
+      capsule_radius = rest.norm();
+    }
+    const Eigen::Isometry3d capsule_frame =
+        s.kind == CollisionShape::Kind::Mesh ? proxy_origin : s.origin;  // a mesh's box is centred off its origin
+    shapes_.push_back({geometry, s.origin, s.link, may_touch, s.link_name, s.origin * centre, radius, proxy,
+                       proxy_origin, capsule_frame * half, capsule_frame * (-half), capsule_radius});
   }
 }
 
@@ -223,9 +270,17 @@ void RobotCollision::clearance_bounds(const std::vector<Eigen::Isometry3d>& link
   pair_clearance.resize(self_pairs_.size());
   for (std::size_t p = 0; p < self_pairs_.size(); ++p) {
     const auto [a, b] = self_pairs_[p];
-    pair_clearance[p] = (centres[static_cast<std::size_t>(a)] - centres[static_cast<std::size_t>(b)]).norm() -
-                        shapes_[static_cast<std::size_t>(a)].sphere_radius -
-                        shapes_[static_cast<std::size_t>(b)].sphere_radius;
+    const Shape& sa = shapes_[static_cast<std::size_t>(a)];
+    const Shape& sb = shapes_[static_cast<std::size_t>(b)];
+    const double spheres =
+        (centres[static_cast<std::size_t>(a)] - centres[static_cast<std::size_t>(b)]).norm() - sa.sphere_radius -
+        sb.sphere_radius;
+    const Eigen::Isometry3d& fa = link_frames[static_cast<std::size_t>(sa.link)];
+    const Eigen::Isometry3d& fb = link_frames[static_cast<std::size_t>(sb.link)];
+    const double capsules = segment_distance(fa * sa.capsule_a, fa * sa.capsule_b, fb * sb.capsule_a,
+                                             fb * sb.capsule_b) -
+                            sa.capsule_radius - sb.capsule_radius;
+    pair_clearance[p] = std::max(spheres, capsules);  // both are lower bounds
   }
 }
 

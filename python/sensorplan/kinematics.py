@@ -48,6 +48,39 @@ def _pose(pose: ArrayLike, name: str = "pose") -> NDArray[np.float64]:
     return m
 
 
+def _primitive_triangles(
+    kind: str, size: NDArray[np.float64], n: int = 16
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Triangles of a URDF primitive centred at its origin: a box (side lengths), a cylinder along z
+    (radius, length) or a sphere (radius)."""
+    if kind == "box":
+        V = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)]) * size
+        quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]]
+        F = np.array([t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))])
+        return V, F
+    if kind == "cylinder":
+        r, h = size[0], size[1]
+        t = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+        ring = np.c_[r * np.cos(t), r * np.sin(t)]
+        V = np.vstack(
+            [np.c_[ring, np.full(n, -h / 2)], np.c_[ring, np.full(n, h / 2)], [[0, 0, -h / 2], [0, 0, h / 2]]]
+        )
+        k = np.arange(n)
+        nxt = (k + 1) % n
+        side = np.vstack([np.c_[k, nxt, n + nxt], np.c_[k, n + nxt, n + k]])
+        caps = np.vstack([np.c_[np.full(n, 2 * n), nxt, k], np.c_[np.full(n, 2 * n + 1), n + k, n + nxt]])
+        return V, np.vstack([side, caps])
+    r = size[0]
+    lat, lon = np.linspace(0.0, np.pi, n // 2 + 1), np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    V = np.array([[r * np.sin(a) * np.cos(b), r * np.sin(a) * np.sin(b), r * np.cos(a)] for a in lat for b in lon])
+    triangles: list[tuple[int, int, int]] = []
+    for i in range(len(lat) - 1):
+        for j in range(n):
+            a, b = i * n + j, i * n + (j + 1) % n
+            triangles += [(a, a + n, b + n), (a, b + n, b)]
+    return V, np.array(triangles, dtype=np.int64)
+
+
 class Robot:
     """A serial robot arm with a camera at its tip (eye-on-hand).
 
@@ -203,6 +236,22 @@ class Robot:
     def __repr__(self) -> str:
         src = self.urdf_path.name if self.urdf_path else "DH/string"
         return f"Robot({src}, dof={self.dof}, {self.base_link} -> {self.tip_link})"
+
+    def collision_meshes(self) -> list[tuple[int, NDArray[np.float64], NDArray[np.int64]]]:
+        """The collision geometry as triangles, one ``(link, vertices (V, 3), faces (F, 3))`` per
+        shape, vertices in the frame of ``link_names[link]``: boxes, cylinders and spheres
+        triangulated, meshes as their files hold them (scaled)."""
+        out = []
+        for shape in self._core.collision_shapes:
+            size = np.asarray(shape["size"], dtype=float)
+            if shape["kind"] == "mesh":
+                mesh = _core.Mesh.load(shape["mesh_path"], size)
+                V, F = np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int64)
+            else:
+                V, F = _primitive_triangles(str(shape["kind"]), size)
+            T = np.asarray(shape["origin"], dtype=float)
+            out.append((int(shape["link"]), V @ T[:3, :3].T + T[:3, 3], F))
+        return out
 
     # -- kinematics --------------------------------------------------------------------------------
     def within_limits(self, q: ArrayLike) -> bool:

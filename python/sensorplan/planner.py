@@ -27,7 +27,15 @@ from .scenario import InfeasibleScenario, Scenario, ScenarioError, is_file_path
 from .scene import Box, Environment, Features, Mesh, Scene, bundled_object
 from .transforms import pose_matrix, rpy_rotation
 
-__all__ = ["PlanResult", "PlanningContext", "build_problem", "check_reachable", "disabled_collisions", "plan", "robot_of"]
+__all__ = [
+    "PlanResult",
+    "PlanningContext",
+    "build_problem",
+    "check_reachable",
+    "disabled_collisions",
+    "plan",
+    "robot_of",
+]
 
 #: Grid step (deg) of the pre-flight check of the viewing sphere.
 PREFLIGHT_STEP = 5.0

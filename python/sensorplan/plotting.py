@@ -191,9 +191,7 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
         ax.add_collection3d(Line3DCollection(sight_lines, colors=colour, linewidths=0.3, alpha=0.35))
     if frustum_edges:
         ax.add_collection3d(Line3DCollection(frustum_edges, colors=colour, linewidths=1.2))
-    first = data.order[i][0] if data.order.shape[1] else 0
-    links = geo.link_frames[i, first, :, :3, 3]
-    ax.plot(*links.T, "-o", color="0.2", lw=3, ms=3)
+    _draw_robot(ax, geo, i, [int(b) for b in data.order[i]])
     ax.set_xlim(bounds[0, 0], bounds[1, 0])
     ax.set_ylim(bounds[0, 1], bounds[1, 1])
     ax.set_zlim(bounds[0, 2], bounds[1, 2])
@@ -211,9 +209,37 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
     )
 
 
+def _draw_robot(ax: Any, geo: Geometry, i: int, order: list[int]) -> None:
+    """The arm from its own collision geometry posed by FK at every view of plan i: the first view
+    solid and shaded, the others faint (a polyline through the link frames if it has no geometry)."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    if not order:
+        return
+    if not geo.robot_meshes:
+        ax.plot(*geo.link_frames[i, order[0], :, :3, 3].T, "-o", color="0.2", lw=3, ms=3)
+        return
+    for step, b in enumerate(reversed(order)):
+        solid = step == len(order) - 1  # the first view, drawn last, on top
+        triangles = []
+        for link, V, F in geo.robot_meshes:
+            T = geo.link_frames[i, b, link]
+            triangles.append((V @ T[:3, :3].T + T[:3, 3])[F])
+        tri = np.concatenate(triangles)
+        if solid:
+            flat = tri.reshape(-1, 3)
+            faces = np.arange(len(flat)).reshape(-1, 3)
+            colours = _shaded(flat, faces) * np.array([0.55, 0.65, 0.85, 1.0])
+            poly = Poly3DCollection(tri, facecolors=colours, edgecolors="none")
+        else:
+            poly = Poly3DCollection(tri, facecolors=(0.3, 0.35, 0.5, 0.07), edgecolors="none")
+        poly.set_rasterized(True)
+        ax.add_collection3d(poly)
+
+
 def plot_networks(data: RunData) -> Figure:
-    """Paper Fig. 3: the camera networks of the chosen plans A-F, each with the robot at its first
-    view (a polyline through the link frames) and numbered in visiting order."""
+    """Paper Fig. 3: the camera networks of the chosen plans A-F, each with the robot drawn from its
+    collision geometry at every view (the first solid, the others faint), numbered in visiting order."""
     fig = _figure("networks")
     geo = data.ensure_geometry()
     chosen = data.chosen
@@ -232,7 +258,7 @@ def plot_networks(data: RunData) -> Figure:
         _network_panel(ax, data, geo, a, i, bounds)
     fig.suptitle(
         f"Camera networks of the chosen plans ({data.scenario['name']}): object, viewing sphere, "
-        "camera frustums and lines of sight; the robot at the first view",
+        "camera frustums and lines of sight; the robot at the first view (solid) and the others (faint)",
         fontsize=12,
     )
     fig.subplots_adjust(left=0.01, right=0.99, bottom=0.02, top=0.92, wspace=0.02, hspace=0.12)

@@ -50,6 +50,8 @@ class Geometry:
     link_frames: NDArray[np.float64]
     #: (k, n, m) which features each camera of each plan sees (the scene's visibility test)
     visible: NDArray[np.bool_]
+    #: the robot's collision geometry as triangles: (link index, vertices in the link frame, faces)
+    robot_meshes: list[tuple[int, NDArray[np.float64], NDArray[np.int64]]] = field(default_factory=list)
 
 
 @dataclass
@@ -250,4 +252,5 @@ def _geometry(ctx: PlanningContext, joints: NDArray[np.float64], poses: NDArray[
         robot_base=base,
         link_frames=frames,
         visible=visible,
+        robot_meshes=ctx.robot.collision_meshes(),
     )

@@ -310,7 +310,11 @@ class Scenario(_Section):
         return Scenario.from_dict(overlay(data, sections, self.source), source=self.source)
 
     def _check_files(self) -> None:
-        files = (("robot.urdf", self.robot.urdf), ("robot.srdf", self.robot.srdf), ("object.features", self.object.features))
+        files = (
+            ("robot.urdf", self.robot.urdf),
+            ("robot.srdf", self.robot.srdf),
+            ("object.features", self.object.features),
+        )
         for key, value in files:
             if value and not Path(value).is_file():
                 raise ScenarioError(f"{self.source}: {key}: file not found: {value}")

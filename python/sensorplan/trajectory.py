@@ -73,7 +73,7 @@ def trajectory(data: RunData, plan: int, robot: Robot | None = None) -> dict[str
             {
                 "positions": [float(v) for v in q],
                 "velocities": [0.0] * robot.dof,
-                "time_from_start": {"sec": int(sec), "nanosec": int(round((t - sec) * 1e9)) % 1_000_000_000},
+                "time_from_start": {"sec": int(sec), "nanosec": round((t - sec) * 1e9) % 1_000_000_000},
             }
         )
     for p, i in enumerate(order, start=1):
@@ -98,8 +98,12 @@ def trajectory(data: RunData, plan: int, robot: Robot | None = None) -> dict[str
         "joint_names": robot.joint_names,
         "points": points,
         "views": views,
-        "plan": {"index": plan, "label": data.labels.get(plan, ""), "f1": float(data.F[plan, 0]),
-                 "f2": float(data.F[plan, 1])},
+        "plan": {
+            "index": plan,
+            "label": data.labels.get(plan, ""),
+            "f1": float(data.F[plan, 0]),
+            "f2": float(data.F[plan, 1]),
+        },
     }
 
 

@@ -122,3 +122,49 @@ TEST(PathCollision, AgreesWithBruteForce) {
   EXPECT_LT(exact, samples);  // the clearance bound spares exact checks
   EXPECT_THROW(sp::PathCollision(robot, collision, sp::PathCheckOptions{0.0}), sp::InvalidArgument);
 }
+
+// Self pairs along a path: l0 and l2 of a planar arm of spheres touch when |cos(q2 / 2)| < 0.2 (their
+// centres are |cos(q2 / 2)| m apart, radii 0.1 each); q2 is linear along a leg, so brute force over
+// t is exact up to its step.
+TEST(PathCollision, SelfPairsAgreeWithTheClosedForm) {
+  auto sphere_link = [](const std::string& name, double r, const std::string& xyz) {
+    return "<link name='" + name + "'><collision><origin xyz='" + xyz + "'/><geometry><sphere radius='" +
+           std::to_string(r) + "'/></geometry></collision></link>";
+  };
+  auto planar = [](const std::string& name, const std::string& parent, const std::string& child, const std::string& xyz) {
+    return "<joint name='" + name + "' type='revolute'><parent link='" + parent + "'/><child link='" + child +
+           "'/><origin xyz='" + xyz +
+           "'/><axis xyz='0 0 1'/><limit lower='-3.141592653589793' upper='3.141592653589793' effort='1' "
+           "velocity='1'/></joint>";
+  };
+  const std::string urdf = "<robot name='s'>" + sphere_link("l0", 0.1, "0 0 0") + sphere_link("l1", 0.05, "0.25 0 0.3") +
+                           sphere_link("l2", 0.1, "0.5 0 0") + planar("j1", "l0", "l1", "0 0 0") +
+                           planar("j2", "l1", "l2", "0.5 0 0") + "</robot>";
+  const sp::Robot robot = sp::Robot::from_urdf_string(urdf, "l0", "l2");
+  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
+  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment());
+  sp::RobotCollision collision(robot, scene);
+  collision.set_self_pairs({{0, 2}});
+  const sp::PathCollision path(robot, collision);
+  sp::KinematicsSolver solver(robot);
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-3.1, 3.1);
+  std::vector<Eigen::Isometry3d> frames;
+  int colliding = 0, free = 0;
+  for (int k = 0; k < 500; ++k) {
+    Eigen::VectorXd qa(2), qb(2);
+    qa << u(rng), u(rng);
+    qb << u(rng), u(rng);
+    double closest = 1e9;  // the least centre distance minus 0.2 along the leg
+    for (int i = 0; i <= 20000; ++i) {
+      const double q2 = qa[1] + (i / 20000.0) * (qb[1] - qa[1]);
+      closest = std::min(closest, std::abs(std::cos(q2 / 2.0)) - 0.2);
+    }
+    if (closest > -0.01 && closest < 1e-3) continue;  // grazing, within the resolution
+    const bool hit = path.collides(qa, qb, solver, frames);
+    EXPECT_EQ(hit, closest < 0.0) << "leg " << k;
+    (closest < 0.0 ? colliding : free) += 1;
+  }
+  EXPECT_GT(colliding, 30);
+  EXPECT_GT(free, 30);
+}

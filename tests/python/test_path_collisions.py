@@ -5,6 +5,8 @@ independently by walking it at 1e-3 of its length with the viewpoint collision c
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -45,7 +47,8 @@ def test_a_box_across_the_path_rejects_the_plan(small_plan: sp.PlanResult) -> No
             assert check.path_collides(qa, qb)
             # Without the box: the same plan is feasible, no leg collides.
             f = free.evaluate_plan(small_plan.X[plan])
-            assert f["feasible"] and f["colliding_legs"] == 0
+            assert f["feasible"]
+            assert f["colliding_legs"] == 0
             assert not sp.RobotCollision(ctx.robot, free_scene(scn), ctx.base_pose).path_collides(qa, qb)
             return
     pytest.fail("no leg of the small plan's front could be blocked by a box without spoiling a view")
@@ -63,7 +66,7 @@ def test_front_plans_have_free_paths(small_plan: sp.PlanResult) -> None:
     home = np.asarray(small_plan.scenario.robot.home, dtype=float)
     for plan in range(len(small_plan)):
         q = [home] + [small_plan.joints[plan, i] for i in small_plan.order[plan]]
-        for a, b in zip(q[:-1], q[1:], strict=True):
+        for a, b in itertools.pairwise(q):
             assert not check.path_collides(a, b)
 
 
@@ -99,7 +102,7 @@ def test_shortest_order_avoids_the_colliding_leg(small_plan: sp.PlanResult) -> N
             check = sp.RobotCollision(ctx.robot, ctx.scene, ctx.base_pose)
             assert check.path_collides(qa, qb)  # the leg the old order took collides ...
             new = e["order"]
-            pairs = {frozenset(p) for p in zip(new[:-1], new[1:], strict=True)}
+            pairs = {frozenset(p) for p in itertools.pairwise(new)}
             assert frozenset((a, b)) not in pairs  # ... and the new order does not take it
             assert e["colliding_legs"] == 0
             assert e["f2"] >= before["f2"] - 1e-12  # the old order was the shortest

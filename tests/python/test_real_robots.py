@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import shutil
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -23,7 +24,7 @@ PANDA = ERD / "panda_description" / "urdf" / "panda.urdf"
 
 #: (urdf, base link, tip link, a home configuration within the limits)
 ROBOTS = {
-    "ur5": (UR5, "base_link", "tool0", [0.0, -1.2, 1.4, -1.8, -1.57, 0.0]),
+    "ur5": (UR5, "base_link", "tool0", [0.0, -1.57, 1.2, -1.2, -1.57, 0.0]),
     "panda": (PANDA, "panda_link0", "panda_hand_tcp", [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]),
 }
 
@@ -55,7 +56,8 @@ def test_package_dirs_and_environment(name: str, tmp_path: Path, monkeypatch: py
         sp.Robot.from_urdf(copy, base, tip)
     msg = str(info.value)
     assert "package://example-robot-data/robots/" in msg
-    assert "package_dirs" in msg and "'example-robot-data/'" in msg
+    assert "package_dirs" in msg
+    assert "'example-robot-data/'" in msg
     assert str(copy.parent / "example-robot-data") in msg  # the URDF's folder was tried
 
     reference = sp.Robot.from_urdf(urdf, base, tip)
@@ -88,7 +90,7 @@ def test_scenario_package_dirs_are_relative_to_the_file(tmp_path: Path) -> None:
     assert scn.to_dict()["robot"]["package_dirs"] == [str(DATA)]
     assert "package_dirs" not in sp.Scenario.default().to_dict()["robot"]  # the default run records as before
     path.write_text(f'[robot]\nurdf = "ur5.urdf"\npackage_dirs = ["{tmp_path / "nope"}"]\n')
-    with pytest.raises(sp.ScenarioError, match="robot.package_dirs: not a directory"):
+    with pytest.raises(sp.ScenarioError, match=r"robot\.package_dirs: not a directory"):
         sp.Scenario.load(path)
 
 
@@ -128,9 +130,12 @@ def test_fk_matches_pinocchio(name: str) -> None:
         np.testing.assert_allclose(frame, expected, atol=1e-10, err_msg=link)
 
 
-def real_robot_scenario(name: str, **extra: str) -> sp.Scenario:
+def real_robot_scenario(name: str, **extra: Any) -> sp.Scenario:
     urdf, base, tip, home = ROBOTS[name]
-    robot = {"urdf": str(urdf), "base_link": base, "tip_link": tip, "home": home}
+    # the arm stands beside the default cell's table, on a pedestal as high as the table top
+    pedestal = {"xyz": [0.0, 0.0, 0.35], "rpy": [0.0, 0.0, 0.0]}
+    robot = {"urdf": str(urdf), "base_link": base, "tip_link": tip, "home": home, "base_pose": pedestal}
+    robot.update(extra.pop("robot", {}))
     return sp.Scenario.from_dict(
         {"name": name, "robot": robot, "nsga2": {"population": 12, "generations": 4}, **extra}, source=f"<{name}>"
     )
@@ -154,3 +159,82 @@ def test_plans_and_every_view_is_where_fk_puts_the_camera(name: str) -> None:
             to_center = c - pose[:3, 3]
             assert abs(np.linalg.norm(to_center) - r) < 1e-4
             assert float(pose[:3, 2] @ to_center) / r > 1 - 1e-6
+
+
+def _pinocchio_tip(urdf: Path, base: str, tip: str, q: np.ndarray) -> np.ndarray:
+    return _pinocchio_fk(urdf, base, tip, q[None])[0]
+
+
+def test_off_axis_mount_plans_and_fk_is_the_mounted_camera() -> None:
+    """An off-axis camera on the UR5's tool0 (and a body): every view's configuration puts the
+    camera, by pinocchio's FK of tool0 times the mount, exactly where the plan says it is."""
+    mount = {"parent": "tool0", "xyz": [0.08, -0.02, 0.03], "rpy": [0.1, -0.15, 1.2]}
+    body = {"size": [0.09, 0.03, 0.03], "offset": [0.0, 0.0, -0.02]}
+    scn = real_robot_scenario("ur5", camera={"mount": mount, "body": body})
+    result = sp.plan(scn, threads=1)
+    assert len(result) >= 1
+    robot = result.context.robot
+    assert robot.tip_link == "mounted_camera"
+    assert (
+        robot.native.n_collision_shapes == sp.Robot.from_urdf(UR5, "base_link", "tool0").native.n_collision_shapes + 1
+    )
+    T_mount = scn.camera.mount.matrix()
+    urdf, base, tip, _ = ROBOTS["ur5"]
+    for k in range(len(result)):
+        for i in range(result.joints.shape[1]):
+            q = result.joints[k, i]
+            expected = result.context.base_pose @ _pinocchio_tip(urdf, base, tip, q) @ T_mount
+            np.testing.assert_allclose(result.camera_poses[k, i], expected, atol=1e-9)
+            c, r = result.context.sphere_center, scn.sphere.radius
+            to_center = c - expected[:3, 3]
+            assert abs(np.linalg.norm(to_center) - r) < 1e-4
+            assert float(expected[:3, 2] @ to_center) / r > 1 - 1e-6
+
+
+def test_mount_rotation_forms_and_errors() -> None:
+    rpy = sp.Scenario.from_dict({"camera": {"mount": {"xyz": [0, 0, 0.1], "rpy": [0.3, -0.2, 0.9]}}})
+    # the same rotation as a quaternion (x, y, z, w), from URDF fixed-axis rpy: q = qz(y) qy(p) qx(r)
+    r, p, y = 0.3, -0.2, 0.9
+    cr, sr, cp, sp_, cy, sy = np.cos(r / 2), np.sin(r / 2), np.cos(p / 2), np.sin(p / 2), np.cos(y / 2), np.sin(y / 2)
+    quat = [
+        sr * cp * cy - cr * sp_ * sy,
+        cr * sp_ * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp_ * cy,
+        cr * cp * cy + sr * sp_ * sy,
+    ]
+    q = sp.Scenario.from_dict({"camera": {"mount": {"xyz": [0, 0, 0.1], "quat_xyzw": quat}}})
+    np.testing.assert_allclose(rpy.camera.mount.matrix(), q.camera.mount.matrix(), atol=1e-12)
+    with pytest.raises(sp.ScenarioError, match="rpy or as quat_xyzw, not both"):
+        sp.Scenario.from_dict({"camera": {"mount": {"rpy": [0, 0, 0], "quat_xyzw": [0, 0, 0, 1]}}})
+    with pytest.raises(sp.ScenarioError, match="unit quaternion"):
+        sp.Scenario.from_dict({"camera": {"mount": {"quat_xyzw": [0, 0, 0, 2]}}})
+    with pytest.raises(sp.ScenarioError, match=r"camera\.mount: .*'nowhere' is not a link of the chain"):
+        sp.plan(sp.Scenario.from_dict({"camera": {"mount": {"parent": "nowhere"}}}))
+    assert "mount" not in sp.Scenario.default().to_dict()["camera"]
+
+
+def test_srdf_pairs_replace_the_sampling() -> None:
+    from sensorplan.planner import build_problem
+
+    srdf = ERD / "ur_description" / "srdf" / "ur5.srdf"
+    sampled, _ = build_problem(real_robot_scenario("ur5"))
+    from_srdf, _ = build_problem(real_robot_scenario("ur5", robot={**_ur5_robot(), "srdf": str(srdf)}))
+    m = from_srdf.self_collision()
+    assert m["samples"] == 0
+    # the SRDF's 10 pairs: 6 of them adjacent here anyway, the other 4 disabled
+    assert m["disabled"] + m["adjacent"] >= 10
+    checked = {frozenset(p) for p in m["checked"]}
+    for a, b in [("base_link", "shoulder_link"), ("forearm_link", "wrist_3_link"), ("wrist_1_link", "wrist_3_link")]:
+        assert frozenset((a, b)) not in checked
+    assert sampled.self_collision()["samples"] == 2000
+
+
+def _ur5_robot() -> dict[str, object]:
+    urdf, base, tip, home = ROBOTS["ur5"]
+    return {
+        "urdf": str(urdf),
+        "base_link": base,
+        "tip_link": tip,
+        "home": home,
+        "base_pose": {"xyz": [0, 0, 0.35], "rpy": [0, 0, 0]},
+    }

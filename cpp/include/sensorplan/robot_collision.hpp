@@ -90,6 +90,9 @@ class RobotCollision {
     double sphere_radius;
     std::shared_ptr<const fcl::CollisionGeometry<double>> proxy;  // convex: the primitive or the mesh's box
     Eigen::Isometry3d proxy_origin;                               // in the link frame
+    // A capsule holding the shape, for self pairs: segment ends in the link frame, radius.
+    Eigen::Vector3d capsule_a, capsule_b;
+    double capsule_radius;
   };
   std::shared_ptr<const fcl::CollisionGeometry<double>> object_box_;
   Eigen::Isometry3d object_box_pose_ = Eigen::Isometry3d::Identity();
