@@ -14,13 +14,13 @@
 #include "sensorplan/ik.hpp"
 #include "sensorplan/nsga2.hpp"
 #include "sensorplan/parallel.hpp"
+#include "sensorplan/path_collision.hpp"
 #include "sensorplan/planning.hpp"
 #include "sensorplan/problems.hpp"
 #include "sensorplan/robot.hpp"
-#include "sensorplan/path_collision.hpp"
 #include "sensorplan/robot_collision.hpp"
-#include "sensorplan/self_collision.hpp"
 #include "sensorplan/scene.hpp"
+#include "sensorplan/self_collision.hpp"
 #include "sensorplan/uncertainty.hpp"
 
 using namespace sensorplan;

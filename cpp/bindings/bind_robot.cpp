@@ -66,8 +66,8 @@ void register_robot(py::module_& m) {
           py::arg("rows"), py::arg("tool"))
       .def(
           "with_camera_mount",
-          [](const PyRobot& r, const std::string& parent, const Eigen::Matrix4d& mount, const Eigen::Vector3d& body_size,
-             const Eigen::Vector3d& body_offset) {
+          [](const PyRobot& r, const std::string& parent, const Eigen::Matrix4d& mount,
+             const Eigen::Vector3d& body_size, const Eigen::Vector3d& body_offset) {
             return std::make_unique<PyRobot>(
                 r.robot->with_camera_mount(parent, to_isometry(mount, "camera mount"), body_size, body_offset));
           },

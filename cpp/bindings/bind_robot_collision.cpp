@@ -12,11 +12,11 @@
 #include "geometry_args.hpp"
 #include "sensorplan/errors.hpp"
 #include "sensorplan/ik.hpp"
+#include "sensorplan/path_collision.hpp"
 #include "sensorplan/robot.hpp"
 #include "sensorplan/robot_collision.hpp"
 #include "sensorplan/scene.hpp"
 #include "sensorplan/self_collision.hpp"
-#include "sensorplan/path_collision.hpp"
 
 namespace py = pybind11;
 using namespace py::literals;
@@ -69,7 +69,8 @@ void register_robot_collision(py::module_& m) {
             const SelfCollisionMatrix mx = self_collision_matrix(*c.robot, c.collision, o);
             c.collision.set_self_pairs(self_collision_shape_pairs(c.collision, mx));
             std::vector<std::pair<std::string, std::string>> checked;
-            for (const auto& [a, b] : mx.checked) checked.emplace_back(c.robot->link_names()[a], c.robot->link_names()[b]);
+            for (const auto& [a, b] : mx.checked)
+              checked.emplace_back(c.robot->link_names()[a], c.robot->link_names()[b]);
             return py::dict("checked"_a = checked, "adjacent"_a = mx.adjacent, "never"_a = mx.never,
                             "always"_a = mx.always, "disabled"_a = mx.disabled, "samples"_a = mx.samples);
           },

@@ -80,9 +80,10 @@ std::string resolve_mesh_uri(const std::string& uri, const PackageSearch& search
   std::string hint;
   if (starts_with(uri, "package://")) {
     const std::string body = uri.substr(10);
-    hint = "; set [robot] package_dirs (Robot.from_urdf(..., package_dirs=[...])) to a directory holding the "
-           "package folder '" +
-           body.substr(0, body.find('/')) + "/', or ROS_PACKAGE_PATH";
+    hint =
+        "; set [robot] package_dirs (Robot.from_urdf(..., package_dirs=[...])) to a directory holding the "
+        "package folder '" +
+        body.substr(0, body.find('/')) + "/', or ROS_PACKAGE_PATH";
   } else {
     hint = "; relative paths are taken from the URDF's folder";
   }

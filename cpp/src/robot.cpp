@@ -145,7 +145,8 @@ Robot Robot::with_camera_mount(const std::string& parent, const Eigen::Isometry3
     const KDL::Segment& seg = chain_.segments[s];
     if (seg.getJoint().getType() != KDL::Joint::None) {
       SENSORPLAN_THROW(InvalidArgument, "camera mount: joint '", seg.getJoint().getName(), "' between parent '", link,
-                       "' and the tip '", tip_link_, "' moves; mount the camera on a link after the last movable joint");
+                       "' and the tip '", tip_link_,
+                       "' moves; mount the camera on a link after the last movable joint");
     }
     parent_to_tip = parent_to_tip * seg.pose(0.0);
   }

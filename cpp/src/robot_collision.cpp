@@ -78,12 +78,6 @@ Eigen::AlignedBox3d mesh_bounds(const std::string& path, const Eigen::Vector3d& 
   return cache[key.str()] = Mesh::load(path, scale).bounds();
 }
 
-// Distance from p to an oriented box (0 inside).
-double box_distance(const Box& b, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d local = b.rotation.transpose() * (p - b.center);
-  return (local.cwiseAbs() - 0.5 * b.size).cwiseMax(0.0).norm();
-}
-
 // Distance between segments [p1, q1] and [p2, q2] (Ericson, Real-Time Collision Detection, 5.1.9).
 double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
                         const Eigen::Vector3d& q2) {
@@ -111,10 +105,6 @@ double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, co
     }
   }
   return ((p1 + s * d1) - (p2 + t * d2)).norm();
-}
-
-double aabb_distance(const Eigen::AlignedBox3d& b, const Eigen::Vector3d& p) {
-  return (b.min() - p).cwiseMax(p - b.max()).cwiseMax(0.0).norm();
 }
 
 }  // namespace
@@ -256,30 +246,45 @@ void RobotCollision::clearance_bounds(const std::vector<Eigen::Isometry3d>& link
   shape_clearance.resize(shapes_.size());
   for (std::size_t k = 0; k < shapes_.size(); ++k) {
     const Shape& s = shapes_[k];
-    const Eigen::Vector3d local = link_frames[static_cast<std::size_t>(s.link)] * s.sphere_center;
+    const Eigen::Isometry3d& frame = link_frames[static_cast<std::size_t>(s.link)];
+    const Eigen::Vector3d local = frame * s.sphere_center;
     centres[k] = local;
     const Eigen::Vector3d c = base_pose_ * local;
-    double d = aabb_distance(object_box, c);
+    const Eigen::Vector3d pa = base_pose_ * (frame * s.capsule_a), pb = base_pose_ * (frame * s.capsule_b);
+    // To a box: the better of the bounding sphere's distance and the capsule's gap along the box's axes.
+    const auto to_box = [&](const Eigen::Vector3d& centre, const Eigen::Vector3d& size, const Eigen::Matrix3d& R) {
+      const Eigen::Vector3d a = R.transpose() * (pa - centre), b = R.transpose() * (pb - centre);
+      const Eigen::Vector3d h = 0.5 * size;
+      const Eigen::Vector3d gap = (a.cwiseMin(b) - h).cwiseMax(-h - a.cwiseMax(b));
+      const Eigen::Vector3d local_c = R.transpose() * (c - centre);
+      const double sphere = (local_c.cwiseAbs() - h).cwiseMax(0.0).norm() - s.sphere_radius;
+      return std::max(sphere, gap.maxCoeff() - s.capsule_radius);
+    };
+    double d = to_box(object_box.center(), object_box.sizes(), Eigen::Matrix3d::Identity());
     if (!s.may_touch_table) {
-      if (environment_.table_height()) d = std::min(d, std::max(0.0, c.z() - *environment_.table_height()));
-      if (environment_.table_box()) d = std::min(d, box_distance(*environment_.table_box(), c));
+      if (environment_.table_height()) {
+        d = std::min(d, std::min(pa.z(), pb.z()) - s.capsule_radius - *environment_.table_height());
+      }
+      if (environment_.table_box()) {
+        const Box& t = *environment_.table_box();
+        d = std::min(d, to_box(t.center, t.size, t.rotation));
+      }
     }
-    for (const Box& b : environment_.obstacles()) d = std::min(d, box_distance(b, c));
-    shape_clearance[k] = d - s.sphere_radius;
+    for (const Box& b : environment_.obstacles()) d = std::min(d, to_box(b.center, b.size, b.rotation));
+    shape_clearance[k] = d;
   }
   pair_clearance.resize(self_pairs_.size());
   for (std::size_t p = 0; p < self_pairs_.size(); ++p) {
     const auto [a, b] = self_pairs_[p];
     const Shape& sa = shapes_[static_cast<std::size_t>(a)];
     const Shape& sb = shapes_[static_cast<std::size_t>(b)];
-    const double spheres =
-        (centres[static_cast<std::size_t>(a)] - centres[static_cast<std::size_t>(b)]).norm() - sa.sphere_radius -
-        sb.sphere_radius;
+    const double spheres = (centres[static_cast<std::size_t>(a)] - centres[static_cast<std::size_t>(b)]).norm() -
+                           sa.sphere_radius - sb.sphere_radius;
     const Eigen::Isometry3d& fa = link_frames[static_cast<std::size_t>(sa.link)];
     const Eigen::Isometry3d& fb = link_frames[static_cast<std::size_t>(sb.link)];
-    const double capsules = segment_distance(fa * sa.capsule_a, fa * sa.capsule_b, fb * sb.capsule_a,
-                                             fb * sb.capsule_b) -
-                            sa.capsule_radius - sb.capsule_radius;
+    const double capsules =
+        segment_distance(fa * sa.capsule_a, fa * sa.capsule_b, fb * sb.capsule_a, fb * sb.capsule_b) -
+        sa.capsule_radius - sb.capsule_radius;
     pair_clearance[p] = std::max(spheres, capsules);  // both are lower bounds
   }
 }

@@ -16,8 +16,8 @@ namespace {
 std::string fingerprint(const Robot& robot, const SelfCollisionOptions& o) {
   std::ostringstream key;
   key.precision(17);
-  key << robot.urdf_path() << '|' << robot.base_link() << '|' << robot.tip_link() << '|' << o.sample << '|'
-      << o.samples << '|' << o.seed;
+  key << robot.urdf_path() << '|' << robot.base_link() << '|' << robot.tip_link() << '|' << o.sample << '|' << o.samples
+      << '|' << o.seed;
   for (const auto& n : robot.link_names()) key << '|' << n;
   for (const auto& seg : robot.chain().segments) {
     const KDL::Frame f = seg.pose(0.0);
@@ -109,8 +109,8 @@ SelfCollisionMatrix compute(const Robot& robot, const RobotCollision& geometry, 
 SelfCollisionMatrix self_collision_matrix(const Robot& robot, const RobotCollision& geometry,
                                           const SelfCollisionOptions& options) {
   if (geometry.num_links() != static_cast<int>(robot.link_names().size())) {
-    SENSORPLAN_THROW(InvalidArgument, "self-collision: the geometry has ", geometry.num_links(),
-                     " links, the robot ", robot.link_names().size());
+    SENSORPLAN_THROW(InvalidArgument, "self-collision: the geometry has ", geometry.num_links(), " links, the robot ",
+                     robot.link_names().size());
   }
   static std::mutex mutex;
   static std::map<std::string, SelfCollisionMatrix> cache;

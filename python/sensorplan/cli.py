@@ -182,7 +182,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 def cmd_export(args: argparse.Namespace) -> int:
     from .results import read_results
-    from .trajectory import trajectory, write_trajectory
+    from .trajectory import write_trajectory
 
     outdir = Path(args.outdir)
     data = read_results(outdir)
@@ -198,7 +198,7 @@ def cmd_export(args: argparse.Namespace) -> int:
         raise ValueError(f"--plan {args.plan}: not a chosen plan ({choices}) nor a front index below {len(data.F)}")
     label = data.labels.get(index, str(index))
     path = Path(args.output) if args.output else outdir / f"trajectory_{label}.{args.format}"
-    write_trajectory(trajectory(data, index), path, args.format)
+    write_trajectory(data.trajectory(index), path, args.format)
     print(f"plan {label}: {len(data.order[index]) + 1} waypoints (home, then the views in visiting order) -> {path}")
     return 0
 

@@ -252,10 +252,25 @@ class PlanResult:
         view in visiting order, with ``positions`` and ``time_from_start`` from the velocity limits)
         and ``views`` (the camera pose and the features each view sees); see
         :mod:`sensorplan.trajectory`."""
-        from .run_data import RunData
-        from .trajectory import trajectory
+        from .trajectory import joint_trajectory
 
-        return trajectory(RunData.from_result(self), i, robot=self.context.robot)
+        if not 0 <= i < len(self):
+            raise IndexError(f"plan {i} out of range: the front has {len(self)} plans")
+        ctx, c = self.context, self.scenario.camera
+        K = np.array([[c.fx, 0.0, c.cx], [0.0, c.fy, c.cy], [0.0, 0.0, 1.0]])
+        visible, _ = ctx.scene.visibility(self.camera_poses[i], K, c.width, c.height)
+        home = np.asarray(self.scenario.robot.home, dtype=float)
+        plan = {"index": i, "f1": float(self.F[i, 0]), "f2": float(self.F[i, 1])}
+        return joint_trajectory(
+            ctx.robot,
+            home,
+            self.joints[i],
+            self.order[i],
+            self.camera_poses[i],
+            np.asarray(visible),
+            self.viewpoints[i],
+            plan,
+        )
 
     def pick(self, count: int = 6) -> list[int]:
         """Indices of ``count`` plans along the front like the paper's A-F (Fig. 2, 3): the two

@@ -121,6 +121,28 @@ class RunData:
             self.geometry = _geometry(ctx, self.joints, self.camera_poses)
         return self.geometry
 
+    def trajectory(self, plan: int) -> dict[str, Any]:
+        """Plan ``plan`` (a front index) as a JointTrajectory-like dict (:mod:`sensorplan.trajectory`)."""
+        from .planner import robot_of
+        from .scenario import Scenario
+        from .trajectory import joint_trajectory
+
+        if not 0 <= plan < len(self.F):
+            raise IndexError(f"plan {plan} out of range: the front has {len(self.F)} plans")
+        scn = Scenario.from_dict(copy.deepcopy(self.scenario), source="<plans.json>")
+        info = {"index": plan, "label": self.labels.get(plan, ""), "f1": float(self.F[plan, 0])}
+        info["f2"] = float(self.F[plan, 1])
+        return joint_trajectory(
+            robot_of(scn),
+            np.asarray(scn.robot.home, dtype=float),
+            self.joints[plan],
+            self.order[plan],
+            self.camera_poses[plan],
+            self.ensure_geometry().visible[plan],
+            self.viewpoints[plan],
+            info,
+        )
+
     # -- plans.json ------------------------------------------------------------------------------
     def to_json(self) -> dict[str, Any]:
         n = self.viewpoints.shape[1] if self.viewpoints.ndim == 3 else 0

@@ -1,18 +1,17 @@
 """Plans a robot can execute: one plan's joint waypoints laid out like ROS ``trajectory_msgs/JointTrajectory``.
 
-``trajectory(data, plan)`` gives a dict with ``joint_names`` and ``points`` (``positions``,
-``velocities`` (zeros: the robot stops at every view), ``time_from_start`` as ``{sec, nanosec}``):
-home first, then every view in visiting order, so it loads into robot tooling without conversion.
-Times come from the velocity limits as the ``time`` motion metric has them: a leg takes
-max_j |dq_j| / vmax_j (joints without a limit do not count). Beside the points, ``views`` gives for
-each view (point 1, 2, ...) the camera pose in the world (position, quaternion x y z w, and the 4x4
-matrix), its viewpoint on the sphere and the features it sees. ``write_trajectory`` writes it as
-JSON or as CSV (one row per point).
+``joint_trajectory(...)``, through ``PlanResult.trajectory(i)`` or ``RunData.trajectory(i)``, gives
+a dict with ``joint_names`` and ``points`` (``positions``, ``velocities`` (zeros: the robot stops at
+every view), ``time_from_start`` as ``{sec, nanosec}``): home first, then every view in visiting
+order, so it loads into robot tooling without conversion. Times come from the velocity limits as the
+``time`` motion metric has them: a leg takes max_j |dq_j| / vmax_j (joints without a limit do not
+count). Beside the points, ``views`` gives for each view (point 1, 2, ...) the camera pose in the
+world (position, quaternion x y z w, and the 4x4 matrix), its viewpoint on the sphere and the
+features it sees. ``write_trajectory`` writes it as JSON or as CSV (one row per point).
 """
 
 from __future__ import annotations
 
-import copy
 import csv
 import io
 import json
@@ -25,9 +24,8 @@ from numpy.typing import NDArray
 
 if TYPE_CHECKING:
     from .kinematics import Robot
-    from .run_data import RunData
 
-__all__ = ["FORMATS", "leg_seconds", "trajectory", "trajectory_csv", "write_trajectory"]
+__all__ = ["FORMATS", "joint_trajectory", "leg_seconds", "trajectory_csv", "write_trajectory"]
 
 FORMATS = ("json", "csv")
 
@@ -49,21 +47,22 @@ def _quaternion(R: NDArray[np.float64]) -> list[float]:
     return [x, y, z, w]
 
 
-def trajectory(data: RunData, plan: int, robot: Robot | None = None) -> dict[str, Any]:
-    """Plan ``plan`` (an index into the front) of a run as a JointTrajectory-like dict (module doc)."""
-    from .planner import robot_of
-    from .scenario import Scenario
-
-    k = len(data.F)
-    if not 0 <= plan < k:
-        raise IndexError(f"plan {plan} out of range: the front has {k} plans")
-    scn = Scenario.from_dict(copy.deepcopy(data.scenario), source="<plans.json>")
-    robot = robot if robot is not None else robot_of(scn)
-    visible = data.ensure_geometry().visible[plan]
-    home = np.asarray(scn.robot.home, dtype=float)
+def joint_trajectory(
+    robot: Robot,
+    home: NDArray[np.float64],
+    joints: NDArray[np.float64],
+    order: NDArray[np.int64],
+    camera_poses: NDArray[np.float64],
+    visible: NDArray[np.bool_],
+    viewpoints: NDArray[np.float64],
+    plan: dict[str, Any],
+) -> dict[str, Any]:
+    """One plan as a JointTrajectory-like dict (module doc): ``joints`` (n, dof), ``camera_poses``
+    (n, 4, 4) in the world, ``visible`` (n, m) and ``viewpoints`` (n, 2) in genome order, visited in
+    ``order``; ``plan`` (its index, label, f1, f2) is recorded as it is."""
     vmax = robot.max_velocity
-    order = [int(i) for i in data.order[plan]]
-    waypoints = [home] + [np.asarray(data.joints[plan, i], dtype=float) for i in order]
+    visit = [int(i) for i in order]
+    waypoints = [np.asarray(home, dtype=float)] + [np.asarray(joints[i], dtype=float) for i in visit]
     points, views, t = [], [], 0.0
     for p, q in enumerate(waypoints):
         if p > 0:
@@ -76,14 +75,14 @@ def trajectory(data: RunData, plan: int, robot: Robot | None = None) -> dict[str
                 "time_from_start": {"sec": int(sec), "nanosec": round((t - sec) * 1e9) % 1_000_000_000},
             }
         )
-    for p, i in enumerate(order, start=1):
-        pose = np.asarray(data.camera_poses[plan, i], dtype=float)
+    for p, i in enumerate(visit, start=1):
+        pose = np.asarray(camera_poses[i], dtype=float)
         views.append(
             {
                 "point": p,
                 "viewpoint": i,
-                "alpha_deg": float(data.viewpoints[plan, i, 0]),
-                "beta_deg": float(data.viewpoints[plan, i, 1]),
+                "alpha_deg": float(viewpoints[i, 0]),
+                "beta_deg": float(viewpoints[i, 1]),
                 "camera_pose": {
                     "frame_id": "world",
                     "position": [float(v) for v in pose[:3, 3]],
@@ -98,12 +97,7 @@ def trajectory(data: RunData, plan: int, robot: Robot | None = None) -> dict[str
         "joint_names": robot.joint_names,
         "points": points,
         "views": views,
-        "plan": {
-            "index": plan,
-            "label": data.labels.get(plan, ""),
-            "f1": float(data.F[plan, 0]),
-            "f2": float(data.F[plan, 1]),
-        },
+        "plan": plan,
     }
 
 

@@ -25,8 +25,8 @@ std::string link(const std::string& name, double radius, const std::string& xyz)
   return "<link name='" + name + "'><collision><origin xyz='" + xyz + "'/><geometry><sphere radius='" +
          std::to_string(radius) + "'/></geometry></collision></link>";
 }
-std::string joint(const std::string& name, const std::string& parent, const std::string& child,
-                  const std::string& xyz, const std::string& axis) {
+std::string joint(const std::string& name, const std::string& parent, const std::string& child, const std::string& xyz,
+                  const std::string& axis) {
   return "<joint name='" + name + "' type='revolute'><parent link='" + parent + "'/><child link='" + child +
          "'/><origin xyz='" + xyz + "' rpy='0.1 0.2 0.3'/><axis xyz='" + axis +
          "'/><limit lower='-3.14' upper='3.14' effort='1' velocity='1'/></joint>";
@@ -34,10 +34,10 @@ std::string joint(const std::string& name, const std::string& parent, const std:
 
 // A 3-joint arm, spheres of radius 0.05 at the ends of its links, off the joint axes.
 sp::Robot arm() {
-  const std::string urdf = "<robot name='arm'><link name='l0'/>" + link("l1", 0.05, "0.1 0.05 0.3") +
-                           link("l2", 0.05, "0.4 0 0.02") + link("l3", 0.05, "0.3 0.02 -0.05") +
-                           joint("j1", "l0", "l1", "0 0 0.1", "0 0 1") + joint("j2", "l1", "l2", "0.1 0.05 0.3", "0 1 0") +
-                           joint("j3", "l2", "l3", "0.4 0 0.02", "0 1 0.3") + "</robot>";
+  const std::string urdf =
+      "<robot name='arm'><link name='l0'/>" + link("l1", 0.05, "0.1 0.05 0.3") + link("l2", 0.05, "0.4 0 0.02") +
+      link("l3", 0.05, "0.3 0.02 -0.05") + joint("j1", "l0", "l1", "0 0 0.1", "0 0 1") +
+      joint("j2", "l1", "l2", "0.1 0.05 0.3", "0 1 0") + joint("j3", "l2", "l3", "0.4 0 0.02", "0 1 0.3") + "</robot>";
   return sp::Robot::from_urdf_string(urdf, "l0", "l3");
 }
 
@@ -131,15 +131,16 @@ TEST(PathCollision, SelfPairsAgreeWithTheClosedForm) {
     return "<link name='" + name + "'><collision><origin xyz='" + xyz + "'/><geometry><sphere radius='" +
            std::to_string(r) + "'/></geometry></collision></link>";
   };
-  auto planar = [](const std::string& name, const std::string& parent, const std::string& child, const std::string& xyz) {
+  auto planar = [](const std::string& name, const std::string& parent, const std::string& child,
+                   const std::string& xyz) {
     return "<joint name='" + name + "' type='revolute'><parent link='" + parent + "'/><child link='" + child +
            "'/><origin xyz='" + xyz +
            "'/><axis xyz='0 0 1'/><limit lower='-3.141592653589793' upper='3.141592653589793' effort='1' "
            "velocity='1'/></joint>";
   };
-  const std::string urdf = "<robot name='s'>" + sphere_link("l0", 0.1, "0 0 0") + sphere_link("l1", 0.05, "0.25 0 0.3") +
-                           sphere_link("l2", 0.1, "0.5 0 0") + planar("j1", "l0", "l1", "0 0 0") +
-                           planar("j2", "l1", "l2", "0.5 0 0") + "</robot>";
+  const std::string urdf = "<robot name='s'>" + sphere_link("l0", 0.1, "0 0 0") +
+                           sphere_link("l1", 0.05, "0.25 0 0.3") + sphere_link("l2", 0.1, "0.5 0 0") +
+                           planar("j1", "l0", "l1", "0 0 0") + planar("j2", "l1", "l2", "0.5 0 0") + "</robot>";
   const sp::Robot robot = sp::Robot::from_urdf_string(urdf, "l0", "l2");
   const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
   const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment());

@@ -92,8 +92,8 @@ TEST(CameraMount, BundledCameraAsAMountAndOffAxisIk) {
   Eigen::Isometry3d off = Eigen::Isometry3d::Identity();
   off.translation() << 0.08, -0.03, 0.05;
   off.linear() = rpy_matrix({0.35, -0.2, 0.7});
-  const Robot cam = flange.with_camera_mount("link_6", off, Eigen::Vector3d(0.05, 0.04, 0.06),
-                                             Eigen::Vector3d(0, 0, -0.03));
+  const Robot cam =
+      flange.with_camera_mount("link_6", off, Eigen::Vector3d(0.05, 0.04, 0.06), Eigen::Vector3d(0, 0, -0.03));
   EXPECT_EQ(cam.collision_shapes().size(), flange.collision_shapes().size() + 1);
   EXPECT_EQ(cam.collision_shapes().back().link, static_cast<int>(cam.link_names().size()) - 1);
   KinematicsSolver solver(cam);
@@ -119,5 +119,5 @@ TEST(CameraMount, BundledCameraAsAMountAndOffAxisIk) {
 
   EXPECT_THROW(flange.with_camera_mount("no_such_link", off), InvalidArgument);
   EXPECT_THROW(flange.with_camera_mount("link_3", off), InvalidArgument);  // movable joints after it
-  EXPECT_THROW(mounted.with_camera_mount("", off), InvalidArgument);             // mounted twice
+  EXPECT_THROW(mounted.with_camera_mount("", off), InvalidArgument);       // mounted twice
 }

@@ -23,7 +23,7 @@ struct SelfCollisionOptions {
 };
 
 struct SelfCollisionMatrix {
-  std::vector<std::pair<int, int>> checked;  // link-index pairs (a < b) that are checked
+  std::vector<std::pair<int, int>> checked;               // link-index pairs (a < b) that are checked
   int adjacent = 0, never = 0, always = 0, disabled = 0;  // pairs skipped, by reason
   int samples = 0;                                        // configurations sampled
 };

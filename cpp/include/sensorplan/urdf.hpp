@@ -24,8 +24,8 @@ struct UrdfChain {
 
 // Parses the URDF and takes the chain from base_link to tip_link (empty: the root link, and the
 // single leaf below it). `source` names the data in errors; mesh references (package://, file://,
-// relative paths) are resolved as package_path.hpp says. Throws FileNotFound (a collision mesh), ParseError (naming the element) or
-// InvalidArgument.
+// relative paths) are resolved as package_path.hpp says. Throws FileNotFound (a collision mesh), ParseError (naming the
+// element) or InvalidArgument.
 UrdfChain urdf_chain(const std::string& xml, const std::string& base_link, const std::string& tip_link,
                      const std::string& source, const PackageSearch& search);
 
