@@ -234,6 +234,7 @@ def _draw_robot(ax: Any, geo: Geometry, i: int, order: list[int]) -> None:
         else:
             poly = Poly3DCollection(tri, facecolors=(0.3, 0.35, 0.5, 0.07), edgecolors="none")
         poly.set_rasterized(True)
+        poly.set_gid(f"robot:{b}:{'solid' if solid else 'faint'}")  # which view it is, for readers of the figure
         ax.add_collection3d(poly)
 
 

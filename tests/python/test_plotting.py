@@ -79,10 +79,13 @@ def test_networks_has_one_panel_per_chosen_plan_with_the_robot(data: RunData) ->
     geo = data.ensure_geometry()
     for a, (ax, i) in enumerate(zip(fig.axes, data.chosen, strict=True)):
         assert ax.get_title().startswith("ABCDEF"[a] + ":")
-        first = data.order[i][0]
-        robot_line = np.asarray(geo.link_frames[i, first, :, :3, 3])
-        drawn = [np.array(line.get_data_3d()).T for line in ax.get_lines()]
-        assert any(d.shape == robot_line.shape and np.allclose(d, robot_line) for d in drawn)
+        # the arm from its collision geometry, posed by FK at every view: the first view solid
+        assert geo.robot_meshes
+        arms = {c.get_gid(): c for c in ax.collections if str(c.get_gid()).startswith("robot:")}
+        order = [int(b) for b in data.order[i]]
+        assert set(arms) == {f"robot:{b}:{'solid' if b == order[0] else 'faint'}" for b in order}
+        assert arms[f"robot:{order[0]}:solid"].get_facecolor()[0][3] == 1.0
+        assert all(c.get_facecolor()[0][3] < 0.5 for gid, c in arms.items() if gid.endswith("faint"))
 
 
 def test_frustum_corners_project_to_the_image_corners() -> None:

@@ -136,8 +136,16 @@ def real_robot_scenario(name: str, **extra: Any) -> sp.Scenario:
     pedestal = {"xyz": [0.0, 0.0, 0.35], "rpy": [0.0, 0.0, 0.0]}
     robot = {"urdf": str(urdf), "base_link": base, "tip_link": tip, "home": home, "base_pose": pedestal}
     robot.update(extra.pop("robot", {}))
+    constraints = {"self_collision": True, **extra.pop("constraints", {})}  # a real cell
     return sp.Scenario.from_dict(
-        {"name": name, "robot": robot, "nsga2": {"population": 12, "generations": 4}, **extra}, source=f"<{name}>"
+        {
+            "name": name,
+            "robot": robot,
+            "constraints": constraints,
+            "nsga2": {"population": 12, "generations": 4},
+            **extra,
+        },
+        source=f"<{name}>",
     )
 
 
@@ -238,3 +246,31 @@ def _ur5_robot() -> dict[str, object]:
         "home": home,
         "base_pose": {"xyz": [0, 0, 0.35], "rpy": [0, 0, 0]},
     }
+
+
+def test_collision_meshes_for_the_figures() -> None:
+    """The triangles drawn for the arm: closed primitives of the right volume (divergence theorem),
+    and the STL meshes as assimp loads them."""
+    puma = sp.Robot.bundled("puma560")
+    shapes = puma.native.collision_shapes
+    meshes = puma.collision_meshes()
+    assert len(meshes) == len(shapes)
+    for shape, (link, V, F) in zip(shapes, meshes, strict=True):
+        assert link == shape["link"]
+        T = np.asarray(shape["origin"])
+        local = (V - T[:3, 3]) @ T[:3, :3]  # back in the shape's own frame
+        a, b, c = local[F[:, 0]], local[F[:, 1]], local[F[:, 2]]
+        volume = float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6)
+        size = np.asarray(shape["size"])
+        if shape["kind"] == "box":
+            expected = float(np.prod(size))
+        elif shape["kind"] == "cylinder":
+            n = 16  # the triangulation's sides: a regular 16-gon prism
+            expected = 0.5 * n * size[0] ** 2 * np.sin(2 * np.pi / n) * size[1]
+        else:
+            continue
+        assert volume == pytest.approx(expected, rel=1e-9)
+    ur5 = sp.Robot.from_urdf(UR5, "base_link", "tool0")
+    first = ur5.collision_meshes()[0]
+    stl = sp.Mesh.load(str(ERD / "ur_description" / "meshes" / "ur5" / "collision" / "base.stl"))
+    assert len(first[2]) == stl.num_triangles
