@@ -60,9 +60,12 @@ def free_scene(scn: sp.Scenario) -> sp.Scene:
 
 
 def test_front_plans_have_free_paths(small_plan: sp.PlanResult) -> None:
-    """Every leg of every front plan (home -> first view, then in visiting order) is free."""
+    """Every leg of every front plan (home -> first view, then in visiting order) is free, by the
+    checks the scenario asks for."""
     _, ctx = build_problem(small_plan.scenario)
-    check = sp.RobotCollision(ctx.robot, ctx.scene, ctx.base_pose, self_collision=True)
+    check = sp.RobotCollision(
+        ctx.robot, ctx.scene, ctx.base_pose, self_collision=small_plan.scenario.constraints.self_collision
+    )
     home = np.asarray(small_plan.scenario.robot.home, dtype=float)
     for plan in range(len(small_plan)):
         q = [home] + [small_plan.joints[plan, i] for i in small_plan.order[plan]]

@@ -7,6 +7,7 @@ checked by FK against the camera poses the plan reports."""
 
 from __future__ import annotations
 
+import itertools
 import os
 import shutil
 from pathlib import Path
@@ -154,6 +155,14 @@ def test_plans_and_every_view_is_where_fk_puts_the_camera(name: str) -> None:
     result = sp.plan(real_robot_scenario(name), threads=1)
     assert len(result) >= 1
     robot = result.context.robot
+    # the real cell checks the arm against itself, at the views and along the paths
+    ctx = result.context
+    check = sp.RobotCollision(robot, ctx.scene, ctx.base_pose, self_collision=True)
+    home = np.asarray(result.scenario.robot.home, dtype=float)
+    for k in range(len(result)):
+        q = [home] + [result.joints[k, i] for i in result.order[k]]
+        assert not any(check.in_collision(v) for v in q[1:])
+        assert not any(check.path_collides(a, b) for a, b in itertools.pairwise(q))
     assert result.joints.shape[2] == robot.dof
     base = result.context.base_pose
     for k in range(len(result)):
