@@ -164,6 +164,9 @@ def test_plans_and_every_view_is_where_fk_puts_the_camera(name: str) -> None:
         assert not any(check.in_collision(v) for v in q[1:])
         assert not any(check.path_collides(a, b) for a, b in itertools.pairwise(q))
     assert result.joints.shape[2] == robot.dof
+    traj = result.trajectory(0)  # 6 or 7 joints alike
+    assert traj["joint_names"] == robot.joint_names
+    assert all(len(p["positions"]) == robot.dof for p in traj["points"])
     base = result.context.base_pose
     for k in range(len(result)):
         for i in range(result.joints.shape[1]):
