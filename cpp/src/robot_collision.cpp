@@ -4,6 +4,7 @@
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
 
 #include <algorithm>
 #include <cmath>
@@ -21,6 +22,15 @@ using detail::make_shape;
 
 using Geometry = fcl::CollisionGeometry<double>;
 using GeometryPtr = std::shared_ptr<const Geometry>;
+
+// FCL's distance between two convex shapes; 0 when they touch.
+double distance(const Geometry& a, const Eigen::Isometry3d& tf_a, const Geometry& b, const Eigen::Isometry3d& tf_b) {
+  fcl::DistanceRequestd request;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  fcl::DistanceResultd result;
+  const double d = fcl::distance(&a, tf_a, &b, tf_b, request, result);
+  return std::max(0.0, d);
+}
 
 bool collide(const Geometry& a, const Eigen::Isometry3d& tf_a, const Geometry& b, const Eigen::Isometry3d& tf_b) {
   // The libccd solver: FCL's own GJK (GST_INDEP) misses contacts of thin shapes (DESIGN §3).
@@ -58,6 +68,45 @@ GeometryPtr shape_geometry(const CollisionShape& s, std::map<std::string, Geomet
   bad("unknown kind");
   return nullptr;
 }
+Eigen::AlignedBox3d mesh_bounds(const std::string& path, const Eigen::Vector3d& scale,
+                                std::map<std::string, Eigen::AlignedBox3d>& cache) {
+  std::ostringstream key;
+  key.precision(17);
+  key << path << '|' << scale.transpose();
+  const auto it = cache.find(key.str());
+  if (it != cache.end()) return it->second;
+  return cache[key.str()] = Mesh::load(path, scale).bounds();
+}
+
+// Distance between segments [p1, q1] and [p2, q2] (Ericson, Real-Time Collision Detection, 5.1.9).
+double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
+                        const Eigen::Vector3d& q2) {
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0.0, t = 0.0;
+  if (a <= 1e-18 && e <= 1e-18) return r.norm();
+  if (a <= 1e-18) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 1e-18) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > 1e-18 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return ((p1 + s * d1) - (p2 + t * d2)).norm();
+}
+
 }  // namespace
 
 RobotCollision::RobotCollision(const std::vector<CollisionShape>& shapes, int num_links, const Scene& scene,
@@ -66,6 +115,10 @@ RobotCollision::RobotCollision(const std::vector<CollisionShape>& shapes, int nu
   if (num_links <= 0) SENSORPLAN_THROW(InvalidArgument, "robot collision: num_links must be > 0, got ", num_links);
   if (!base_pose.matrix().allFinite()) SENSORPLAN_THROW(InvalidArgument, "robot base pose must be finite");
   std::map<std::string, GeometryPtr> mesh_cache;
+  std::map<std::string, Eigen::AlignedBox3d> bounds_cache;
+  const Eigen::AlignedBox3d object_bounds = object_.bounds();
+  object_box_ = make_shape(fcl::Boxd(object_bounds.sizes().cwiseMax(1e-9)));
+  object_box_pose_ = Eigen::Isometry3d(Eigen::Translation3d(object_bounds.center()));
   for (const auto& s : shapes) {
     if (s.link < 0 || s.link >= num_links) {
       SENSORPLAN_THROW(InvalidArgument, "collision shape of link '", s.link_name, "': link index ", s.link,
@@ -76,7 +129,51 @@ RobotCollision::RobotCollision(const std::vector<CollisionShape>& shapes, int nu
     }
     const bool may_touch = std::find(options.table_contact_links.begin(), options.table_contact_links.end(), s.link) !=
                            options.table_contact_links.end();
-    shapes_.push_back({shape_geometry(s, mesh_cache), s.origin, s.link, may_touch, s.link_name});
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    double radius = 0.0;
+    switch (s.kind) {
+      case CollisionShape::Kind::Box:
+        radius = 0.5 * s.size.norm();
+        break;
+      case CollisionShape::Kind::Cylinder:
+        radius = std::hypot(s.size.x(), 0.5 * s.size.y());
+        break;
+      case CollisionShape::Kind::Sphere:
+        radius = s.size.x();
+        break;
+      case CollisionShape::Kind::Mesh:
+        break;
+    }
+    auto geometry = shape_geometry(s, mesh_cache);
+    GeometryPtr proxy = geometry;
+    Eigen::Isometry3d proxy_origin = s.origin;
+    if (s.kind == CollisionShape::Kind::Mesh) {
+      const Eigen::AlignedBox3d box = mesh_bounds(s.mesh_path, s.size, bounds_cache);
+      centre = box.center();
+      radius = 0.5 * box.diagonal().norm();
+      proxy = make_shape(fcl::Boxd(box.sizes().cwiseMax(1e-9)));
+      proxy_origin = s.origin * Eigen::Translation3d(centre);
+    }
+    // The capsule: along a cylinder's axis, or a box's (or a mesh's bounding box's) longest side.
+    Eigen::Vector3d half = Eigen::Vector3d::Zero();
+    double capsule_radius = radius;
+    if (s.kind == CollisionShape::Kind::Cylinder) {
+      half = Eigen::Vector3d(0, 0, 0.5 * s.size.y());
+      capsule_radius = s.size.x();
+    } else if (s.kind == CollisionShape::Kind::Box || s.kind == CollisionShape::Kind::Mesh) {
+      const Eigen::Vector3d sides =
+          s.kind == CollisionShape::Kind::Box ? s.size : mesh_bounds(s.mesh_path, s.size, bounds_cache).sizes();
+      Eigen::Index axis = 0;
+      sides.maxCoeff(&axis);
+      half[axis] = 0.5 * sides[axis];
+      Eigen::Vector3d rest = 0.5 * sides;
+      rest[axis] = 0.0;
+      capsule_radius = rest.norm();
+    }
+    const Eigen::Isometry3d capsule_frame =
+        s.kind == CollisionShape::Kind::Mesh ? proxy_origin : s.origin;  // a mesh's box is centred off its origin
+    shapes_.push_back({geometry, s.origin, s.link, may_touch, s.link_name, s.origin * centre, radius, proxy,
+                       proxy_origin, capsule_frame * half, capsule_frame * (-half), capsule_radius});
   }
 }
 
@@ -104,6 +201,12 @@ std::optional<RobotContact> RobotCollision::first_contact(const std::vector<Eige
       }
     }
   }
+  for (const auto& [a, b] : self_pairs_) {
+    if (shapes_touch(a, b, link_frames)) {
+      return RobotContact{a, shapes_[static_cast<std::size_t>(a)].link_name,
+                          "link " + shapes_[static_cast<std::size_t>(b)].link_name};
+    }
+  }
   // FCL reports surface crossings only: a shape wholly inside the object touches none of its
   // triangles. Its origin inside the object's box is rare, so the parity test costs little overall.
   for (std::size_t k = 0; k < shapes_.size(); ++k) {
@@ -112,6 +215,101 @@ std::optional<RobotContact> RobotCollision::first_contact(const std::vector<Eige
     if (object_.contains(centre)) return RobotContact{static_cast<int>(k), s.link_name, "object"};
   }
   return std::nullopt;
+}
+
+void RobotCollision::set_self_pairs(std::vector<std::pair<int, int>> shape_pairs) {
+  for (const auto& [a, b] : shape_pairs) {
+    if (a < 0 || b < 0 || a >= num_shapes() || b >= num_shapes() || a == b) {
+      SENSORPLAN_THROW(InvalidArgument, "robot collision: self pair (", a, ", ", b, ") is not two of the ",
+                       num_shapes(), " shapes");
+    }
+  }
+  self_pairs_ = std::move(shape_pairs);
+}
+
+bool RobotCollision::shapes_touch(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const {
+  const Shape& sa = shapes_.at(static_cast<std::size_t>(a));
+  const Shape& sb = shapes_.at(static_cast<std::size_t>(b));
+  return collide(*sa.geometry, link_frames.at(static_cast<std::size_t>(sa.link)) * sa.origin, *sb.geometry,
+                 link_frames.at(static_cast<std::size_t>(sb.link)) * sb.origin);
+}
+
+void RobotCollision::clearance_bounds(const std::vector<Eigen::Isometry3d>& link_frames,
+                                      std::vector<double>& shape_clearance, std::vector<double>& pair_clearance) const {
+  if (static_cast<int>(link_frames.size()) != num_links_) {
+    SENSORPLAN_THROW(InvalidArgument, "robot collision: expected ", num_links_, " link frames, got ",
+                     link_frames.size());
+  }
+  const Eigen::AlignedBox3d object_box = object_.bounds();
+  thread_local std::vector<Eigen::Vector3d> centres;
+  centres.resize(shapes_.size());
+  shape_clearance.resize(shapes_.size());
+  for (std::size_t k = 0; k < shapes_.size(); ++k) {
+    const Shape& s = shapes_[k];
+    const Eigen::Isometry3d& frame = link_frames[static_cast<std::size_t>(s.link)];
+    const Eigen::Vector3d local = frame * s.sphere_center;
+    centres[k] = local;
+    const Eigen::Vector3d c = base_pose_ * local;
+    const Eigen::Vector3d pa = base_pose_ * (frame * s.capsule_a), pb = base_pose_ * (frame * s.capsule_b);
+    // To a box: the better of the bounding sphere's distance and the capsule's gap along the box's axes.
+    const auto to_box = [&](const Eigen::Vector3d& centre, const Eigen::Vector3d& size, const Eigen::Matrix3d& R) {
+      const Eigen::Vector3d a = R.transpose() * (pa - centre), b = R.transpose() * (pb - centre);
+      const Eigen::Vector3d h = 0.5 * size;
+      const Eigen::Vector3d gap = (a.cwiseMin(b) - h).cwiseMax(-h - a.cwiseMax(b));
+      const Eigen::Vector3d local_c = R.transpose() * (c - centre);
+      const double sphere = (local_c.cwiseAbs() - h).cwiseMax(0.0).norm() - s.sphere_radius;
+      return std::max(sphere, gap.maxCoeff() - s.capsule_radius);
+    };
+    double d = to_box(object_box.center(), object_box.sizes(), Eigen::Matrix3d::Identity());
+    if (!s.may_touch_table) {
+      if (environment_.table_height()) {
+        d = std::min(d, std::min(pa.z(), pb.z()) - s.capsule_radius - *environment_.table_height());
+      }
+      if (environment_.table_box()) {
+        const Box& t = *environment_.table_box();
+        d = std::min(d, to_box(t.center, t.size, t.rotation));
+      }
+    }
+    for (const Box& b : environment_.obstacles()) d = std::min(d, to_box(b.center, b.size, b.rotation));
+    shape_clearance[k] = d;
+  }
+  pair_clearance.resize(self_pairs_.size());
+  for (std::size_t p = 0; p < self_pairs_.size(); ++p) {
+    const auto [a, b] = self_pairs_[p];
+    const Shape& sa = shapes_[static_cast<std::size_t>(a)];
+    const Shape& sb = shapes_[static_cast<std::size_t>(b)];
+    const double spheres = (centres[static_cast<std::size_t>(a)] - centres[static_cast<std::size_t>(b)]).norm() -
+                           sa.sphere_radius - sb.sphere_radius;
+    const Eigen::Isometry3d& fa = link_frames[static_cast<std::size_t>(sa.link)];
+    const Eigen::Isometry3d& fb = link_frames[static_cast<std::size_t>(sb.link)];
+    const double capsules =
+        segment_distance(fa * sa.capsule_a, fa * sa.capsule_b, fb * sb.capsule_a, fb * sb.capsule_b) -
+        sa.capsule_radius - sb.capsule_radius;
+    pair_clearance[p] = std::max(spheres, capsules);  // both are lower bounds
+  }
+}
+
+double RobotCollision::shape_clearance(int shape, const std::vector<Eigen::Isometry3d>& link_frames) const {
+  const Shape& s = shapes_.at(static_cast<std::size_t>(shape));
+  const Eigen::Isometry3d pose = base_pose_ * link_frames.at(static_cast<std::size_t>(s.link)) * s.proxy_origin;
+  double d = distance(*s.proxy, pose, *object_box_, object_box_pose_);
+  for (const auto& solid : environment_.solids()) {
+    if (solid.is_table && s.may_touch_table) continue;
+    if (solid.is_table && environment_.table_height()) {  // the plane: by the bounding sphere
+      const Eigen::Vector3d c = base_pose_ * link_frames[static_cast<std::size_t>(s.link)] * s.sphere_center;
+      d = std::min(d, c.z() - *environment_.table_height() - s.sphere_radius);
+      continue;
+    }
+    d = std::min(d, distance(*s.proxy, pose, *solid.geometry, solid.pose));
+  }
+  return d;
+}
+
+double RobotCollision::pair_clearance(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const {
+  const Shape& sa = shapes_.at(static_cast<std::size_t>(a));
+  const Shape& sb = shapes_.at(static_cast<std::size_t>(b));
+  return distance(*sa.proxy, link_frames.at(static_cast<std::size_t>(sa.link)) * sa.proxy_origin, *sb.proxy,
+                  link_frames.at(static_cast<std::size_t>(sb.link)) * sb.proxy_origin);
 }
 
 bool RobotCollision::in_collision(const std::vector<Eigen::Isometry3d>& link_frames) const {

@@ -27,7 +27,15 @@ from .scenario import InfeasibleScenario, Scenario, ScenarioError, is_file_path
 from .scene import Box, Environment, Features, Mesh, Scene, bundled_object
 from .transforms import pose_matrix, rpy_rotation
 
-__all__ = ["PlanResult", "PlanningContext", "build_problem", "check_reachable", "plan"]
+__all__ = [
+    "PlanResult",
+    "PlanningContext",
+    "build_problem",
+    "check_reachable",
+    "disabled_collisions",
+    "plan",
+    "robot_of",
+]
 
 #: Grid step (deg) of the pre-flight check of the viewing sphere.
 PREFLIGHT_STEP = 5.0
@@ -50,15 +58,49 @@ class PlanningContext:
     base_pose: NDArray[np.float64]
 
 
-def _robot(scn: Scenario) -> Robot:
+def robot_of(scn: Scenario) -> Robot:
+    """The scenario's robot: its chain, with the camera mount and body when the scenario gives them."""
+    robot = _chain(scn)
+    mount, body = scn.camera.mount, scn.camera.body
+    if mount is None and body is None:
+        return robot
+    try:
+        return robot.with_camera_mount(
+            np.eye(4) if mount is None else mount.matrix(),
+            "" if mount is None else mount.parent,
+            None if body is None else body.size,
+            None if body is None else body.offset,
+        )
+    except ValueError as e:
+        raise ScenarioError(f"{scn.source}: camera.mount: {e}") from None
+
+
+def _chain(scn: Scenario) -> Robot:
     r = scn.robot
     if r.urdf:
-        return Robot.from_urdf(r.urdf, r.base_link, r.tip_link)
+        return Robot.from_urdf(r.urdf, r.base_link, r.tip_link, r.package_dirs)
     bundled = Robot.bundled(r.model)
     if not (r.base_link or r.tip_link):
         return bundled
     assert bundled.urdf_path is not None, "every bundled robot is a URDF"
     return Robot.from_urdf(bundled.urdf_path, r.base_link or BUNDLED_BASE_LINK, r.tip_link or BUNDLED_TIP_LINK)
+
+
+def disabled_collisions(srdf: str | Path) -> list[tuple[str, str]]:
+    """The link pairs of an SRDF's ``<disable_collisions link1=".." link2=".."/>`` elements."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.parse(srdf).getroot()
+    except ET.ParseError as e:
+        raise ScenarioError(f"{srdf}: robot.srdf: malformed SRDF: {e}") from None
+    pairs = []
+    for k, el in enumerate(root.iter("disable_collisions")):
+        a, b = el.get("link1"), el.get("link2")
+        if not a or not b:
+            raise ScenarioError(f"{srdf}: robot.srdf: <disable_collisions> number {k + 1} needs link1 and link2")
+        pairs.append((a, b))
+    return pairs
 
 
 def _object(scn: Scenario) -> tuple[Mesh, Features]:
@@ -92,7 +134,7 @@ def _environment(scn: Scenario) -> Environment:
 
 def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext]:
     """The C++ planning problem of a scenario, and what it was built from."""
-    robot = _robot(scn)
+    robot = robot_of(scn)
     if len(scn.robot.home) != robot.dof:
         raise ScenarioError(
             f"{scn.source}: robot.home: {len(scn.robot.home)} values for a robot with {robot.dof} joints"
@@ -125,6 +167,11 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
     s.write_back = scn.constraints.write_back
     s.home = home
     s.base_pose = base_pose
+    s.self_collision = scn.constraints.self_collision
+    s.path_collision = scn.constraints.path_collisions
+    s.path_resolution = scn.constraints.path_resolution
+    if scn.robot.srdf:
+        s.disabled_collisions = disabled_collisions(scn.robot.srdf)
     try:
         problem = _core.PlanningProblem(robot.native, scene, s)
     except ValueError as e:
@@ -198,6 +245,31 @@ class PlanResult:
             )
             if len(self)
             else "PlanResult(no feasible plan)"
+        )
+
+    def trajectory(self, i: int) -> dict[str, Any]:
+        """Plan ``i`` as a JointTrajectory-like dict: ``joint_names``, ``points`` (home, then every
+        view in visiting order, with ``positions`` and ``time_from_start`` from the velocity limits)
+        and ``views`` (the camera pose and the features each view sees); see
+        :mod:`sensorplan.trajectory`."""
+        from .trajectory import joint_trajectory
+
+        if not 0 <= i < len(self):
+            raise IndexError(f"plan {i} out of range: the front has {len(self)} plans")
+        ctx, c = self.context, self.scenario.camera
+        K = np.array([[c.fx, 0.0, c.cx], [0.0, c.fy, c.cy], [0.0, 0.0, 1.0]])
+        visible, _ = ctx.scene.visibility(self.camera_poses[i], K, c.width, c.height)
+        home = np.asarray(self.scenario.robot.home, dtype=float)
+        plan = {"index": i, "f1": float(self.F[i, 0]), "f2": float(self.F[i, 1])}
+        return joint_trajectory(
+            ctx.robot,
+            home,
+            self.joints[i],
+            self.order[i],
+            self.camera_poses[i],
+            np.asarray(visible),
+            self.viewpoints[i],
+            plan,
         )
 
     def pick(self, count: int = 6) -> list[int]:

@@ -68,6 +68,8 @@ class Geometry:
     visible: NDArray[np.bool_]
     #: the robot, for posing the arm between views (the HTML report)
     robot: Robot | None = None
+    #: the robot's collision geometry as triangles: (link index, vertices in the link frame, faces)
+    robot_meshes: list[tuple[int, NDArray[np.float64], NDArray[np.int64]]] = field(default_factory=list)
 
 
 @dataclass
@@ -136,6 +138,28 @@ class RunData:
             _, ctx = build_problem(scn)
             self.geometry = _geometry(ctx, self.joints, self.camera_poses)
         return self.geometry
+
+    def trajectory(self, plan: int) -> dict[str, Any]:
+        """Plan ``plan`` (a front index) as a JointTrajectory-like dict (:mod:`sensorplan.trajectory`)."""
+        from .planner import robot_of
+        from .scenario import Scenario
+        from .trajectory import joint_trajectory
+
+        if not 0 <= plan < len(self.F):
+            raise IndexError(f"plan {plan} out of range: the front has {len(self.F)} plans")
+        scn = Scenario.from_dict(copy.deepcopy(self.scenario), source="<plans.json>")
+        info = {"index": plan, "label": self.labels.get(plan, ""), "f1": float(self.F[plan, 0])}
+        info["f2"] = float(self.F[plan, 1])
+        return joint_trajectory(
+            robot_of(scn),
+            np.asarray(scn.robot.home, dtype=float),
+            self.joints[plan],
+            self.order[plan],
+            self.camera_poses[plan],
+            self.ensure_geometry().visible[plan],
+            self.viewpoints[plan],
+            info,
+        )
 
     # -- plans.json ------------------------------------------------------------------------------
     def to_json(self) -> dict[str, Any]:
@@ -269,4 +293,5 @@ def _geometry(ctx: PlanningContext, joints: NDArray[np.float64], poses: NDArray[
         link_frames=frames,
         visible=visible,
         robot=ctx.robot,
+        robot_meshes=ctx.robot.collision_meshes(),
     )

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sensorplan/environment.hpp"
@@ -53,7 +54,30 @@ class RobotCollision {
   // FCL sees surface crossings only) and the environment's solids; the table is skipped for the
   // table_contact_links. Throws InvalidArgument unless there are num_links() frames.
   bool in_collision(const std::vector<Eigen::Isometry3d>& link_frames) const;
+  // ... and, after those, the self-collision pairs (set_self_pairs): obstacle "link <name>".
   std::optional<RobotContact> first_contact(const std::vector<Eigen::Isometry3d>& link_frames) const;
+
+  // Self-collision: the shape-index pairs checked against each other (self_collision.hpp). Set once,
+  // before the object is used from several threads. Default: none.
+  void set_self_pairs(std::vector<std::pair<int, int>> shape_pairs);
+  const std::vector<std::pair<int, int>>& self_pairs() const { return self_pairs_; }
+  int shape_link(int shape) const { return shapes_.at(static_cast<std::size_t>(shape)).link; }
+  // Whether shapes a and b touch at these link frames (FCL, surfaces).
+  bool shapes_touch(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
+
+  // A sphere holding the shape, in its link's frame (centre) and radius, m.
+  const Eigen::Vector3d& shape_sphere_center(int shape) const { return shapes_.at(shape).sphere_center; }
+  double shape_sphere_radius(int shape) const { return shapes_.at(shape).sphere_radius; }
+  // Lower bounds on distances at these frames, m (<= 0: the bound cannot tell them apart): per shape,
+  // from its bounding sphere to the object's bounding box and the environment's solids (the table
+  // skipped where the shape may touch it); per self pair (self_pairs order), between the two spheres.
+  void clearance_bounds(const std::vector<Eigen::Isometry3d>& link_frames, std::vector<double>& shape_clearance,
+                        std::vector<double>& pair_clearance) const;
+  // Tighter (and dearer) lower bounds, by FCL's distance between convex proxies: the shape itself
+  // (a primitive) or its mesh's bounding box, against the object's bounding box and the
+  // environment's boxes (the table plane by the bounding sphere); and between two shapes' proxies.
+  double shape_clearance(int shape, const std::vector<Eigen::Isometry3d>& link_frames) const;
+  double pair_clearance(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
 
  private:
   struct Shape {
@@ -62,8 +86,18 @@ class RobotCollision {
     int link;
     bool may_touch_table;
     std::string link_name;
+    Eigen::Vector3d sphere_center;  // in the link frame
+    double sphere_radius;
+    std::shared_ptr<const fcl::CollisionGeometry<double>> proxy;  // convex: the primitive or the mesh's box
+    Eigen::Isometry3d proxy_origin;                               // in the link frame
+    // A capsule holding the shape, for self pairs: segment ends in the link frame, radius.
+    Eigen::Vector3d capsule_a, capsule_b;
+    double capsule_radius;
   };
+  std::shared_ptr<const fcl::CollisionGeometry<double>> object_box_;
+  Eigen::Isometry3d object_box_pose_ = Eigen::Isometry3d::Identity();
   std::vector<Shape> shapes_;
+  std::vector<std::pair<int, int>> self_pairs_;
   int num_links_;
   Eigen::Isometry3d base_pose_;
   Mesh object_;
