@@ -3,8 +3,9 @@
 For each scenario (the paper's experiment; the UR5; six cameras with a pole between the robot and the
 object) a reference front is the non-dominated union of long runs (population 200, 1000
 generations, four seeds), stored in benchmarks/reference/<scenario>.csv with the key of the scenario
-it belongs to (the SHA-256 of the resolved scenario without its [nsga2] section): a reference whose
-key differs from the scenario's is stale and is remade, as with --remake.
+it belongs to (the SHA-256 of the resolved problem: robot, camera, object, cell, sphere, network and
+objectives, files by their contents; not the search settings, see SEARCH_ONLY): a reference whose key
+differs from the scenario's is stale and is remade, as with --remake.
 
 Then seeds 1-10 at the scenario's own budget, with sensorplan and with pymoo's NSGA-II driving the
 same C++ evaluation (the baseline a user would otherwise reach for), each reporting per seed:
@@ -37,7 +38,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 import sensorplan as sp
+from sensorplan.kinematics import data_path
 from sensorplan.planner import build_problem, check_reachable
+from sensorplan.scenario import is_file_path
 
 REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
 REFERENCE_RUNS = {"population": 200, "generations": 1000, "seeds": (101, 102, 103, 104)}
@@ -61,11 +64,40 @@ def _override(scn: sp.Scenario, name: str, **sections: dict[str, Any]) -> sp.Sce
     return sp.Scenario.from_dict(d, source=f"<bench_quality {name}>")
 
 
+#: Keys that only change how the search goes, not the problem: the reference front is the best known
+#: front of the problem, so changing them must not make it stale. Everything else (robot, camera,
+#: object, cell, sphere, network, objectives, and any key added later) is part of the key: a key not
+#: listed here errs on the side of remaking. [constraints] holds no key that changes which plans are
+#: feasible: a repair maps an invalid viewpoint to a valid one and leaves valid ones alone, so every
+#: repair scheme (and repair_tries, write_back, the constraint handling and its penalty) can reach
+#: the same plans of valid viewpoints, and the reported front is the feasible one whatever the handling.
+SEARCH_ONLY = {"name": None, "nsga2": None, "constraints": None}
+
+
+def _file_digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
 def scenario_key(scn: sp.Scenario) -> str:
-    """What defines the problem and so its best front: everything but the run's settings and name."""
+    """What defines the problem and so its best front. Files enter by their contents (the bundled robot
+    and object included), not by their paths, so the key is the same on every machine and changes
+    when a robot description or a mesh changes; the seed enters only when it samples the features."""
     d = scn.to_dict()
-    d.pop("nsga2", None)
-    d.pop("name", None)
+    for section in SEARCH_ONLY:
+        d.pop(section, None)
+    robot_file = Path(scn.robot.urdf) if scn.robot.urdf else data_path("robots", f"{scn.robot.model}.urdf")
+    d["robot"]["urdf"] = _file_digest(robot_file)
+    obj = scn.object
+    if is_file_path(obj.mesh):
+        d["object"]["mesh"] = _file_digest(Path(obj.mesh))
+    else:
+        d["object"]["mesh"] = _file_digest(data_path("objects", f"{obj.mesh}.obj"))
+        if not obj.features:
+            d["object"]["features"] = _file_digest(data_path("objects", f"{obj.mesh}_features.csv"))
+    if obj.features:
+        d["object"]["features"] = _file_digest(Path(obj.features))
+    if obj.sample_features > 0:
+        d["object"]["sample_seed"] = scn.nsga2.seed
     return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
 
 
@@ -202,6 +234,7 @@ def main() -> None:
     parser.add_argument("--scenarios", default="paper,ur5,obstacle")
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--remake", action="store_true", help="remake the reference fronts")
+    parser.add_argument("--references-only", action="store_true", help="make missing or stale references, run nothing else")
     parser.add_argument("--no-pymoo", action="store_true")
     parser.add_argument("--json", type=Path, help="also write every per-seed figure here")
     args = parser.parse_args()
@@ -230,6 +263,8 @@ def main() -> None:
         if reference is None:
             print(f"{name}: making the reference front ({path.name} missing, stale or --remake)", flush=True)
             reference = make_reference(name, scn, key, path)
+        if args.references_only:
+            continue
         quality = Quality(reference)
         entry: dict[str, Any] = {"key": key, "reference_plans": len(reference), "planners": {}}
         for label, run in planners.items():
@@ -240,6 +275,8 @@ def main() -> None:
             entry["planners"][label] = {"seeds": rows, "summary": summarise(rows)}
         report["scenarios"][name] = entry
 
+    if args.references_only:
+        return
     g = sp.Scenario.default().nsga2
     print()
     print(
