@@ -17,7 +17,11 @@ same C++ evaluation (the baseline a user would otherwise reach for), each report
 The table gives the median, the worst and the spread (max - min) over the seeds.
 
     .venv/bin/python benchmarks/bench_quality.py [--scenarios paper,ur5,obstacle] [--seeds 10]
-                                                  [--remake] [--no-pymoo] [--json OUT.json]
+                                                  [--remake] [--references-only] [--no-pymoo]
+                                                  [--set SECTION.KEY=VALUE ...] [--json OUT.json]
+
+--set changes the measured runs only (the references are the problem's, whatever the search), e.g.
+--set constraints.repair='"survey"' or --set nsga2.time_limit=1.0 --set nsga2.generations=10000.
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ import os
 import platform
 import statistics
 import time
+import tomllib
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -176,7 +181,25 @@ class Quality:
 def run_sensorplan(scn: sp.Scenario, seed: int) -> tuple[NDArray[np.float64], float]:
     t = time.perf_counter()
     result = sp.plan(scn, seed=seed)
-    return result.F, time.perf_counter() - t
+    wall = time.perf_counter() - t
+    GENERATIONS_RUN.append(int(result.statistics["generations"]))
+    return result.F, wall
+
+
+#: The generations each sensorplan run ran (a time limit may stop it early), in run order.
+GENERATIONS_RUN: list[int] = []
+
+
+def with_settings(scn: sp.Scenario, settings: list[str]) -> sp.Scenario:
+    """The scenario with ``section.key=value`` settings (values in TOML syntax) laid over it."""
+    sections: dict[str, dict[str, Any]] = {}
+    for item in settings:
+        where, _, value = item.partition("=")
+        section, _, key = where.partition(".")
+        if not (section and key and value):
+            raise SystemExit(f"--set {item!r}: expected section.key=value")
+        sections.setdefault(section, {})[key] = tomllib.loads(f"v = {value}")["v"]
+    return scn.with_overrides(**sections) if sections else scn
 
 
 def run_pymoo(scn: sp.Scenario, seed: int) -> tuple[NDArray[np.float64], float]:
@@ -234,9 +257,19 @@ def main() -> None:
     parser.add_argument("--scenarios", default="paper,ur5,obstacle")
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--remake", action="store_true", help="remake the reference fronts")
-    parser.add_argument("--references-only", action="store_true", help="make missing or stale references, run nothing else")
+    parser.add_argument(
+        "--references-only", action="store_true", help="make missing or stale references, run nothing else"
+    )
     parser.add_argument("--no-pymoo", action="store_true")
     parser.add_argument("--json", type=Path, help="also write every per-seed figure here")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="SECTION.KEY=VALUE",
+        help="a scenario setting for the measured runs (not the references), e.g. constraints.repair='\"survey\"' "
+        "or nsga2.time_limit=1.0; repeatable",
+    )
     args = parser.parse_args()
 
     available = scenarios()
@@ -266,22 +299,30 @@ def main() -> None:
         if args.references_only:
             continue
         quality = Quality(reference)
-        entry: dict[str, Any] = {"key": key, "reference_plans": len(reference), "planners": {}}
+        entry: dict[str, Any] = {"key": key, "reference_plans": len(reference), "settings": args.set, "planners": {}}
+        measured = with_settings(scn, args.set)
         for label, run in planners.items():
             rows = []
             for seed in range(1, args.seeds + 1):
-                F, wall = run(scn, seed)
-                rows.append({"seed": seed, **quality.measure(F, wall)})
+                GENERATIONS_RUN.clear()
+                F, wall = run(measured, seed)
+                row = {"seed": seed, **quality.measure(F, wall)}
+                if GENERATIONS_RUN:
+                    row["generations"] = GENERATIONS_RUN[-1]
+                rows.append(row)
             entry["planners"][label] = {"seeds": rows, "summary": summarise(rows)}
         report["scenarios"][name] = entry
 
     if args.references_only:
         return
-    g = sp.Scenario.default().nsga2
+    g = with_settings(sp.Scenario.default(), args.set).nsga2
+    budget = f"population {g.population}, {g.generations} generations"
+    if g.time_limit > 0:
+        budget += f" at most, time limit {g.time_limit:g} s"
     print()
     print(
-        f"Front quality at each scenario's own budget (population {g.population}, {g.generations} generations), "
-        f"seeds 1-{args.seeds}, {report['cpus']} threads; load average {os.getloadavg()[0]:.1f}"
+        f"Front quality at each scenario's own budget ({budget}), seeds 1-{args.seeds}, {report['cpus']} threads; "
+        f"settings {' '.join(args.set) or 'the defaults'}; load average {os.getloadavg()[0]:.1f}"
     )
     print()
     print(
@@ -298,6 +339,10 @@ def main() -> None:
                 f"| {s['f2_gap']['median']:.2f} | {s['f2_gap']['worst']:.2f} | {s['wall']['median']:.2f} "
                 f"| {s['wall']['worst']:.2f} |"
             )
+    for name, entry in report["scenarios"].items():
+        ran = [r["generations"] for r in entry["planners"].get("sensorplan", {}).get("seeds", []) if "generations" in r]
+        if ran and g.time_limit > 0:
+            print(f"{name}: sensorplan ran {min(ran)}-{max(ran)} generations (median {statistics.median(ran):g})")
     if args.json:
         args.json.write_text(json.dumps(report, indent=1))
 

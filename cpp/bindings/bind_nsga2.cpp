@@ -31,10 +31,11 @@ py::dict population_record(int generation, long evaluations, const RowMatrixXd& 
 
 py::dict run(Problem& problem, const Nsga2Settings& settings, const py::object& callback) {
   std::unique_ptr<Nsga2> engine;
+  StopReason reason = StopReason::generations;
   {
     py::gil_scoped_release release;
     engine = std::make_unique<Nsga2>(problem, settings);
-    run_nsga2(*engine, settings, [&](const Nsga2& e) {
+    reason = run_nsga2(*engine, settings, [&](const Nsga2& e) {
       py::gil_scoped_acquire gil;
       if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // Ctrl-C: KeyboardInterrupt
       if (callback.is_none()) return false;
@@ -61,6 +62,9 @@ py::dict run(Problem& problem, const Nsga2Settings& settings, const py::object& 
   timings["variation"] = t.variation;
   timings["total"] = t.total;
   out["timings"] = timings;
+  out["stopped_by"] = reason == StopReason::time_limit ? "time_limit"
+                      : reason == StopReason::callback ? "callback"
+                                                       : "generations";
   return out;
 }
 
@@ -72,7 +76,7 @@ void register_nsga2(py::module_& m) {
       [](Problem& problem, int pop_size, int generations, std::uint64_t seed, double crossover_prob,
          double crossover_eta, double mutation_prob, double mutation_eta, int threads, bool record_history,
          std::string checkpoint_path, int checkpoint_every, bool resume, std::string checkpoint_tag,
-         py::object callback) {
+         py::object callback, double time_limit) {
         Nsga2Settings s;
         s.pop_size = pop_size;
         s.generations = generations;
@@ -87,12 +91,13 @@ void register_nsga2(py::module_& m) {
         s.checkpoint_every = checkpoint_every;
         s.resume = resume;
         s.checkpoint_tag = std::move(checkpoint_tag);
+        s.time_limit = time_limit;
         return run(problem, s, callback);
       },
       py::arg("problem"), py::arg("pop_size"), py::arg("generations"), py::arg("seed"), py::arg("crossover_prob"),
       py::arg("crossover_eta"), py::arg("mutation_prob"), py::arg("mutation_eta"), py::arg("threads"),
       py::arg("record_history"), py::arg("checkpoint_path"), py::arg("checkpoint_every"), py::arg("resume"),
-      py::arg("checkpoint_tag"), py::arg("callback"));
+      py::arg("checkpoint_tag"), py::arg("callback"), py::arg("time_limit") = 0.0);
 }
 
 }  // namespace sensorplan::bindings

@@ -38,12 +38,14 @@ void check_settings(const Nsga2Settings& s) {
   if (s.checkpoint_every < 0)
     SENSORPLAN_THROW(InvalidArgument, "checkpoint_every must be >= 0, got ", s.checkpoint_every);
   if (s.resume && s.checkpoint_path.empty()) SENSORPLAN_THROW(InvalidArgument, "resume needs a checkpoint_path");
+  if (!(s.time_limit >= 0 && std::isfinite(s.time_limit)))
+    SENSORPLAN_THROW(InvalidArgument, "time_limit must be finite and >= 0 seconds, got ", s.time_limit);
 }
 
 }  // namespace
 
 Nsga2::Nsga2(Problem& problem, const Nsga2Settings& settings)
-    : problem_(problem), settings_(settings), random_(settings.seed) {
+    : started_(std::chrono::steady_clock::now()), problem_(problem), settings_(settings), random_(settings.seed) {
   check_settings(settings);
   mutation_prob_ = settings.mutation_prob < 0 ? 1.0 / problem.n_var() : settings.mutation_prob;
   const Eigen::Index n = settings.pop_size;
@@ -209,19 +211,54 @@ void Nsga2::load_checkpoint(const std::string& path) {
   random_.set_state(random_state);
 }
 
-void run_nsga2(Nsga2& engine, const Nsga2Settings& settings, const GenerationCallback& callback) {
+Nsga2::Snapshot Nsga2::snapshot() const {
+  return {generation_, evaluations_, random_.state(), parents_, history_.size()};
+}
+
+void Nsga2::restore(const Snapshot& s) {
+  generation_ = s.generation;
+  evaluations_ = s.evaluations;
+  random_.set_state(s.random_state);
+  parents_ = s.parents;
+  history_.resize(s.history_size);
+}
+
+StopReason run_nsga2(Nsga2& engine, const Nsga2Settings& settings, const GenerationCallback& callback) {
   const bool checkpoints = !settings.checkpoint_path.empty();
+  const bool timed = settings.time_limit > 0;
+  const auto deadline =
+      engine.started() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(settings.time_limit));
+  Clock::duration last_step{0};
   int saved_at = -1;
+  StopReason reason = StopReason::generations;
   bool stop = callback && callback(engine);
+  if (stop) reason = StopReason::callback;
   while (!stop && engine.generation() < settings.generations) {
+    Nsga2::Snapshot before;
+    if (timed) {
+      if (Clock::now() + last_step > deadline) {
+        reason = StopReason::time_limit;
+        break;
+      }
+      before = engine.snapshot();
+    }
+    const auto t = Clock::now();
     engine.step();
+    last_step = Clock::now() - t;
+    if (timed && Clock::now() > deadline) {
+      engine.restore(before);
+      reason = StopReason::time_limit;
+      break;
+    }
     if (checkpoints && settings.checkpoint_every > 0 && engine.generation() % settings.checkpoint_every == 0) {
       engine.save_checkpoint(settings.checkpoint_path);
       saved_at = engine.generation();
     }
     stop = callback && callback(engine);
+    if (stop) reason = StopReason::callback;
   }
   if (checkpoints && saved_at != engine.generation()) engine.save_checkpoint(settings.checkpoint_path);
+  return reason;
 }
 
 }  // namespace sensorplan

@@ -66,7 +66,12 @@ def cmd_run(args: argparse.Namespace) -> int:
     scn = Scenario.load(args.scenario) if args.scenario else Scenario.default()
     overrides = {
         k: v
-        for k, v in (("seed", args.seed), ("generations", args.generations), ("population", args.population))
+        for k, v in (
+            ("seed", args.seed),
+            ("generations", args.generations),
+            ("population", args.population),
+            ("time_limit", args.time_limit),
+        )
         if v is not None
     }
     if overrides:
@@ -104,6 +109,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         f"\n{len(result)} plans on the front after {s['generations']} generations, "
         f"{s['evaluations']:,} evaluations, {s['seconds']:.1f} s"
     )
+    if s["stopped_by"] == "time_limit":
+        print(
+            f"stopped by the time limit of {g.time_limit:g} s after {s['generations']} of {g.generations} "
+            f"generations; replay exactly with --generations {s['generations']} (and no --time-limit)"
+        )
     print(summary_table(data))
     print(f"\nfiles in {outdir}/: " + ", ".join(sorted(p.name for p in files.values())))
     return 0
@@ -219,6 +229,16 @@ def _nonnegative(text: str) -> int:
     return value
 
 
+def _nonnegative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (value >= 0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text}")
+    return value
+
+
 def _positive(text: str) -> int:
     value = int(text)
     if value <= 0:
@@ -274,6 +294,13 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=_nonnegative, help="random seed (default: the scenario's nsga2.seed)")
     run.add_argument("--generations", type=_positive, help="generations (default: the scenario's)")
     run.add_argument("--population", type=_positive, help="population size (default: the scenario's)")
+    run.add_argument(
+        "--time-limit",
+        type=_nonnegative_float,
+        metavar="S",
+        help="stop after the last generation that ends within S seconds (default: the scenario's "
+        "nsga2.time_limit; 0 = none); the summary says how many generations ran, to replay with --generations",
+    )
     run.add_argument(
         "--threads",
         type=_nonnegative,

@@ -98,6 +98,8 @@ class Nsga2Result:
         One :class:`GenerationRecord` per generation when ``record_history=True``, else empty.
     timings
         Seconds spent in evaluation, sorting, crowding, variation and in total.
+    stopped_by
+        Why the run ended: ``"generations"`` (all of them run), ``"callback"`` or ``"time_limit"``.
     """
 
     X: NDArray[np.float64]
@@ -109,6 +111,7 @@ class Nsga2Result:
     evaluations: int
     history: list[GenerationRecord] = field(default_factory=list)
     timings: dict[str, float] = field(default_factory=dict)
+    stopped_by: str = "generations"
 
     @property
     def feasible(self) -> NDArray[np.bool_]:
@@ -153,6 +156,7 @@ def nsga2(
     checkpoint_every: int = 0,
     resume: bool = False,
     checkpoint_tag: str = "",
+    time_limit: float = 0.0,
 ) -> Nsga2Result:
     """Minimise a multi-objective problem with NSGA-II (Deb et al. 2002).
 
@@ -198,6 +202,12 @@ def nsga2(
     checkpoint_tag
         A string identifying the problem beyond its shape, e.g. a hash of the scenario, stored in
         and checked against checkpoints.
+    time_limit
+        Seconds (0: none), counted from the start of this call: the run stops after the last
+        generation that ends within them (``generations`` stays an upper bound; a generation is not
+        started when the one before it, repeated, would end past the limit, and one that still does
+        is undone). The result then depends on the machine's speed; ``result.generations`` says how
+        many generations were run, and a run of that many without a limit gives the same result.
     """
     if not isinstance(problem, _core.Problem):
         raise TypeError(
@@ -212,6 +222,8 @@ def nsga2(
         raise ValueError("resume=True needs a checkpoint_path")
     if callback is not None and not callable(callback):
         raise TypeError("callback must be callable")
+    if isinstance(time_limit, bool) or not np.isfinite(time_limit) or time_limit < 0:
+        raise ValueError(f"time_limit must be a finite number of seconds >= 0, got {time_limit!r}")
     out = _core.nsga2(
         problem,
         int(pop_size),
@@ -228,6 +240,7 @@ def nsga2(
         bool(resume),
         str(checkpoint_tag),
         callback,
+        float(time_limit),
     )
     return Nsga2Result(
         X=out["X"],
@@ -239,6 +252,7 @@ def nsga2(
         evaluations=out["evaluations"],
         history=[_record(h) for h in out["history"]],
         timings=dict(out["timings"]),
+        stopped_by=str(out["stopped_by"]),
     )
 
 

@@ -365,3 +365,30 @@ def test_resume_refuses_a_checkpoint_of_another_scenario(tmp_path: Path, small_s
     assert proc.returncode == 2
     assert proc.stderr.startswith("sensorplan: error:")
     assert "checkpoint" in proc.stderr
+
+
+def test_time_limit_stops_early_says_how_to_replay_and_the_replay_is_byte_identical(
+    small_scenario: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # 10**5 generations of the small scenario take minutes: a 2 s limit stops the run.
+    limited, replay = tmp_path / "limited", tmp_path / "replay"
+    argv = ["run", str(small_scenario), "--threads", "1", "--generations", "100000"]
+    assert cli.main([*argv, "-o", str(limited), "--time-limit", "2"]) == 0
+    out = capsys.readouterr().out
+    stats = json.loads((limited / "plans.json").read_text())["statistics"]
+    ran = stats["generations"]
+    assert stats["stopped_by"] == "time_limit"
+    assert 0 < ran < 100000
+    assert f"replay exactly with --generations {ran}" in out
+    assert cli.main(["run", str(small_scenario), "--threads", "1", "--generations", str(ran), "-o", str(replay)]) == 0
+    assert "time limit" not in capsys.readouterr().out
+    assert (limited / "front.csv").read_bytes() == (replay / "front.csv").read_bytes()
+    assert json.loads((replay / "plans.json").read_text())["statistics"]["stopped_by"] == "generations"
+
+
+def test_time_limit_option_must_be_a_non_negative_number(capsys: pytest.CaptureFixture[str]) -> None:
+    for bad in ("-1", "x", "inf"):
+        with pytest.raises(SystemExit) as e:
+            cli.main(["run", "--time-limit", bad])
+        assert e.value.code == 2
+    assert "--time-limit" in capsys.readouterr().err

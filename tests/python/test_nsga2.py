@@ -246,3 +246,32 @@ def test_sorting_and_crowding_against_brute_force():
     np.testing.assert_allclose(d[order[1:-1]], gaps)
     assert np.isinf(d[order[0]])
     assert np.isinf(d[order[-1]])
+
+
+def test_time_limit_stops_after_the_last_generation_within_it_and_replays_exactly():
+    # Each generation takes at least 20 ms (the callback sleeps), so 10**6 generations cannot fit in
+    # 0.5 s: the limit must stop the run.
+    import time
+
+    seen = []
+
+    def slow(generation, X, F, violations, evaluations):
+        seen.append(generation)
+        time.sleep(0.02)
+
+    problem = sp.problems.zdt1(10)
+    limited = sp.nsga2(problem, pop_size=20, generations=10**6, seed=5, callback=slow, time_limit=0.5)
+    assert limited.stopped_by == "time_limit"
+    assert 0 < limited.generations < 10**6
+    assert limited.evaluations == 20 * (limited.generations + 1)
+    # No generation past the one kept was shown to the callback (an undone one never is).
+    assert seen == list(range(limited.generations + 1))
+    replay = sp.nsga2(problem, pop_size=20, generations=limited.generations, seed=5)
+    assert replay.stopped_by == "generations"
+    assert _digest(replay) == _digest(limited)
+
+
+def test_time_limit_must_be_a_finite_non_negative_number():
+    for bad in (-1.0, float("inf"), float("nan")):
+        with pytest.raises(ValueError, match="time_limit"):
+            sp.nsga2(sp.problems.zdt1(10), pop_size=20, generations=2, time_limit=bad)

@@ -10,6 +10,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -35,6 +37,10 @@ struct Nsga2Settings {
   int checkpoint_every = 0;     // generations between checkpoints (0: only at the end of the run)
   bool resume = false;          // continue from checkpoint_path (which must exist)
   std::string checkpoint_tag;   // user fingerprint stored in and checked against the checkpoint
+  // Seconds from the engine's construction (0: none): run_nsga2 stops after the last generation
+  // that ends within it; generations stays an upper bound. Such a run depends on the machine's
+  // speed; replaying its generation count without a limit gives the same result.
+  double time_limit = 0;
 };
 
 struct Population {
@@ -74,6 +80,21 @@ class Nsga2 {
   // Writes the whole state atomically (checkpoint.hpp).
   void save_checkpoint(const std::string& path) const;
 
+  // When the engine was constructed (the start of a time limit).
+  std::chrono::steady_clock::time_point started() const { return started_; }
+
+  // The state a generation changes, to undo one that ended past a time limit. Timings are not
+  // restored: they count the work done.
+  struct Snapshot {
+    int generation = 0;
+    long evaluations = 0;
+    std::array<std::uint64_t, 4> random_state{};
+    Population parents;
+    size_t history_size = 0;
+  };
+  Snapshot snapshot() const;
+  void restore(const Snapshot& s);
+
  private:
   void initialise();
   void load_checkpoint(const std::string& path);
@@ -83,6 +104,7 @@ class Nsga2 {
   void survive();
   void record();
 
+  std::chrono::steady_clock::time_point started_;
   Problem& problem_;
   Nsga2Settings settings_;
   double mutation_prob_;
@@ -103,8 +125,15 @@ class Nsga2 {
 // Called after generation 0 and after every generation; returning true stops the run there.
 using GenerationCallback = std::function<bool(const Nsga2& engine)>;
 
-// Runs the engine to settings.generations (or until the callback stops it), writing checkpoints
-// every settings.checkpoint_every generations and at the end when a checkpoint path is set.
-void run_nsga2(Nsga2& engine, const Nsga2Settings& settings, const GenerationCallback& callback);
+// How a run ended.
+enum class StopReason { generations, callback, time_limit };
+
+// Runs the engine to settings.generations (or until the callback stops it, or until the next
+// generation would end past settings.time_limit), writing checkpoints every
+// settings.checkpoint_every generations and at the end when a checkpoint path is set. A generation
+// is not started when the one before it, repeated, would end past the limit; one that still ends
+// past it (slower than its predecessor) is undone, so the engine always holds the last generation
+// that ended within the limit.
+StopReason run_nsga2(Nsga2& engine, const Nsga2Settings& settings, const GenerationCallback& callback);
 
 }  // namespace sensorplan
