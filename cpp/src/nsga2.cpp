@@ -226,8 +226,8 @@ void Nsga2::restore(const Snapshot& s) {
 StopReason run_nsga2(Nsga2& engine, const Nsga2Settings& settings, const GenerationCallback& callback) {
   const bool checkpoints = !settings.checkpoint_path.empty();
   const bool timed = settings.time_limit > 0;
-  const auto deadline =
-      engine.started() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(settings.time_limit));
+  const auto deadline = engine.started() +
+                        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(settings.time_limit));
   Clock::duration last_step{0};
   int saved_at = -1;
   StopReason reason = StopReason::generations;

@@ -121,6 +121,7 @@ def nsga2(
     resume: bool,
     checkpoint_tag: str,
     callback: Callable[..., Any] | None,
+    time_limit: float = 0.0,
 ) -> dict[str, Any]: ...
 def non_dominated_sort(F: NDArray[np.float64], violation: NDArray[np.float64]) -> NDArray[np.int32]: ...
 def crowding_distance(F: NDArray[np.float64]) -> NDArray[np.float64]: ...
@@ -340,6 +341,8 @@ class PlanningSettings:
     handling: str
     penalty: float
     repair_tries: int
+    repair: str
+    repair_grid: float
     write_back: bool
     home: npt.NDArray[np.float64]
     base_pose: npt.NDArray[np.float64]

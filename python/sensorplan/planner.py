@@ -122,6 +122,8 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
     s.handling = scn.constraints.handling
     s.penalty = scn.constraints.penalty
     s.repair_tries = scn.constraints.repair_tries
+    s.repair = scn.constraints.repair
+    s.repair_grid = PREFLIGHT_STEP
     s.write_back = scn.constraints.write_back
     s.home = home
     s.base_pose = base_pose
@@ -245,13 +247,20 @@ def plan(
     threads: int = 0,
     generations: int | None = None,
     population: int | None = None,
+    time_limit: float | None = None,
     checkpoint_path: str | Path | None = None,
     checkpoint_every: int = 0,
     resume: bool = False,
 ) -> PlanResult:
     """Plan the scenario (default: the paper's experiment) and return its Pareto front.
 
-    ``seed``, ``generations`` and ``population`` override the scenario's ``[nsga2]`` values.
+    ``seed``, ``generations``, ``population`` and ``time_limit`` override the scenario's ``[nsga2]``
+    values. ``time_limit`` (seconds, 0: none) counts from the start of this call (building the
+    problem and the pre-flight survey included; the detailed evaluation of the final front comes
+    after it): the run stops after the last generation that ends within it, ``generations`` staying
+    an upper bound. Such a run depends on the machine's speed: ``result.statistics["generations"]``
+    says how many were run, and planning again with ``generations`` set to it (and no time limit)
+    gives the same front.
     ``callback(generation, evaluations, feasible_fraction, front_F)`` runs after every generation;
     a truthy return stops the run. The result is the same for any ``threads``.
 
@@ -259,14 +268,13 @@ def plan(
     pre-flight survey (:func:`check_reachable`) refuses it, after it when no plan meets data sufficiency.
     """
     scn = scenario if scenario is not None else Scenario.default()
-    overrides = {
-        k: v for k, v in (("seed", seed), ("generations", generations), ("population", population)) if v is not None
-    }
+    given = {"seed": seed, "generations": generations, "population": population, "time_limit": time_limit}
+    overrides = {k: v for k, v in given.items() if v is not None}
     if overrides:
         scn = scn.with_overrides(nsga2=overrides)
+    started = time.perf_counter()
     problem, ctx = build_problem(scn)
     n = scn.network.cameras
-    started = time.perf_counter()
     check_reachable(problem, ctx, threads=threads)
 
     def on_generation(generation: int, X: Any, F: Any, violations: Any, evaluations: int) -> bool:
@@ -292,6 +300,9 @@ def plan(
         checkpoint_every=checkpoint_every,
         resume=resume,
         checkpoint_tag=_scenario_tag(scn),
+        # What is left of the limit after building and surveying (the engine's own clock starts now);
+        # a limit already spent still runs the initial population.
+        time_limit=max(g.time_limit - (time.perf_counter() - started), 1e-9) if g.time_limit > 0 else 0.0,
     )
     seconds = time.perf_counter() - started
 
@@ -348,6 +359,7 @@ def plan(
         {
             "seconds": seconds,
             "generations": run.generations,
+            "stopped_by": run.stopped_by,
             "threads": threads,
             "front_size": k,
             "population": g.population,

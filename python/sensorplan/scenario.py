@@ -161,6 +161,7 @@ class ConstraintsSection(_Section):
     handling: Literal["dominance", "penalty"]
     penalty: PositiveFloat
     repair_tries: Annotated[int, Field(ge=0)]
+    repair: Literal["paper", "survey"]
     write_back: bool
 
 
@@ -172,6 +173,7 @@ class Nsga2Section(_Section):
     mutation_prob: Probability
     mutation_eta: Annotated[float, Field(ge=0, allow_inf_nan=False)]
     seed: Annotated[int, Field(ge=0, lt=2**63)]
+    time_limit: Annotated[float, Field(ge=0, allow_inf_nan=False)]
 
 
 class Scenario(_Section):
