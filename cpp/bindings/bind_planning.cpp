@@ -91,6 +91,10 @@ void register_planning(py::module_& m) {
           [](PlanningSettings& s, const std::string& v) { s.handling = parse_constraint_handling(v); })
       .def_readwrite("penalty", &PlanningSettings::penalty)
       .def_readwrite("repair_tries", &PlanningSettings::repair_tries)
+      .def_property(
+          "repair", [](const PlanningSettings& s) { return repair_scheme_name(s.repair); },
+          [](PlanningSettings& s, const std::string& v) { s.repair = parse_repair_scheme(v); })
+      .def_readwrite("repair_grid", &PlanningSettings::repair_grid)
       .def_readwrite("write_back", &PlanningSettings::write_back)
       .def_readwrite("home", &PlanningSettings::home)
       .def_property(

@@ -1,5 +1,6 @@
 #include "sensorplan/planning.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -43,6 +44,12 @@ class Lap {
   Clock::time_point t_;
 };
 
+// The unit vector of a viewpoint on the sphere (the survey repair's distances).
+Eigen::Vector3d direction(double alpha_deg, double beta_deg) {
+  const double a = alpha_deg * M_PI / 180.0, b = beta_deg * M_PI / 180.0;
+  return {std::cos(b) * std::cos(a), std::cos(b) * std::sin(a), std::sin(b)};
+}
+
 constexpr int kMaxCachedDof = 12;
 constexpr int kCacheShards = 16;
 
@@ -53,6 +60,14 @@ ConstraintHandling parse_constraint_handling(const std::string& name) {
   if (name == "penalty") return ConstraintHandling::Penalty;
   SENSORPLAN_THROW(InvalidArgument, "constraint handling must be dominance or penalty; got '", name, "'");
 }
+
+RepairScheme parse_repair_scheme(const std::string& name) {
+  if (name == "paper") return RepairScheme::Paper;
+  if (name == "survey") return RepairScheme::Survey;
+  SENSORPLAN_THROW(InvalidArgument, "repair must be paper or survey; got '", name, "'");
+}
+
+std::string repair_scheme_name(RepairScheme scheme) { return scheme == RepairScheme::Paper ? "paper" : "survey"; }
 
 void PlanningSettings::validate(const Robot& robot) const {
   if (cameras < 2) SENSORPLAN_THROW(InvalidArgument, "planning: cameras must be >= 2, got ", cameras);
@@ -73,6 +88,8 @@ void PlanningSettings::validate(const Robot& robot) const {
   }
   if (!(std::isfinite(penalty) && penalty > 0)) SENSORPLAN_THROW(InvalidArgument, "planning: penalty must be > 0");
   if (repair_tries < 0) SENSORPLAN_THROW(InvalidArgument, "planning: repair_tries must be >= 0");
+  if (!(std::isfinite(repair_grid) && repair_grid > 0))
+    SENSORPLAN_THROW(InvalidArgument, "planning: repair_grid must be > 0 degrees, got ", repair_grid);
   if (home.size() != 0) {
     robot.check_configuration(home);
     if (!robot.within_limits(home))
@@ -165,6 +182,8 @@ struct PlanningProblem::ThreadState {
   std::vector<Eigen::Isometry3d> frames;
   std::vector<Camera> cameras;
   std::vector<Observation> observations;
+  std::vector<std::pair<double, int>> nearest;  // the survey repair's candidates
+  Viewpoint trial;
   PlanningStatistics stats;
 };
 
@@ -208,6 +227,16 @@ PlanningProblem::PlanningProblem(const Robot& robot, const Scene& scene, const P
   if (settings_.cache_entries > 0 && robot_.dof() <= kMaxCachedDof)
     cache_ = std::make_unique<Cache>(settings_.cache_entries);
   reserve_threads(1);
+  if (settings_.repair == RepairScheme::Survey) {
+    int na = 0;
+    const std::vector<Viewpoint> grid = decode_grid(settings_.repair_grid, 0, na);
+    for (const Viewpoint& v : grid) {
+      if (!v.valid) continue;
+      repair_genes_.push_back({v.alpha, v.beta});
+      repair_directions_.push_back(direction(v.alpha, v.beta));
+    }
+    grid_survey_ = summarise_grid(grid, settings_.repair_grid);  // the pre-flight survey's, when its step
+  }
 }
 
 PlanningProblem::~PlanningProblem() = default;
@@ -312,17 +341,10 @@ void PlanningProblem::decode(double alpha, double beta, const Eigen::VectorXd& s
   ++st.stats.viewpoint_decodes;
   out = Viewpoint();
   if (!try_viewpoint(alpha, beta, seed, st, out)) {
-    Random random(repair_seed(alpha, beta));  // §4.2 steps 1-2
-    const double da = settings_.azimuth_upper - settings_.azimuth_lower;
-    const double db = settings_.elevation_upper - settings_.elevation_lower;
-    bool repaired = false;
     int draws = 0;
-    while (!repaired && draws < settings_.repair_tries) {
-      ++draws;
-      const double a = settings_.azimuth_lower + da * random.uniform();
-      const double b = settings_.elevation_lower + db * random.uniform();
-      repaired = try_viewpoint(a, b, seed, st, out);
-    }
+    const bool repaired = settings_.repair == RepairScheme::Paper
+                              ? repair_by_draws(alpha, beta, seed, st, out, draws)
+                              : repair_from_survey(alpha, beta, seed, st, out, draws);
     out.repaired = repaired;
     out.repair_draws = draws;
     if (repaired && cache_ && settings_.write_back) {
@@ -341,6 +363,65 @@ void PlanningProblem::decode(double alpha, double beta, const Eigen::VectorXd& s
     }
   }
   if (cache_) cache_->viewpoints.insert(key, out);
+}
+
+bool PlanningProblem::repair_by_draws(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st,
+                                      Viewpoint& out, int& draws) {
+  Random random(repair_seed(alpha, beta));  // §4.2 steps 1-2
+  const double da = settings_.azimuth_upper - settings_.azimuth_lower;
+  const double db = settings_.elevation_upper - settings_.elevation_lower;
+  while (draws < settings_.repair_tries) {
+    ++draws;
+    const double a = settings_.azimuth_lower + da * random.uniform();
+    const double b = settings_.elevation_lower + db * random.uniform();
+    if (try_viewpoint(a, b, seed, st, out)) return true;
+  }
+  return false;
+}
+
+bool PlanningProblem::repair_from_survey(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st,
+                                         Viewpoint& out, int& draws) {
+  // The valid grid viewpoints by angle from the invalid one (-cos, monotone in the angle; ties by
+  // index), sorted lazily: most repairs take the first candidate.
+  const Eigen::Vector3d u = direction(alpha, beta);
+  auto& order = st.nearest;
+  order.resize(repair_directions_.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = {-u.dot(repair_directions_[k]), static_cast<int>(k)};
+  const std::size_t tries = std::min(order.size(), static_cast<std::size_t>(settings_.repair_tries));
+  std::size_t sorted = 0;
+  for (std::size_t t = 0; t < tries; ++t) {
+    if (t == sorted) {
+      const std::size_t next = std::min(tries, std::max<std::size_t>(4, 2 * sorted));
+      std::partial_sort(order.begin() + t, order.begin() + next, order.end());
+      sorted = next;
+    }
+    ++draws;
+    const auto& g = repair_genes_[order[t].second];
+    if (!try_viewpoint(g[0], g[1], seed, st, out)) continue;
+    // Bisect between the valid viewpoint (va, vb) and the invalid one (ia, ib), in genes (the
+    // azimuth the short way round when it is periodic, then wrapped into its bounds).
+    const bool periodic = settings_.azimuth_upper - settings_.azimuth_lower >= 360.0;
+    double va = g[0], vb = g[1], ia = alpha, ib = beta;
+    for (int r = 0; r < kSurveyRefinements; ++r) {
+      double ma = periodic ? va + 0.5 * std::remainder(ia - va, 360.0) : 0.5 * (va + ia);
+      if (periodic) {
+        ma = settings_.azimuth_lower + std::fmod(ma - settings_.azimuth_lower + 720.0, 360.0);
+        if (ma >= settings_.azimuth_upper) ma = settings_.azimuth_lower;
+      }
+      const double mb = 0.5 * (vb + ib);
+      ++draws;
+      if (try_viewpoint(ma, mb, seed, st, st.trial)) {
+        std::swap(out, st.trial);
+        va = ma;
+        vb = mb;
+      } else {
+        ia = ma;
+        ib = mb;
+      }
+    }
+    return true;
+  }
+  return false;
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -385,27 +466,32 @@ void PlanningProblem::repair(Eigen::Ref<RowMatrixXd> X, int threads) {
   });
 }
 
-SphereSurvey PlanningProblem::survey(double step_deg, int threads) {
+std::vector<Viewpoint> PlanningProblem::decode_grid(double step_deg, int threads, int& na) {
   if (!(std::isfinite(step_deg) && step_deg > 0))
     SENSORPLAN_THROW(InvalidArgument, "survey: step must be > 0, got ", step_deg);
   const bool periodic = settings_.azimuth_upper - settings_.azimuth_lower >= 360.0;
   const double span_a = settings_.azimuth_upper - settings_.azimuth_lower;
   const double span_b = settings_.elevation_upper - settings_.elevation_lower;
   // A full circle's upper bound is its lower one again; a bounded range keeps both ends.
-  const int na = static_cast<int>(std::floor(span_a / step_deg + 1e-9)) + (periodic ? 0 : 1);
+  na = static_cast<int>(std::floor(span_a / step_deg + 1e-9)) + (periodic ? 0 : 1);
   const int nb = static_cast<int>(std::floor(span_b / step_deg + 1e-9)) + 1;
+  std::vector<Viewpoint> decoded(static_cast<std::size_t>(na) * nb);
+  const int used = threads_for(static_cast<long>(decoded.size()), threads);
+  reserve_threads(used);
+  const int columns = na;
+  parallel_for(static_cast<long>(decoded.size()), used, [&](long k, int thread) {
+    const double alpha = settings_.azimuth_lower + step_deg * static_cast<double>(k % columns);
+    const double beta = settings_.elevation_lower + step_deg * static_cast<double>(k / columns);
+    try_viewpoint(alpha, beta, settings_.home, state(thread), decoded[k]);
+  });
+  return decoded;
+}
+
+SphereSurvey PlanningProblem::summarise_grid(const std::vector<Viewpoint>& decoded, double step_deg) const {
   const int m = scene_.features().size();
   SphereSurvey out;
   out.step = step_deg;
-  out.viewpoints = na * nb;
-  std::vector<Viewpoint> decoded(static_cast<std::size_t>(out.viewpoints));
-  const int used = threads_for(out.viewpoints, threads);
-  reserve_threads(used);
-  parallel_for(out.viewpoints, used, [&](long k, int thread) {
-    const double alpha = settings_.azimuth_lower + step_deg * static_cast<double>(k % na);
-    const double beta = settings_.elevation_lower + step_deg * static_cast<double>(k / na);
-    try_viewpoint(alpha, beta, settings_.home, state(thread), decoded[k]);
-  });
+  out.viewpoints = static_cast<int>(decoded.size());
   out.seen_from.assign(m, 0);
   for (const Viewpoint& v : decoded) {
     if (!v.valid) continue;
@@ -413,6 +499,12 @@ SphereSurvey PlanningProblem::survey(double step_deg, int threads) {
     for (int j = 0; j < m; ++j) out.seen_from[j] += v.visible[j];
   }
   return out;
+}
+
+SphereSurvey PlanningProblem::survey(double step_deg, int threads) {
+  if (grid_survey_ && grid_survey_->step == step_deg) return *grid_survey_;
+  int na = 0;
+  return summarise_grid(decode_grid(step_deg, threads, na), step_deg);
 }
 
 PlanEvaluation PlanningProblem::evaluate_genes(const double* x, ThreadState& st, bool detail) {

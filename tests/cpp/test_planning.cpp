@@ -3,10 +3,13 @@
 // the sphere survey behind the planner's pre-flight check.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "sensorplan/errors.hpp"
 #include "sensorplan/planning.hpp"
@@ -176,6 +179,63 @@ TEST(Planning, SurveyFindsThePaperSphereUsableAndAFarSphereUnreachable) {
   PlanningProblem unreachable(paper.robot, paper.scene, far);
   EXPECT_EQ(unreachable.survey(5.0, 2).valid, 0);
   EXPECT_THROW(p.survey(0.0, 1), InvalidArgument);
+}
+
+// The survey repair against brute force: its grid is exactly the 5-degree grid viewpoints valid from
+// home (each decoded on its own with no repair), and an invalid viewpoint repaired from home lands on
+// a viewpoint valid on its own, no farther from it on the sphere than the nearest valid grid
+// viewpoint (the bisection toward it only comes closer), the same with and without the cache.
+TEST(Planning, SurveyRepairLandsNoFartherThanTheNearestValidGridViewpoint) {
+  Paper paper;
+  PlanningSettings probe_settings = paper.settings;
+  probe_settings.repair_tries = 0;  // decode only: valid or lost
+  PlanningProblem probe(paper.robot, paper.scene, probe_settings);
+  PlanningSettings survey_settings = paper.settings;
+  survey_settings.repair = RepairScheme::Survey;
+  PlanningProblem survey(paper.robot, paper.scene, survey_settings);
+  survey_settings.cache_entries = 0;
+  PlanningProblem uncached(paper.robot, paper.scene, survey_settings);
+
+  std::vector<std::array<double, 2>> valid;
+  for (double b = 0; b <= 90 + 1e-9; b += 5)
+    for (double a = -180; a < 180; a += 5)
+      if (probe.decode_viewpoint(a, b, {}).valid) valid.push_back({a, b});
+  ASSERT_GT(valid.size(), 10u);
+  ASSERT_EQ(survey.repair_viewpoints(), valid);
+
+  auto angle = [](double a1, double b1, double a2, double b2) {
+    const auto unit = [](double a, double b) {
+      a *= M_PI / 180;
+      b *= M_PI / 180;
+      return Eigen::Vector3d(std::cos(b) * std::cos(a), std::cos(b) * std::sin(a), std::sin(b));
+    };
+    return std::acos(std::clamp(unit(a1, b1).dot(unit(a2, b2)), -1.0, 1.0));
+  };
+  std::mt19937_64 rng(3);
+  int tested = 0;
+  while (tested < 40) {
+    const double a = std::uniform_real_distribution<double>(-180, 180)(rng);
+    const double b = std::uniform_real_distribution<double>(0, 90)(rng);
+    if (probe.decode_viewpoint(a, b, {}).valid) continue;
+    ++tested;
+    const Viewpoint r = survey.decode_viewpoint(a, b, {});
+    ASSERT_TRUE(r.valid && r.repaired) << a << ", " << b;
+    EXPECT_TRUE(probe.decode_viewpoint(r.alpha, r.beta, {}).valid) << r.alpha << ", " << r.beta;
+    double nearest = M_PI;
+    for (const auto& g : valid) nearest = std::min(nearest, angle(a, b, g[0], g[1]));
+    EXPECT_LE(angle(a, b, r.alpha, r.beta), nearest + 1e-12) << a << ", " << b;
+    const Viewpoint again = uncached.decode_viewpoint(a, b, {});
+    EXPECT_EQ(again.alpha, r.alpha);
+    EXPECT_EQ(again.beta, r.beta);
+    EXPECT_EQ(again.joints, r.joints);
+  }
+}
+
+TEST(Planning, RepairSchemeNamesParseAndABadOneIsRefused) {
+  EXPECT_EQ(parse_repair_scheme("paper"), RepairScheme::Paper);
+  EXPECT_EQ(parse_repair_scheme("survey"), RepairScheme::Survey);
+  EXPECT_EQ(repair_scheme_name(RepairScheme::Survey), "survey");
+  EXPECT_THROW(parse_repair_scheme("magic"), InvalidArgument);
 }
 
 }  // namespace

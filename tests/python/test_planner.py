@@ -189,6 +189,52 @@ def test_write_back_puts_the_repairs_into_the_genome():
     np.testing.assert_array_equal(res.X.reshape(len(res), -1, 2), res.viewpoints)
 
 
+def test_survey_repair_gives_sufficient_plans_the_same_for_any_thread_count():
+    scn = sp.Scenario.default().with_overrides(constraints={"repair": "survey"})
+    one = sp.plan(scn, seed=2, generations=15, population=40, threads=1)
+    two = sp.plan(scn, seed=2, generations=15, population=40, threads=2)
+    assert len(one) >= 1
+    assert one.statistics["repaired_viewpoints"] > 0
+    assert np.all(one.view_counts >= scn.network.min_views)
+    np.testing.assert_array_equal(one.F, two.F)
+    np.testing.assert_array_equal(one.X, two.X)
+    # The paper's repair of the same genes gives another evaluation (it draws elsewhere).
+    paper = sp.plan(scn.with_overrides(constraints={"repair": "paper"}), seed=2, generations=15, population=40)
+    assert not np.array_equal(paper.F, one.F)
+
+
+def test_survey_repair_lands_next_to_the_invalid_viewpoint():
+    # From home, an invalid viewpoint's survey repair is no farther from it than the nearest valid
+    # viewpoint of the 5-degree grid (decoded one by one here, no repair); the paper's lands anywhere.
+    survey, _ = build_problem(sp.Scenario.default().with_overrides(constraints={"repair": "survey"}))
+    probe, _ = build_problem(sp.Scenario.default().with_overrides(constraints={"repair_tries": 0}))
+    grid = [(a, b) for b in range(0, 91, 5) for a in range(-180, 180, 5) if probe.decode_viewpoint(a, b)["valid"]]
+
+    def unit(a: float, b: float) -> np.ndarray:
+        a, b = np.radians(a), np.radians(b)
+        return np.array([np.cos(b) * np.cos(a), np.cos(b) * np.sin(a), np.sin(b)])
+
+    G = np.array([unit(a, b) for a, b in grid])
+    rng = np.random.default_rng(4)
+    checked = 0
+    while checked < 20:
+        a, b = rng.uniform(-180, 180), rng.uniform(0, 90)
+        if probe.decode_viewpoint(a, b)["valid"]:
+            continue
+        checked += 1
+        r = survey.decode_viewpoint(a, b)
+        assert r["valid"]
+        assert r["repaired"]
+        assert probe.decode_viewpoint(r["alpha"], r["beta"])["valid"]
+        nearest = np.arccos(np.clip(G @ unit(a, b), -1, 1)).min()
+        assert np.arccos(np.clip(unit(r["alpha"], r["beta"]) @ unit(a, b), -1, 1)) <= nearest + 1e-12
+
+
+def test_an_unknown_repair_scheme_is_a_scenario_error():
+    with pytest.raises(sp.ScenarioError, match=r"constraints\.repair"):
+        sp.Scenario.default().with_overrides(constraints={"repair": "magic"})
+
+
 def test_unreachable_sphere_fails_early_with_a_clear_error():
     scn = sp.Scenario.default().with_overrides(sphere={"radius": 3.0})
     with pytest.raises(sp.InfeasibleScenario, match="no viewpoint on the viewing sphere is reachable") as e:

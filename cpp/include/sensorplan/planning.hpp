@@ -8,11 +8,16 @@
 // the robot with the object or the environment; at least one feature visible from the camera as
 // the robot holds it (the IK's roll decides what falls inside the image).
 //
-// Repair (§4.2): an invalid viewpoint is replaced, for evaluation only, by (alpha, beta) drawn from a
-// generator seeded by a fixed linear combination of its own alpha and beta, until a valid one turns
-// up or repair_tries draws are spent (then the viewpoint is lost and the plan infeasible). The same
-// invalid viewpoint (and the same IK seed) always gets the same repair. With write_back the engine's
-// genome takes the repaired values (Problem::repair, before each batch is evaluated).
+// Repair (§4.2), RepairScheme::Paper: an invalid viewpoint is replaced, for evaluation only, by
+// (alpha, beta) drawn from a generator seeded by a fixed linear combination of its own alpha and
+// beta, until a valid one turns up or repair_tries draws are spent (then the viewpoint is lost and
+// the plan infeasible). RepairScheme::Survey draws nothing: a grid of the sphere decoded from home
+// when the problem is built knows which viewpoints are valid; an invalid viewpoint tries the valid
+// grid viewpoints nearest it on the sphere, nearest first (up to repair_tries), and the first that
+// is valid from its own IK seed is moved back toward it by bisection (kSurveyRefinements halvings),
+// so the repair lands in the valid region next to the viewpoint the genes asked for. Either way the
+// same invalid viewpoint (and the same IK seed) always gets the same repair. With write_back the
+// engine's genome takes the repaired values (Problem::repair, before each batch is evaluated).
 //
 // Data sufficiency (global restriction): every feature must be seen by at least min_views valid
 // cameras. Its violation is the total number of missing views, plus one per lost viewpoint.
@@ -31,6 +36,8 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "sensorplan/camera.hpp"
@@ -48,6 +55,13 @@ namespace sensorplan {
 enum class ConstraintHandling { Dominance, Penalty };
 ConstraintHandling parse_constraint_handling(const std::string& name);  // "dominance", "penalty"
 
+enum class RepairScheme { Paper, Survey };
+RepairScheme parse_repair_scheme(const std::string& name);  // "paper", "survey"
+std::string repair_scheme_name(RepairScheme scheme);
+
+// Bisection steps of the survey repair from a valid grid viewpoint toward the invalid one.
+constexpr int kSurveyRefinements = 3;
+
 struct PlanningSettings {
   int cameras = 4;
   Intrinsics intrinsics;
@@ -64,8 +78,10 @@ struct PlanningSettings {
   ConstraintHandling handling = ConstraintHandling::Dominance;
   double penalty = 2.0;
   int repair_tries = 100;
-  bool write_back = false;  // the genome takes the repaired (alpha, beta) (Lamarckian repair)
-  Eigen::VectorXd home;     // first IK seed; empty: zeros
+  RepairScheme repair = RepairScheme::Paper;
+  double repair_grid = 5.0;  // deg, the survey repair's grid step (the pre-flight survey's)
+  bool write_back = false;   // the genome takes the repaired (alpha, beta) (Lamarckian repair)
+  Eigen::VectorXd home;      // first IK seed; empty: zeros
   Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  // robot base in the world
   std::size_t cache_entries = 1 << 16;                          // viewpoint cache bound (0: no cache)
   // IK budget per viewpoint: 40 iterations from the seed and one restart. Less than a one-off solve
@@ -149,6 +165,9 @@ class PlanningProblem : public ParallelProblem {
   void set_profiling(bool on) { profiling_ = on; }
   PlanningStatistics statistics() const;
 
+  // The valid viewpoints of the survey repair's grid, (alpha, beta) in degrees (empty under the paper's).
+  const std::vector<std::array<double, 2>>& repair_viewpoints() const { return repair_genes_; }
+
  protected:
   double evaluate_one(const double* x, double* f, int thread) override;
   void reserve_threads(int threads) override;
@@ -163,6 +182,13 @@ class PlanningProblem : public ParallelProblem {
   int threads_for(long rows, int threads) const;
   void decode(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out);
   bool try_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out);
+  // The grid of survey(), each viewpoint decoded from home without repair, and its size along alpha.
+  std::vector<Viewpoint> decode_grid(double step_deg, int threads, int& na);
+  SphereSurvey summarise_grid(const std::vector<Viewpoint>& decoded, double step_deg) const;
+  bool repair_by_draws(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out,
+                       int& draws);
+  bool repair_from_survey(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out,
+                          int& draws);
 
   Robot robot_;
   Scene scene_;
@@ -173,6 +199,10 @@ class PlanningProblem : public ParallelProblem {
   std::vector<std::unique_ptr<ThreadState>> states_;
   std::unique_ptr<Cache> cache_;
   bool profiling_ = false;
+  // The survey repair's valid grid viewpoints: genes and unit directions on the sphere.
+  std::vector<std::array<double, 2>> repair_genes_;
+  std::vector<Eigen::Vector3d> repair_directions_;
+  std::optional<SphereSurvey> grid_survey_;  // the survey repair's grid, summarised
 };
 
 }  // namespace sensorplan
