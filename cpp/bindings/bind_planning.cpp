@@ -140,6 +140,13 @@ void register_planning(py::module_& m) {
           },
           py::arg("alpha"), py::arg("beta"), py::arg("seed") = Eigen::VectorXd())
       .def(
+          "survey_seeds",
+          [](PlanningProblem& p, int count, std::uint64_t seed) {
+            py::gil_scoped_release release;
+            return p.survey_seeds(count, seed);
+          },
+          py::arg("count"), py::arg("seed"))
+      .def(
           "survey",
           [](PlanningProblem& p, double step, int threads) {
             SphereSurvey s;

@@ -47,6 +47,18 @@ void check_settings(const Nsga2Settings& s) {
 Nsga2::Nsga2(Problem& problem, const Nsga2Settings& settings)
     : started_(std::chrono::steady_clock::now()), problem_(problem), settings_(settings), random_(settings.seed) {
   check_settings(settings);
+  if (settings.initial.size() > 0) {
+    if (settings.initial.cols() != problem.n_var() || settings.initial.rows() > settings.pop_size)
+      SENSORPLAN_THROW(InvalidArgument, "initial plans must be at most pop_size=", settings.pop_size, " rows of ",
+                       problem.n_var(), " variables, got ", settings.initial.rows(), " x ", settings.initial.cols());
+    for (Eigen::Index i = 0; i < settings.initial.rows(); ++i)
+      for (Eigen::Index j = 0; j < settings.initial.cols(); ++j) {
+        const double v = settings.initial(i, j);
+        if (!(v >= problem.lower()[j] && v <= problem.upper()[j]))
+          SENSORPLAN_THROW(InvalidArgument, "initial plan ", i, ": variable ", j, " = ", v, " is outside [",
+                           problem.lower()[j], ", ", problem.upper()[j], "]");
+      }
+  }
   mutation_prob_ = settings.mutation_prob < 0 ? 1.0 / problem.n_var() : settings.mutation_prob;
   const Eigen::Index n = settings.pop_size;
   pool_X_.resize(2 * n, problem.n_var());
@@ -64,6 +76,7 @@ void Nsga2::initialise() {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < problem_.n_var(); ++j)
       pool_X_(i, j) = problem_.lower()[j] + random_.uniform() * (problem_.upper()[j] - problem_.lower()[j]);
+  if (settings_.initial.rows() > 0) pool_X_.topRows(settings_.initial.rows()) = settings_.initial;
   evaluate(0, n);
   // The initial population is "selected" whole; its ranks and crowding drive the first tournaments.
   const auto t1 = Clock::now();

@@ -50,6 +50,13 @@ Eigen::Vector3d direction(double alpha_deg, double beta_deg) {
   return {std::cos(b) * std::cos(a), std::cos(b) * std::sin(a), std::sin(b)};
 }
 
+// An azimuth brought into the sphere's bounds: wrapped when they span the full circle, else clamped.
+double bound_azimuth(double a, const PlanningSettings& s) {
+  if (s.azimuth_upper - s.azimuth_lower < 360.0) return std::clamp(a, s.azimuth_lower, s.azimuth_upper);
+  a = s.azimuth_lower + std::fmod(std::fmod(a - s.azimuth_lower, 360.0) + 360.0, 360.0);
+  return a >= s.azimuth_upper ? s.azimuth_lower : a;
+}
+
 constexpr int kMaxCachedDof = 12;
 constexpr int kCacheShards = 16;
 
@@ -403,11 +410,8 @@ bool PlanningProblem::repair_from_survey(double alpha, double beta, const Eigen:
     const bool periodic = settings_.azimuth_upper - settings_.azimuth_lower >= 360.0;
     double va = g[0], vb = g[1], ia = alpha, ib = beta;
     for (int r = 0; r < kSurveyRefinements; ++r) {
-      double ma = periodic ? va + 0.5 * std::remainder(ia - va, 360.0) : 0.5 * (va + ia);
-      if (periodic) {
-        ma = settings_.azimuth_lower + std::fmod(ma - settings_.azimuth_lower + 720.0, 360.0);
-        if (ma >= settings_.azimuth_upper) ma = settings_.azimuth_lower;
-      }
+      const double ma =
+          bound_azimuth(periodic ? va + 0.5 * std::remainder(ia - va, 360.0) : 0.5 * (va + ia), settings_);
       const double mb = 0.5 * (vb + ib);
       ++draws;
       if (try_viewpoint(ma, mb, seed, st, st.trial)) {
@@ -499,6 +503,38 @@ SphereSurvey PlanningProblem::summarise_grid(const std::vector<Viewpoint>& decod
     for (int j = 0; j < m; ++j) out.seen_from[j] += v.visible[j];
   }
   return out;
+}
+
+RowMatrixXd PlanningProblem::survey_seeds(int count, std::uint64_t seed) {
+  if (count < 0) SENSORPLAN_THROW(InvalidArgument, "survey seeds: count must be >= 0, got ", count);
+  RowMatrixXd X(count, n_var());
+  if (count == 0) return X;
+  const double step = settings_.repair_grid;
+  int na = 0;
+  const std::vector<Viewpoint> grid = decode_grid(step, 0, na);
+  std::vector<int> seen(grid.size(), -1);
+  for (std::size_t k = 0; k < grid.size(); ++k) {
+    if (!grid[k].valid) continue;
+    seen[k] = 0;
+    for (std::uint8_t v : grid[k].visible) seen[k] += v;
+  }
+  const int most = *std::max_element(seen.begin(), seen.end());
+  if (most <= 0) SENSORPLAN_THROW(InvalidArgument, "survey seeds: no grid viewpoint is valid");
+  std::vector<int> centres;
+  for (std::size_t k = 0; k < grid.size(); ++k)
+    if (seen[k] == most) centres.push_back(static_cast<int>(k));
+  Random random(seed ^ 0x5eed5eed5eed5eedULL);
+  for (int r = 0; r < count; ++r) {
+    const Viewpoint& c = grid[centres[random.below(centres.size())]];
+    for (int i = 0; i < settings_.cameras; ++i) {
+      const double a = bound_azimuth(c.alpha + step * (random.uniform() - 0.5), settings_);
+      const double b =
+          std::clamp(c.beta + step * (random.uniform() - 0.5), settings_.elevation_lower, settings_.elevation_upper);
+      X(r, 2 * i) = a;
+      X(r, 2 * i + 1) = b;
+    }
+  }
+  return X;
 }
 
 SphereSurvey PlanningProblem::survey(double step_deg, int threads) {

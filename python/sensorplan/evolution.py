@@ -157,6 +157,7 @@ def nsga2(
     resume: bool = False,
     checkpoint_tag: str = "",
     time_limit: float = 0.0,
+    initial: ArrayLike | None = None,
 ) -> Nsga2Result:
     """Minimise a multi-objective problem with NSGA-II (Deb et al. 2002).
 
@@ -208,6 +209,9 @@ def nsga2(
         started when the one before it, repeated, would end past the limit, and one that still does
         is undone). The result then depends on the machine's speed; ``result.generations`` says how
         many generations were run, and a run of that many without a limit gives the same result.
+    initial
+        Up to ``pop_size`` decision vectors ``(k, n_var)`` within the bounds placed first in the
+        initial population; the rest are random as always. Default: none (all random).
     """
     if not isinstance(problem, _core.Problem):
         raise TypeError(
@@ -241,6 +245,7 @@ def nsga2(
         str(checkpoint_tag),
         callback,
         float(time_limit),
+        None if initial is None else np.ascontiguousarray(np.atleast_2d(np.asarray(initial, dtype=float))),
     )
     return Nsga2Result(
         X=out["X"],

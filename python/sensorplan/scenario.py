@@ -174,6 +174,13 @@ class Nsga2Section(_Section):
     mutation_eta: Annotated[float, Field(ge=0, allow_inf_nan=False)]
     seed: Annotated[int, Field(ge=0, lt=2**63)]
     time_limit: Annotated[float, Field(ge=0, allow_inf_nan=False)]
+    survey_seeds: Annotated[int, Field(ge=0)]
+
+    @model_validator(mode="after")
+    def _seeds(self) -> Nsga2Section:
+        if self.survey_seeds > self.population:
+            raise ValueError(f"survey_seeds ({self.survey_seeds}) cannot exceed population ({self.population})")
+        return self
 
 
 class Scenario(_Section):

@@ -275,3 +275,16 @@ def test_time_limit_must_be_a_finite_non_negative_number():
     for bad in (-1.0, float("inf"), float("nan")):
         with pytest.raises(ValueError, match="time_limit"):
             sp.nsga2(sp.problems.zdt1(10), pop_size=20, generations=2, time_limit=bad)
+
+
+def test_initial_plans_open_the_initial_population_and_the_rest_is_unchanged():
+    problem = sp.problems.zdt1(10)
+    initial = np.full((3, 10), 0.25)
+    seeded = sp.nsga2(problem, pop_size=20, generations=1, seed=6, initial=initial, record_history=True)
+    plain = sp.nsga2(problem, pop_size=20, generations=1, seed=6, record_history=True)
+    np.testing.assert_array_equal(seeded.history[0].X[:3], initial)
+    np.testing.assert_array_equal(seeded.history[0].X[3:], plain.history[0].X[3:])
+    with pytest.raises(ValueError, match="outside"):
+        sp.nsga2(problem, pop_size=20, generations=1, initial=np.full((1, 10), 2.0))
+    with pytest.raises(ValueError, match="at most pop_size"):
+        sp.nsga2(problem, pop_size=20, generations=1, initial=np.full((21, 10), 0.5))

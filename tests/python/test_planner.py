@@ -230,6 +230,45 @@ def test_survey_repair_lands_next_to_the_invalid_viewpoint():
         assert np.arccos(np.clip(unit(r["alpha"], r["beta"]) @ unit(a, b), -1, 1)) <= nearest + 1e-12
 
 
+def test_survey_seeds_cluster_around_a_viewpoint_that_sees_every_feature():
+    # Independently: the 5-degree grid viewpoints valid from home that see all 41 features (decoded
+    # one by one); every camera of a seed plan lies within half a step of one of them, and all the
+    # cameras of a plan around the same one; most such plans meet data sufficiency.
+    problem, ctx = build_problem(sp.Scenario.default())
+    m = len(ctx.features)
+    centres = []
+    for b in range(0, 91, 5):
+        for a in range(-180, 180, 5):
+            v = problem.decode_viewpoint(a, b)
+            if v["valid"] and not v["repaired"] and int(np.sum(v["visible"])) == m:
+                centres.append((a, b))
+    assert len(centres) > 5
+    X = problem.survey_seeds(30, 7)
+    np.testing.assert_array_equal(X, problem.survey_seeds(30, 7))
+    C = np.array(centres, dtype=float)
+    feasible = 0
+    for x in X:
+        views = x.reshape(-1, 2)
+        da = np.abs((views[:, None, 0] - C[None, :, 0] + 180) % 360 - 180)
+        db = np.abs(views[:, None, 1] - C[None, :, 1])
+        near = (da <= 2.5 + 1e-9) & (db <= 2.5 + 1e-9)  # (camera, centre)
+        assert near.all(axis=0).any(), views
+        feasible += problem.evaluate_plan(x)["feasible"]
+    assert feasible >= 20
+
+
+def test_survey_seeds_open_the_run_and_must_fit_the_population():
+    scn = sp.Scenario.default().with_overrides(nsga2={"survey_seeds": 10, "population": 20, "generations": 2})
+    res = sp.plan(scn, seed=3)
+    problem, _ = build_problem(scn)
+    seeds_feasible = sum(problem.evaluate_plan(x)["feasible"] for x in problem.survey_seeds(10, 3))
+    assert seeds_feasible > 0
+    # The initial population holds the seeds (and its random rest may add feasible plans).
+    assert res.history[0]["feasible_fraction"] >= seeds_feasible / 20
+    with pytest.raises(sp.ScenarioError, match="survey_seeds"):
+        scn.with_overrides(nsga2={"survey_seeds": 21})
+
+
 def test_an_unknown_repair_scheme_is_a_scenario_error():
     with pytest.raises(sp.ScenarioError, match=r"constraints\.repair"):
         sp.Scenario.default().with_overrides(constraints={"repair": "magic"})

@@ -41,6 +41,10 @@ struct Nsga2Settings {
   // that ends within it; generations stays an upper bound. Such a run depends on the machine's
   // speed; replaying its generation count without a limit gives the same result.
   double time_limit = 0;
+  // Plans placed first in the initial population (at most pop_size rows, within the bounds); the
+  // rest are drawn at random as always (the draws are made for every row either way, so a run with
+  // no initial plans is the paper's).
+  RowMatrixXd initial;
 };
 
 struct Population {

@@ -165,6 +165,12 @@ class PlanningProblem : public ParallelProblem {
   void set_profiling(bool on) { profiling_ = on; }
   PlanningStatistics statistics() const;
 
+  // `count` plans for the initial population, made from the survey grid (repair_grid step, decoded
+  // from home): each clusters its cameras around one valid grid viewpoint among those that see the
+  // most features (all of them, in a scenario that allows it), within half a grid step of it, so
+  // the run starts with feasible plans of little motion. Deterministic for `seed`.
+  RowMatrixXd survey_seeds(int count, std::uint64_t seed);
+
   // The valid viewpoints of the survey repair's grid, (alpha, beta) in degrees (empty under the paper's).
   const std::vector<std::array<double, 2>>& repair_viewpoints() const { return repair_genes_; }
 
