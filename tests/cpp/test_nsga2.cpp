@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -118,6 +120,50 @@ TEST(Nsga2, CallbackStopsTheRun) {
   ASSERT_EQ(engine.history().size(), 6u);
   EXPECT_EQ(engine.history()[3].evaluations, 400);
   EXPECT_TRUE(engine.history().back().X == engine.population().X);
+}
+
+// Each generation takes at least 5 ms (the callback sleeps), so 10^6 of them cannot fit in 0.2 s:
+// the limit stops the run, the callback never sees an undone generation, and a run of the
+// generations kept, without a limit, ends bit for bit where the limited one did; so does the
+// undo itself (a snapshot restored after one more generation).
+TEST(Nsga2, TimeLimitStopsAfterTheLastGenerationWithinItAndReplaysExactly) {
+  auto zdt1 = make_zdt(1, 10);
+  Nsga2Settings s = zdt_settings(1000000);
+  s.pop_size = 20;
+  s.time_limit = 0.2;
+  s.record_history = true;
+  Nsga2 limited(*zdt1, s);
+  std::vector<int> seen;
+  const StopReason reason = run_nsga2(limited, s, [&](const Nsga2& e) {
+    seen.push_back(e.generation());
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    return false;
+  });
+  EXPECT_EQ(reason, StopReason::time_limit);
+  const int kept = limited.generation();
+  ASSERT_GT(kept, 0);
+  ASSERT_LT(kept, 1000000);
+  EXPECT_EQ(static_cast<int>(seen.size()), kept + 1);
+  EXPECT_EQ(limited.history().size(), static_cast<size_t>(kept + 1));
+  Nsga2Settings replay_settings = s;
+  replay_settings.time_limit = 0;
+  replay_settings.generations = kept;
+  Nsga2 replay(*zdt1, replay_settings);
+  EXPECT_EQ(run_nsga2(replay, replay_settings, {}), StopReason::generations);
+  EXPECT_TRUE(replay.population().X == limited.population().X);
+  EXPECT_TRUE(replay.population().F == limited.population().F);
+  EXPECT_EQ(replay.evaluations(), limited.evaluations());
+
+  const Nsga2::Snapshot before = replay.snapshot();
+  replay.step();
+  replay.restore(before);
+  replay.step();
+  Nsga2Settings one_more = replay_settings;
+  one_more.generations = kept + 1;
+  Nsga2 straight(*zdt1, one_more);
+  run_nsga2(straight, one_more, {});
+  EXPECT_TRUE(replay.population().X == straight.population().X);
+  EXPECT_EQ(replay.generation(), kept + 1);
 }
 
 namespace {
