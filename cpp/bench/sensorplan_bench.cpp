@@ -310,7 +310,7 @@ namespace {
 //   [environment] table top at 0.35, centre (0.6, 0), 1.0 x 1.2, 0.05 thick
 //   [sphere] centre = the posed mesh's bounding-box centre, radius 0.45, azimuth -180..180, elevation 0..90
 //   [network] 4 cameras, min_views 2, max_incidence 80, image_margin 10
-//   [objectives] max_diagonal, joint, genome order; [constraints] dominance, repair_tries 100
+//   [objectives] max_diagonal, joint, genome order; [constraints] dominance, repair_tries 100, repair survey
 //   [nsga2] N = 100, 100 generations, SBX 0.8 / 2, PM 0.012 / 2, seed 1
 // Runs the whole engine with 1 thread (profiled: the time per part) and with all threads.
 std::string bench_planning(const std::string& data_dir) {

@@ -113,9 +113,9 @@ def test_run_replaces_an_existing_outdir_whole(small_scenario: Path, tmp_path: P
     out = tmp_path / "out"
     out.mkdir()
     (out / "stale.txt").write_text("from an earlier run")
-    assert cli.main(["run", str(small_scenario), "-o", str(out), "--generations", "2"]) == 0
+    assert cli.main(["run", str(small_scenario), "-o", str(out), "--generations", "4"]) == 0
     assert not (out / "stale.txt").exists()
-    assert json.loads((out / "plans.json").read_text())["scenario"]["nsga2"]["generations"] == 2
+    assert json.loads((out / "plans.json").read_text())["scenario"]["nsga2"]["generations"] == 4
 
 
 def test_checkpoint_and_resume_continue_the_same_run(

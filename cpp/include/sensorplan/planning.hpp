@@ -78,7 +78,7 @@ struct PlanningSettings {
   ConstraintHandling handling = ConstraintHandling::Dominance;
   double penalty = 2.0;
   int repair_tries = 100;
-  RepairScheme repair = RepairScheme::Paper;
+  RepairScheme repair = RepairScheme::Survey;  // the default of paper.toml (why: docs/benchmarks.md)
   double repair_grid = 5.0;  // deg, the survey repair's grid step (the pre-flight survey's)
   bool write_back = false;   // the genome takes the repaired (alpha, beta) (Lamarckian repair)
   Eigen::VectorXd home;      // first IK seed; empty: zeros
