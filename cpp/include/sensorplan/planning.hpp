@@ -79,9 +79,9 @@ struct PlanningSettings {
   double penalty = 2.0;
   int repair_tries = 100;
   RepairScheme repair = RepairScheme::Survey;  // the default of paper.toml (why: docs/benchmarks.md)
-  double repair_grid = 5.0;  // deg, the survey repair's grid step (the pre-flight survey's)
-  bool write_back = false;   // the genome takes the repaired (alpha, beta) (Lamarckian repair)
-  Eigen::VectorXd home;      // first IK seed; empty: zeros
+  double repair_grid = 5.0;                    // deg, the survey repair's grid step (the pre-flight survey's)
+  bool write_back = false;                     // the genome takes the repaired (alpha, beta) (Lamarckian repair)
+  Eigen::VectorXd home;                        // first IK seed; empty: zeros
   Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  // robot base in the world
   std::size_t cache_entries = 1 << 16;                          // viewpoint cache bound (0: no cache)
   // IK budget per viewpoint: 40 iterations from the seed and one restart. Less than a one-off solve
