@@ -3,8 +3,9 @@
 For each scenario (the paper's experiment; the UR5; six cameras with a pole between the robot and the
 object) a reference front is the non-dominated union of long runs (population 200, 1000
 generations, four seeds), stored in benchmarks/reference/<scenario>.csv with the key of the scenario
-it belongs to (the SHA-256 of the resolved scenario without its [nsga2] section): a reference whose
-key differs from the scenario's is stale and is remade, as with --remake.
+it belongs to (the SHA-256 of the resolved problem: robot, camera, object, cell, sphere, network and
+objectives, files by their contents; not the search settings, see SEARCH_ONLY): a reference whose key
+differs from the scenario's is stale and is remade, as with --remake.
 
 Then seeds 1-10 at the scenario's own budget, with sensorplan and with pymoo's NSGA-II driving the
 same C++ evaluation (the baseline a user would otherwise reach for), each reporting per seed:
@@ -16,7 +17,11 @@ same C++ evaluation (the baseline a user would otherwise reach for), each report
 The table gives the median, the worst and the spread (max - min) over the seeds.
 
     .venv/bin/python benchmarks/bench_quality.py [--scenarios paper,ur5,obstacle] [--seeds 10]
-                                                  [--remake] [--no-pymoo] [--json OUT.json]
+                                                  [--remake] [--references-only] [--no-pymoo]
+                                                  [--set SECTION.KEY=VALUE ...] [--json OUT.json]
+
+--set changes the measured runs only (the references are the problem's, whatever the search), e.g.
+--set constraints.repair='"survey"' or --set nsga2.time_limit=1.0 --set nsga2.generations=10000.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ import os
 import platform
 import statistics
 import time
+import tomllib
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -37,7 +43,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 import sensorplan as sp
+from sensorplan.kinematics import data_path
 from sensorplan.planner import build_problem, check_reachable
+from sensorplan.scenario import is_file_path
 
 REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
 REFERENCE_RUNS = {"population": 200, "generations": 1000, "seeds": (101, 102, 103, 104)}
@@ -61,11 +69,40 @@ def _override(scn: sp.Scenario, name: str, **sections: dict[str, Any]) -> sp.Sce
     return sp.Scenario.from_dict(d, source=f"<bench_quality {name}>")
 
 
+#: Keys that only change how the search goes, not the problem: the reference front is the best known
+#: front of the problem, so changing them must not make it stale. Everything else (robot, camera,
+#: object, cell, sphere, network, objectives, and any key added later) is part of the key: a key not
+#: listed here errs on the side of remaking. [constraints] holds no key that changes which plans are
+#: feasible: a repair maps an invalid viewpoint to a valid one and leaves valid ones alone, so every
+#: repair scheme (and repair_tries, write_back, the constraint handling and its penalty) can reach
+#: the same plans of valid viewpoints, and the reported front is the feasible one whatever the handling.
+SEARCH_ONLY = {"name": None, "nsga2": None, "constraints": None}
+
+
+def _file_digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
 def scenario_key(scn: sp.Scenario) -> str:
-    """What defines the problem and so its best front: everything but the run's settings and name."""
+    """What defines the problem and so its best front. Files enter by their contents (the bundled robot
+    and object included), not by their paths, so the key is the same on every machine and changes
+    when a robot description or a mesh changes; the seed enters only when it samples the features."""
     d = scn.to_dict()
-    d.pop("nsga2", None)
-    d.pop("name", None)
+    for section in SEARCH_ONLY:
+        d.pop(section, None)
+    robot_file = Path(scn.robot.urdf) if scn.robot.urdf else data_path("robots", f"{scn.robot.model}.urdf")
+    d["robot"]["urdf"] = _file_digest(robot_file)
+    obj = scn.object
+    if is_file_path(obj.mesh):
+        d["object"]["mesh"] = _file_digest(Path(obj.mesh))
+    else:
+        d["object"]["mesh"] = _file_digest(data_path("objects", f"{obj.mesh}.obj"))
+        if not obj.features:
+            d["object"]["features"] = _file_digest(data_path("objects", f"{obj.mesh}_features.csv"))
+    if obj.features:
+        d["object"]["features"] = _file_digest(Path(obj.features))
+    if obj.sample_features > 0:
+        d["object"]["sample_seed"] = scn.nsga2.seed
     return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
 
 
@@ -144,7 +181,25 @@ class Quality:
 def run_sensorplan(scn: sp.Scenario, seed: int) -> tuple[NDArray[np.float64], float]:
     t = time.perf_counter()
     result = sp.plan(scn, seed=seed)
-    return result.F, time.perf_counter() - t
+    wall = time.perf_counter() - t
+    GENERATIONS_RUN.append(int(result.statistics["generations"]))
+    return result.F, wall
+
+
+#: The generations each sensorplan run ran (a time limit may stop it early), in run order.
+GENERATIONS_RUN: list[int] = []
+
+
+def with_settings(scn: sp.Scenario, settings: list[str]) -> sp.Scenario:
+    """The scenario with ``section.key=value`` settings (values in TOML syntax) laid over it."""
+    sections: dict[str, dict[str, Any]] = {}
+    for item in settings:
+        where, _, value = item.partition("=")
+        section, _, key = where.partition(".")
+        if not (section and key and value):
+            raise SystemExit(f"--set {item!r}: expected section.key=value")
+        sections.setdefault(section, {})[key] = tomllib.loads(f"v = {value}")["v"]
+    return scn.with_overrides(**sections) if sections else scn
 
 
 def run_pymoo(scn: sp.Scenario, seed: int) -> tuple[NDArray[np.float64], float]:
@@ -202,8 +257,19 @@ def main() -> None:
     parser.add_argument("--scenarios", default="paper,ur5,obstacle")
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--remake", action="store_true", help="remake the reference fronts")
+    parser.add_argument(
+        "--references-only", action="store_true", help="make missing or stale references, run nothing else"
+    )
     parser.add_argument("--no-pymoo", action="store_true")
     parser.add_argument("--json", type=Path, help="also write every per-seed figure here")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="SECTION.KEY=VALUE",
+        help="a scenario setting for the measured runs (not the references), e.g. constraints.repair='\"survey\"' "
+        "or nsga2.time_limit=1.0; repeatable",
+    )
     args = parser.parse_args()
 
     available = scenarios()
@@ -230,21 +296,33 @@ def main() -> None:
         if reference is None:
             print(f"{name}: making the reference front ({path.name} missing, stale or --remake)", flush=True)
             reference = make_reference(name, scn, key, path)
+        if args.references_only:
+            continue
         quality = Quality(reference)
-        entry: dict[str, Any] = {"key": key, "reference_plans": len(reference), "planners": {}}
+        entry: dict[str, Any] = {"key": key, "reference_plans": len(reference), "settings": args.set, "planners": {}}
+        measured = with_settings(scn, args.set)
         for label, run in planners.items():
             rows = []
             for seed in range(1, args.seeds + 1):
-                F, wall = run(scn, seed)
-                rows.append({"seed": seed, **quality.measure(F, wall)})
+                GENERATIONS_RUN.clear()
+                F, wall = run(measured, seed)
+                row = {"seed": seed, **quality.measure(F, wall)}
+                if GENERATIONS_RUN:
+                    row["generations"] = GENERATIONS_RUN[-1]
+                rows.append(row)
             entry["planners"][label] = {"seeds": rows, "summary": summarise(rows)}
         report["scenarios"][name] = entry
 
-    g = sp.Scenario.default().nsga2
+    if args.references_only:
+        return
+    g = with_settings(sp.Scenario.default(), args.set).nsga2
+    budget = f"population {g.population}, {g.generations} generations"
+    if g.time_limit > 0:
+        budget += f" at most, time limit {g.time_limit:g} s"
     print()
     print(
-        f"Front quality at each scenario's own budget (population {g.population}, {g.generations} generations), "
-        f"seeds 1-{args.seeds}, {report['cpus']} threads; load average {os.getloadavg()[0]:.1f}"
+        f"Front quality at each scenario's own budget ({budget}), seeds 1-{args.seeds}, {report['cpus']} threads; "
+        f"settings {' '.join(args.set) or 'the defaults'}; load average {os.getloadavg()[0]:.1f}"
     )
     print()
     print(
@@ -261,6 +339,10 @@ def main() -> None:
                 f"| {s['f2_gap']['median']:.2f} | {s['f2_gap']['worst']:.2f} | {s['wall']['median']:.2f} "
                 f"| {s['wall']['worst']:.2f} |"
             )
+    for name, entry in report["scenarios"].items():
+        ran = [r["generations"] for r in entry["planners"].get("sensorplan", {}).get("seeds", []) if "generations" in r]
+        if ran and g.time_limit > 0:
+            print(f"{name}: sensorplan ran {min(ran)}-{max(ran)} generations (median {statistics.median(ran):g})")
     if args.json:
         args.json.write_text(json.dumps(report, indent=1))
 

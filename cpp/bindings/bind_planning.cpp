@@ -92,6 +92,10 @@ void register_planning(py::module_& m) {
           [](PlanningSettings& s, const std::string& v) { s.handling = parse_constraint_handling(v); })
       .def_readwrite("penalty", &PlanningSettings::penalty)
       .def_readwrite("repair_tries", &PlanningSettings::repair_tries)
+      .def_property(
+          "repair", [](const PlanningSettings& s) { return repair_scheme_name(s.repair); },
+          [](PlanningSettings& s, const std::string& v) { s.repair = parse_repair_scheme(v); })
+      .def_readwrite("repair_grid", &PlanningSettings::repair_grid)
       .def_readwrite("write_back", &PlanningSettings::write_back)
       .def_readwrite("home", &PlanningSettings::home)
       .def_property(
@@ -151,6 +155,13 @@ void register_planning(py::module_& m) {
             return viewpoint_dict(v, p.robot().dof());
           },
           py::arg("alpha"), py::arg("beta"), py::arg("seed") = Eigen::VectorXd())
+      .def(
+          "survey_seeds",
+          [](PlanningProblem& p, int count, std::uint64_t seed) {
+            py::gil_scoped_release release;
+            return p.survey_seeds(count, seed);
+          },
+          py::arg("count"), py::arg("seed"))
       .def(
           "survey",
           [](PlanningProblem& p, double step, int threads) {

@@ -38,13 +38,27 @@ void check_settings(const Nsga2Settings& s) {
   if (s.checkpoint_every < 0)
     SENSORPLAN_THROW(InvalidArgument, "checkpoint_every must be >= 0, got ", s.checkpoint_every);
   if (s.resume && s.checkpoint_path.empty()) SENSORPLAN_THROW(InvalidArgument, "resume needs a checkpoint_path");
+  if (!(s.time_limit >= 0 && std::isfinite(s.time_limit)))
+    SENSORPLAN_THROW(InvalidArgument, "time_limit must be finite and >= 0 seconds, got ", s.time_limit);
 }
 
 }  // namespace
 
 Nsga2::Nsga2(Problem& problem, const Nsga2Settings& settings)
-    : problem_(problem), settings_(settings), random_(settings.seed) {
+    : started_(std::chrono::steady_clock::now()), problem_(problem), settings_(settings), random_(settings.seed) {
   check_settings(settings);
+  if (settings.initial.size() > 0) {
+    if (settings.initial.cols() != problem.n_var() || settings.initial.rows() > settings.pop_size)
+      SENSORPLAN_THROW(InvalidArgument, "initial plans must be at most pop_size=", settings.pop_size, " rows of ",
+                       problem.n_var(), " variables, got ", settings.initial.rows(), " x ", settings.initial.cols());
+    for (Eigen::Index i = 0; i < settings.initial.rows(); ++i)
+      for (Eigen::Index j = 0; j < settings.initial.cols(); ++j) {
+        const double v = settings.initial(i, j);
+        if (!(v >= problem.lower()[j] && v <= problem.upper()[j]))
+          SENSORPLAN_THROW(InvalidArgument, "initial plan ", i, ": variable ", j, " = ", v, " is outside [",
+                           problem.lower()[j], ", ", problem.upper()[j], "]");
+      }
+  }
   mutation_prob_ = settings.mutation_prob < 0 ? 1.0 / problem.n_var() : settings.mutation_prob;
   const Eigen::Index n = settings.pop_size;
   pool_X_.resize(2 * n, problem.n_var());
@@ -62,6 +76,7 @@ void Nsga2::initialise() {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < problem_.n_var(); ++j)
       pool_X_(i, j) = problem_.lower()[j] + random_.uniform() * (problem_.upper()[j] - problem_.lower()[j]);
+  if (settings_.initial.rows() > 0) pool_X_.topRows(settings_.initial.rows()) = settings_.initial;
   evaluate(0, n);
   // The initial population is "selected" whole; its ranks and crowding drive the first tournaments.
   const auto t1 = Clock::now();
@@ -209,19 +224,54 @@ void Nsga2::load_checkpoint(const std::string& path) {
   random_.set_state(random_state);
 }
 
-void run_nsga2(Nsga2& engine, const Nsga2Settings& settings, const GenerationCallback& callback) {
+Nsga2::Snapshot Nsga2::snapshot() const {
+  return {generation_, evaluations_, random_.state(), parents_, history_.size()};
+}
+
+void Nsga2::restore(const Snapshot& s) {
+  generation_ = s.generation;
+  evaluations_ = s.evaluations;
+  random_.set_state(s.random_state);
+  parents_ = s.parents;
+  history_.resize(s.history_size);
+}
+
+StopReason run_nsga2(Nsga2& engine, const Nsga2Settings& settings, const GenerationCallback& callback) {
   const bool checkpoints = !settings.checkpoint_path.empty();
+  const bool timed = settings.time_limit > 0;
+  const auto deadline = engine.started() +
+                        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(settings.time_limit));
+  Clock::duration last_step{0};
   int saved_at = -1;
+  StopReason reason = StopReason::generations;
   bool stop = callback && callback(engine);
+  if (stop) reason = StopReason::callback;
   while (!stop && engine.generation() < settings.generations) {
+    Nsga2::Snapshot before;
+    if (timed) {
+      if (Clock::now() + last_step > deadline) {
+        reason = StopReason::time_limit;
+        break;
+      }
+      before = engine.snapshot();
+    }
+    const auto t = Clock::now();
     engine.step();
+    last_step = Clock::now() - t;
+    if (timed && Clock::now() > deadline) {
+      engine.restore(before);
+      reason = StopReason::time_limit;
+      break;
+    }
     if (checkpoints && settings.checkpoint_every > 0 && engine.generation() % settings.checkpoint_every == 0) {
       engine.save_checkpoint(settings.checkpoint_path);
       saved_at = engine.generation();
     }
     stop = callback && callback(engine);
+    if (stop) reason = StopReason::callback;
   }
   if (checkpoints && saved_at != engine.generation()) engine.save_checkpoint(settings.checkpoint_path);
+  return reason;
 }
 
 }  // namespace sensorplan
