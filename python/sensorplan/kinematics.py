@@ -48,37 +48,16 @@ def _pose(pose: ArrayLike, name: str = "pose") -> NDArray[np.float64]:
     return m
 
 
-def _primitive_triangles(
-    kind: str, size: NDArray[np.float64], n: int = 16
-) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+def _primitive_triangles(kind: str, size: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """Triangles of a URDF primitive centred at its origin: a box (side lengths), a cylinder along z
     (radius, length) or a sphere (radius)."""
+    from .robot_shapes import box_mesh, cylinder_mesh, sphere_mesh
+
     if kind == "box":
-        V = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)]) * size
-        quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]]
-        F = np.array([t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))])
-        return V, F
+        return box_mesh(size)
     if kind == "cylinder":
-        r, h = size[0], size[1]
-        t = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
-        ring = np.c_[r * np.cos(t), r * np.sin(t)]
-        V = np.vstack(
-            [np.c_[ring, np.full(n, -h / 2)], np.c_[ring, np.full(n, h / 2)], [[0, 0, -h / 2], [0, 0, h / 2]]]
-        )
-        k = np.arange(n)
-        nxt = (k + 1) % n
-        side = np.vstack([np.c_[k, nxt, n + nxt], np.c_[k, n + nxt, n + k]])
-        caps = np.vstack([np.c_[np.full(n, 2 * n), nxt, k], np.c_[np.full(n, 2 * n + 1), n + k, n + nxt]])
-        return V, np.vstack([side, caps])
-    r = size[0]
-    lat, lon = np.linspace(0.0, np.pi, n // 2 + 1), np.linspace(0.0, 2 * np.pi, n, endpoint=False)
-    V = np.array([[r * np.sin(a) * np.cos(b), r * np.sin(a) * np.sin(b), r * np.cos(a)] for a in lat for b in lon])
-    triangles: list[tuple[int, int, int]] = []
-    for i in range(len(lat) - 1):
-        for j in range(n):
-            a, b = i * n + j, i * n + (j + 1) % n
-            triangles += [(a, a + n, b + n), (a, b + n, b)]
-    return V, np.array(triangles, dtype=np.int64)
+        return cylinder_mesh(float(size[0]), float(size[1]))
+    return sphere_mesh(float(size[0]))
 
 
 class Robot:

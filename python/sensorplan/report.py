@@ -9,7 +9,7 @@ slider (and a play button) moving the arm along the plan: home, then each view i
 interpolated in joint space. Below: the convergence history, the scenario and the run statistics.
 
 The page is plotly: its JavaScript is included in the file (as ``include_plotlyjs=True`` does), so
-the page opens offline and makes no request. The arm is drawn from the URDF's link shapes
+the page opens offline and makes no request. The arm is drawn from the robot's collision shapes
 (:mod:`sensorplan.robot_shapes`) posed by FK in Python (``Robot.link_frames``) at every frame of the
 motion; the page only multiplies the link frames it is given into the shapes' vertices. Frames are
 stored as int16 (scaled, base64): the page of the default run stays small.
@@ -97,12 +97,11 @@ def _motion_frames(data: RunData, geo: Geometry) -> dict[str, Any] | None:
 def _arm(geo: Geometry) -> dict[str, Any]:
     from .robot_shapes import link_shapes
 
-    robot = geo.robot
-    shapes = link_shapes(robot.urdf_path, robot.link_names) if robot is not None else None
+    shapes = link_shapes(geo.robot_meshes)
     if shapes is None:
         return {"source": "link frames"}
     return {
-        "source": f"the URDF's {shapes.source} shapes",
+        "source": f"the robot's {shapes.source} shapes",
         "vertices": _rounded(shapes.vertices),
         "link": plain(shapes.link),
         "faces": plain(shapes.faces.T),

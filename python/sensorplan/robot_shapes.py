@@ -1,23 +1,18 @@
-"""The arm's shapes for drawing: each link's geometry from the robot's URDF, as triangles in the link frame.
+"""Shapes as triangles for drawing: the URDF primitives (box, cylinder, sphere) and the arm as one mesh.
 
-The core checks collisions against the URDF's ``<collision>`` shapes but does not hand them out, so
-the drawing reads them from the same file: per link of the chain (``Robot.link_names``), its
-``<visual>`` geometry where the link has one (a robot's own meshes), else its ``<collision>`` geometry
-(boxes, cylinders, spheres, meshes), each placed by its ``<origin>``. Posed by FK
-(``Robot.link_frames``), they are the arm as the planner sees it. A robot without a URDF (a DH table)
-has no shapes: :func:`link_shapes` returns None and the report draws the chain of link frames.
+The arm is the core's own collision geometry (:meth:`Robot.collision_meshes`: the shapes the
+collision checks use, meshes resolved through ``package://`` and the camera body included), so what
+the figures and the report draw is what the planner checks. Posed by FK (``Robot.link_frames``).
+A robot given as a DH table has no shapes: :func:`link_shapes` returns None and the report draws the
+chain of link frames.
 """
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
-
-from .transforms import pose_matrix
 
 __all__ = ["LinkShapes", "box_mesh", "cylinder_mesh", "link_shapes", "sphere_mesh"]
 
@@ -32,7 +27,7 @@ class LinkShapes:
     vertices: NDArray[np.float64]  # (v, 3) in the link frame
     link: NDArray[np.int64]  # (v,) index into Robot.link_names of each vertex's link
     faces: NDArray[np.int64]  # (f, 3)
-    source: str  # "visual", "collision" or "visual and collision": what the URDF gave
+    source: str  # which of the robot's shapes: "collision"
 
 
 def box_mesh(size: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
@@ -83,80 +78,16 @@ def sphere_mesh(radius: float) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     return V, np.array(faces, dtype=np.int64)
 
 
-def _resolve(filename: str, urdf: Path) -> Path:
-    """A mesh file named in the URDF: relative to the URDF's folder, or package://pkg/... searched for
-    in the folders above it."""
-    if filename.startswith("file://"):
-        return Path(filename[len("file://") :])
-    if filename.startswith("package://"):
-        package, _, rest = filename[len("package://") :].partition("/")
-        for folder in [urdf.parent, *urdf.parents]:
-            for candidate in (folder / package / rest, folder / rest):
-                if candidate.is_file():
-                    return candidate
-        return urdf.parent / rest
-    return urdf.parent / filename
-
-
-def _geometry(element: ET.Element, urdf: Path) -> tuple[NDArray[np.float64], NDArray[np.int64]] | None:
-    """The triangles of one ``<visual>`` or ``<collision>`` element, placed by its origin; None if
-    it has no geometry this module draws (or its mesh file cannot be read)."""
-    g = element.find("geometry")
-    if g is None or len(g) == 0:
+def link_shapes(meshes: list[tuple[int, NDArray[np.float64], NDArray[np.int64]]]) -> LinkShapes | None:
+    """The arm's triangles as one mesh, from :meth:`Robot.collision_meshes` (the core's collision
+    shapes, package:// and mounted camera body resolved as the checks see them); None without shapes
+    (a robot given as a DH table)."""
+    if not meshes:
         return None
-    shape = g[0]
-    try:
-        if shape.tag == "box":
-            V, T = box_mesh(np.array(shape.get("size", "0 0 0").split(), dtype=float))
-        elif shape.tag == "cylinder":
-            V, T = cylinder_mesh(float(shape.get("radius", 0)), float(shape.get("length", 0)))
-        elif shape.tag == "sphere":
-            V, T = sphere_mesh(float(shape.get("radius", 0)))
-        elif shape.tag == "mesh":
-            from ._core import Mesh
-
-            scale = np.array((shape.get("scale") or "1 1 1").split(), dtype=float)
-            mesh = Mesh.load(str(_resolve(shape.get("filename", ""), urdf)), scale)
-            V, T = np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int64)
-        else:
-            return None
-    except (ValueError, OSError, RuntimeError):
-        return None
-    origin = element.find("origin")
-    xyz = (origin.get("xyz") if origin is not None else None) or "0 0 0"
-    rpy = (origin.get("rpy") if origin is not None else None) or "0 0 0"
-    M = pose_matrix(xyz.split(), rpy.split())
-    return V @ M[:3, :3].T + M[:3, 3], T
-
-
-def link_shapes(urdf: Path | None, link_names: list[str]) -> LinkShapes | None:
-    """The shapes of the chain's links read from ``urdf`` (visual where given, else collision); None
-    without a URDF or when no link of the chain has a shape."""
-    if urdf is None or not Path(urdf).is_file():
-        return None
-    try:
-        root = ET.parse(urdf).getroot()
-    except ET.ParseError:
-        return None
-    links = {e.get("name"): e for e in root.iter("link")}
-    parts: list[tuple[int, NDArray[np.float64], NDArray[np.int64]]] = []
-    used = set()
-    for index, name in enumerate(link_names):
-        link = links.get(name)
-        if link is None:
-            continue
-        for kind in ("visual", "collision"):
-            shapes = [s for s in (_geometry(e, Path(urdf)) for e in link.findall(kind)) if s is not None]
-            if shapes:
-                parts += [(index, V, T) for V, T in shapes]
-                used.add(kind)
-                break
-    if not parts:
-        return None
-    offsets = np.cumsum([0] + [len(V) for _, V, _ in parts])
+    offsets = np.cumsum([0] + [len(V) for _, V, _ in meshes])
     return LinkShapes(
-        vertices=np.vstack([V for _, V, _ in parts]),
-        link=np.concatenate([np.full(len(V), i, dtype=np.int64) for i, V, _ in parts]),
-        faces=np.vstack([T + o for (_, _, T), o in zip(parts, offsets, strict=False)]),
-        source=" and ".join(k for k in ("visual", "collision") if k in used),
+        vertices=np.vstack([V for _, V, _ in meshes]),
+        link=np.concatenate([np.full(len(V), i, dtype=np.int64) for i, V, _ in meshes]),
+        faces=np.vstack([F + o for (_, _, F), o in zip(meshes, offsets[:-1], strict=True)]),
+        source="collision",
     )

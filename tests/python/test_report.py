@@ -93,7 +93,7 @@ def test_the_sphere_shape_has_its_radius() -> None:
 
 def test_the_arm_shapes_are_the_urdf_collision_shapes() -> None:
     robot = sp.Robot.bundled("puma560")
-    shapes = link_shapes(robot.urdf_path, robot.link_names)
+    shapes = link_shapes(robot.collision_meshes())
     assert shapes is not None
     assert shapes.source == "collision"
     # one <collision> per shape: as many as the core counts
@@ -108,7 +108,7 @@ def test_the_arm_shapes_are_the_urdf_collision_shapes() -> None:
 
 
 def test_a_dh_robot_has_no_shapes() -> None:
-    assert link_shapes(None, ["a", "b"]) is None
+    assert link_shapes([]) is None
 
 
 def test_the_payload_holds_the_plans_of_the_run(run_dir: Path) -> None:
