@@ -41,6 +41,12 @@ if(NOT TARGET assimp::assimp)
   sensorplan_missing("assimp" libassimp-dev)
 endif()
 
+# zlib's crc32 checksums the checkpoints (checkpoint.cpp); assimp already depends on it.
+find_package(ZLIB QUIET)
+if(NOT TARGET ZLIB::ZLIB)
+  sensorplan_missing("zlib" zlib1g-dev)
+endif()
+
 if(SENSORPLAN_USE_OPENMP)
   find_package(OpenMP QUIET)
   if(NOT OpenMP_CXX_FOUND)

@@ -11,7 +11,7 @@ dev=0
 [ "${1:-}" = "--dev" ] && dev=1
 
 apt_packages=(build-essential cmake pkg-config liborocos-kdl-dev liburdfdom-dev libfcl-dev
-              libeigen3-dev libassimp-dev libgtest-dev)
+              libeigen3-dev libassimp-dev zlib1g-dev libgtest-dev)
 missing=()
 for p in "${apt_packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

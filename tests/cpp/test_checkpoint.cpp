@@ -84,3 +84,52 @@ TEST(Nsga2, RefusesForeignMissingOrDamagedCheckpoints) {
   std::remove(path.c_str());
   EXPECT_THROW(Nsga2(*zdt1, r), FileNotFound);
 }
+
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {(std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()};
+}
+
+void spit(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+std::string resume_error(Problem& problem, const Nsga2Settings& s) {
+  try {
+    Nsga2 engine(problem, s);
+  } catch (const ParseError& e) {
+    return e.what();
+  }
+  return "resumed";
+}
+
+}  // namespace
+
+// Every byte is covered by the CRC-32: a flipped bit in the body (where the end marker and the array
+// shapes cannot see it) is refused as corrupted; a version-1 file (no CRC) is named as older.
+TEST(Checkpoint, RefusesFlippedBitsAndTheOlderFormat) {
+  auto zdt1 = make_zdt(1, 30);
+  const std::string path = ::testing::TempDir() + "checkpoint_crc.ckpt";
+  Nsga2Settings s = zdt_settings(3);
+  s.checkpoint_path = path;
+  Nsga2 engine(*zdt1, s);
+  run_nsga2(engine, s, {});
+  const std::string good = slurp(path);
+  Nsga2Settings r = s;
+  r.resume = true;
+  ASSERT_EQ(resume_error(*zdt1, r), "resumed");
+  for (size_t at : {good.size() / 3, good.size() / 2, good.size() - 40}) {  // inside the population's doubles
+    std::string bad = good;
+    bad[at] = static_cast<char>(bad[at] ^ 0x10);
+    spit(path, bad);
+    EXPECT_NE(resume_error(*zdt1, r).find("is corrupted"), std::string::npos) << at;
+  }
+  std::string v1 = good.substr(0, good.size() - 4);  // drop the CRC: the version-1 layout
+  v1[8] = 1;
+  spit(path, v1);
+  EXPECT_NE(resume_error(*zdt1, r).find("format version 1, written by an older sensorplan"), std::string::npos);
+  std::remove(path.c_str());
+}
