@@ -59,7 +59,7 @@ def default_outdir(scenario_name: str) -> Path:
 def cmd_run(args: argparse.Namespace) -> int:
     from . import __version__
     from .planner import plan
-    from .results import CHECKPOINT_NAME, write_results
+    from .results import CHECKPOINT_NAME, prepare_outdir, write_results
     from .run_data import RunData
     from .scenario import Scenario
 
@@ -75,8 +75,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     checkpoint = outdir / CHECKPOINT_NAME
     if args.resume and not checkpoint.is_file():
         raise FileNotFoundError(f"{checkpoint}: no checkpoint to resume from (write one with --checkpoint-every K)")
-    if args.checkpoint_every:
-        outdir.mkdir(parents=True, exist_ok=True)
+    # Refused now, not after the planning: an OUTDIR that is not sensorplan's, a file, not writable.
+    prepare_outdir(outdir, force=args.force, create=bool(args.checkpoint_every))
     g = scn.nsga2
     source = args.scenario or "the bundled paper experiment"
     print(
@@ -98,7 +98,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             resume=args.resume,
         )
     data = RunData.from_result(result)
-    files = write_results(data, outdir, timings=_timings(result.statistics, args.threads))
+    files = write_results(data, outdir, timings=_timings(result.statistics, args.threads), force=args.force)
     s = result.statistics
     print(
         f"\n{len(result)} plans on the front after {s['generations']} generations, "
@@ -151,6 +151,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             threads=threads,
             progress=progress,
             figures=False if args.no_run_figures else None,
+            force=args.force,
         )
     print(f"\n{len(result.done)} runs planned, {len(result.skipped)} done before, {len(result.failed)} failed")
     for law in result.analysis.cameras_law if result.analysis else []:
@@ -168,13 +169,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    from .plotting import render_all
-    from .results import read_results
+    from .results import redraw_figures
 
     outdir = Path(args.outdir)
-    data = read_results(outdir)
-    data.ensure_geometry(str(outdir / "plans.json"))
-    written = render_all(data, outdir)
+    written = redraw_figures(outdir, force=args.force)
     print(f"redrew {len(written)} figures in {outdir}/: " + ", ".join(p.name for p in written))
     return 0
 
@@ -245,6 +243,15 @@ def _command(
     return p
 
 
+def _force_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="write into an OUTDIR that is not a sensorplan output, or whose files were changed by hand: "
+        "sensorplan's files (front.csv, plans.json, ...) are replaced, every other file is kept",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -288,11 +295,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="write OUTDIR/checkpoint.bin every K generations (default 0: never)",
     )
     run.add_argument("--resume", action="store_true", help="continue the run from OUTDIR/checkpoint.bin")
+    _force_option(run)
 
     plot = _command(
         sub, "plot", "redraw the figures of a run from its plans.json", "sensorplan plot sensorplan-out/paper", cmd_plot
     )
     plot.add_argument("outdir", metavar="OUTDIR", help="output directory of `sensorplan run`")
+    _force_option(plot)
 
     validate = _command(
         sub,
@@ -341,6 +350,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="skip each run's figures (about 2.5 s a run); the sweep's own figures are drawn",
     )
     sweep.add_argument("--dry-run", action="store_true", help="list the runs and which are done, plan nothing")
+    _force_option(sweep)
 
     _command(sub, "robots", "list the bundled robots", "sensorplan robots", cmd_robots)
     _command(sub, "objects", "list the bundled objects", "sensorplan objects", cmd_objects)
@@ -357,7 +367,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         return int(args.func(args))
-    except (ScenarioError, ValueError, FileNotFoundError, NotADirectoryError) as e:
+    except (ScenarioError, ValueError, OSError) as e:  # OSError: OUTDIR refused, the disk failing
         if args.debug or args.debug_top:
             raise
         print(f"sensorplan: error: {_one_line(str(e))}", file=sys.stderr)

@@ -11,11 +11,12 @@
 and ``read_results(outdir)`` reads plans.json back into the same :class:`RunData` the figures are
 drawn from, so ``sensorplan plot`` redraws exactly what ``sensorplan run`` drew.
 
-The directory is replaced atomically: everything is written into a temporary directory beside it,
-which is then exchanged with the old one (``renameat2(RENAME_EXCHANGE)``, or two renames where the
-file system cannot exchange), so OUTDIR holds either the complete old set or the complete new set.
-A file named ``checkpoint.bin`` already in OUTDIR (the engine's checkpoint of this run) is carried
-into the new set.
+plus ``sensorplan-manifest.json``, the list of these files with their SHA-256 (``sensorplan.outdir``).
+:func:`run_outputs` is the one list of what a run writes. sensorplan's files are replaced in one step
+(all old or all new) and every other file in OUTDIR is kept; an OUTDIR that is not empty and not a
+sensorplan output is refused unless ``force``. A file named ``checkpoint.bin`` already in OUTDIR (the
+engine's checkpoint of this run) is carried into the new set. :func:`read_results` checks plans.json
+against the manifest's SHA-256 before it reads it.
 
 plans.json is byte-identical for the same scenario and seed whatever the thread count: keys are
 written in a fixed order, floats as Python's shortest round-trip repr, and nothing that depends on
@@ -24,22 +25,30 @@ the clock or the machine goes into it.
 
 from __future__ import annotations
 
-import ctypes
-import glob
 import json
-import os
 import re
-import shutil
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from .outdir import Output, OutputError, check, publish, read_manifest, verified_bytes, write_manifest
 from .run_data import FIGURES, FORMAT, LABELS, VOLATILE_STATISTICS, RunData, plain
 
 if TYPE_CHECKING:
     from .planner import PlanResult
 
-__all__ = ["CHECKPOINT_NAME", "FIGURES", "FORMAT", "LABELS", "RunData", "read_results", "write_results"]
+__all__ = [
+    "CHECKPOINT_NAME",
+    "FIGURES",
+    "FORMAT",
+    "LABELS",
+    "RunData",
+    "figure_outputs",
+    "prepare_outdir",
+    "read_results",
+    "redraw_figures",
+    "run_outputs",
+    "write_results",
+]
 
 #: The engine's checkpoint inside OUTDIR (``sensorplan run --checkpoint-every K``).
 CHECKPOINT_NAME = "checkpoint.bin"
@@ -56,103 +65,94 @@ def dumps(obj: Any) -> str:
 
 
 # -- the output directory -------------------------------------------------------------------------
+def _file(name: str, content: bytes) -> Output:
+    return Output((name,), lambda d: (d / name).write_bytes(content))
+
+
+def figure_outputs(data: RunData) -> Output:
+    """The figures of a run, PNG and SVG (drawn together: one figure, two formats)."""
+    from .plotting import render_all
+
+    return Output(tuple(f"{f}.{ext}" for f in FIGURES for ext in ("png", "svg")), lambda d: render_all(data, d))
+
+
+def run_outputs(
+    data: RunData,
+    *,
+    figures: bool = True,
+    timings: dict[str, Any] | None = None,
+    extra: dict[str, bytes] | None = None,
+) -> list[Output]:
+    """Every file a run writes into its OUTDIR, in one place: the manifest lists exactly these (and the
+    checkpoint, carried from the run), and a writer that writes a file not declared here fails."""
+    outputs = [_file("front.csv", data.front_csv().encode()), _file("plans.json", dumps(data.to_json()).encode())]
+    if timings is not None:
+        outputs.append(_file("timings.json", dumps(plain(timings)).encode()))
+    if figures:
+        outputs.append(figure_outputs(data))
+    outputs += [_file(name, content) for name, content in (extra or {}).items()]
+    return outputs
+
+
 def write_results(
-    result: PlanResult | RunData, outdir: str | Path, *, figures: bool = True, timings: dict[str, Any] | None = None
+    result: PlanResult | RunData,
+    outdir: str | Path,
+    *,
+    figures: bool = True,
+    timings: dict[str, Any] | None = None,
+    force: bool = False,
+    extra: dict[str, bytes] | None = None,
 ) -> dict[str, Path]:
-    """Write a run's files into ``outdir`` (replaced atomically). Returns the paths by name."""
+    """Write a run's files into ``outdir``, replacing sensorplan's own files there in one step and
+    keeping every other file (:func:`sensorplan.outdir.publish`). Returns the paths by name.
+
+    ``outdir`` must be new, empty, or a sensorplan output (its manifest); ``force`` writes into any
+    other directory too. ``extra``: more files of the set (a sweep's run.json)."""
     data = result if isinstance(result, RunData) else RunData.from_result(result)
     if timings is None and not isinstance(result, RunData):
         timings = {k: result.statistics[k] for k in VOLATILE_STATISTICS if k in result.statistics}
-    outdir = Path(outdir)
-    files: dict[str, bytes] = {
-        "front.csv": data.front_csv().encode(),
-        "plans.json": dumps(data.to_json()).encode(),
-    }
-    if timings is not None:
-        files["timings.json"] = dumps(plain(timings)).encode()
-    with _staging(outdir) as staging:
-        for name, content in files.items():
-            (staging / name).write_bytes(content)
-        if figures:
-            from .plotting import render_all
+    outputs = run_outputs(data, figures=figures, timings=timings, extra=extra)
+    return publish(outdir, "run", outputs, carry=[CHECKPOINT_NAME], force=force)
 
-            render_all(data, staging)
-        checkpoint = outdir / CHECKPOINT_NAME
-        if checkpoint.is_file():
-            shutil.copy2(checkpoint, staging / CHECKPOINT_NAME)
-    names = list(files) + ([f"{f}.{ext}" for f in FIGURES for ext in ("png", "svg")] if figures else [])
-    return {name: outdir / name for name in names}
+
+def prepare_outdir(outdir: str | Path, *, force: bool = False, create: bool = False) -> Path:
+    """Refuse, before any planning, an OUTDIR the run could not write (:func:`sensorplan.outdir.check`);
+    return the directory to write. ``create``: make it now (with a manifest listing nothing yet), for
+    the engine's checkpoint."""
+    target = check(outdir, "run", force=force)
+    if create:
+        try:
+            target.mkdir(parents=True, exist_ok=True)
+            if read_manifest(target) is None:
+                write_manifest(target, "run", ())
+        except OSError as e:
+            raise OutputError(f"{target}: cannot be created: {e.strerror or e}") from None
+    return target
+
+
+def redraw_figures(outdir: str | Path, *, force: bool = False) -> list[Path]:
+    """Draw the figures of the run in ``outdir`` again from its plans.json, and replace the old ones
+    in one step (every other file kept as it is)."""
+    data = read_results(outdir)
+    data.ensure_geometry(str(Path(outdir) / "plans.json"))
+    figures = figure_outputs(data)
+    manifest = read_manifest(Path(outdir)) or {"files": {}}
+    carry = [n for n in manifest["files"] if n not in figures.names]
+    files = publish(outdir, "run", [figures], carry=carry, force=force)
+    return [files[n] for n in figures.names]
 
 
 def read_results(outdir: str | Path) -> RunData:
-    """The run recorded in ``outdir/plans.json``."""
+    """The run recorded in ``outdir/plans.json``, once its SHA-256 matches the manifest's."""
     path = Path(outdir) / "plans.json"
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no plans.json here (write one with `sensorplan run -o {outdir}`)")
+    content = verified_bytes(Path(outdir), "plans.json")
     try:
-        d = json.loads(path.read_text())
-    except json.JSONDecodeError as e:
+        d = json.loads(content)
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise ValueError(f"{path}: not valid JSON: {e}") from None
     try:
         return RunData.from_json(d)
-    except (KeyError, TypeError, ValueError) as e:
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
         raise ValueError(f"{path}: not a sensorplan plans file: {e}") from None
-
-
-class _staging:
-    """A temporary directory beside ``outdir`` that replaces it on success and vanishes on failure.
-
-    A write killed half way leaves its staging directory (.<name>.new-*, or the old set parked in
-    .<name>.old-*) beside ``outdir``; the next write into ``outdir`` removes it."""
-
-    def __init__(self, outdir: Path) -> None:
-        self.outdir = outdir
-
-    def _prefix(self, kind: str) -> str:
-        return f".{self.outdir.name}.{kind}-"
-
-    def __enter__(self) -> Path:
-        self.outdir.parent.mkdir(parents=True, exist_ok=True)
-        for kind in ("new", "old"):
-            for left in self.outdir.parent.glob(glob.escape(self._prefix(kind)) + "*"):
-                if left.is_dir():
-                    shutil.rmtree(left, ignore_errors=True)
-        self.path = Path(tempfile.mkdtemp(dir=self.outdir.parent, prefix=self._prefix("new")))
-        return self.path
-
-    def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
-        if exc_type is not None:
-            shutil.rmtree(self.path, ignore_errors=True)
-            return
-        os.chmod(self.path, 0o777 & ~_umask())
-        if not self.outdir.exists():
-            os.rename(self.path, self.outdir)
-            return
-        if not self.outdir.is_dir():
-            shutil.rmtree(self.path, ignore_errors=True)
-            raise NotADirectoryError(f"{self.outdir}: exists and is not a directory")
-        if _exchange(self.path, self.outdir):
-            shutil.rmtree(self.path)  # now the old set
-            return
-        old = Path(tempfile.mkdtemp(dir=self.outdir.parent, prefix=self._prefix("old")))
-        os.rename(self.outdir, old / "set")
-        os.rename(self.path, self.outdir)
-        shutil.rmtree(old)
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def _exchange(a: Path, b: Path) -> bool:
-    """Swap two directories in one step (Linux renameat2 RENAME_EXCHANGE); False if unsupported."""
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        renameat2 = libc.renameat2
-    except (OSError, AttributeError):
-        return False
-    at_fdcwd, rename_exchange = -100, 2
-    renameat2.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
-    return bool(renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0)

@@ -14,7 +14,7 @@ import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .kinematics import bundled_robots, data_path
 
@@ -35,6 +35,20 @@ Probability = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
 Vec2 = Annotated[list[Finite], Field(min_length=2, max_length=2)]
+
+
+def plain_name(value: str) -> str:
+    """A name that is a name, not a path: the default OUTDIR ``sensorplan-out/<name>`` stays inside
+    ``sensorplan-out/``."""
+    if any(c in value for c in "/\\\0") or value in (".", "..") or not value.isprintable():
+        raise ValueError(
+            f"must be a plain name (it names the default output directory), not a path: {value!r} has a "
+            "separator, a control character, or is '.' or '..'"
+        )
+    return value
+
+
+Name = Annotated[str, Field(min_length=1), AfterValidator(plain_name)]
 
 
 class ScenarioError(ValueError):
@@ -177,7 +191,7 @@ class Nsga2Section(_Section):
 class Scenario(_Section):
     """A validated scenario. Build it with :meth:`default`, :meth:`load` or :meth:`from_dict`."""
 
-    name: Annotated[str, Field(min_length=1)]
+    name: Name
     robot: RobotSection
     camera: CameraSection
     object: ObjectSection

@@ -15,7 +15,7 @@ TESTS = Path(__file__).resolve().parent
 #: wrap: reaching into it is its purpose.
 CORE = "sensorplan._core"
 #: Private names a test may use because no public path reaches the behaviour (module, name).
-TESTS_MAY_USE = {("sensorplan.results", "_exchange")}  # the renameat2 exchange, not its fallback
+TESTS_MAY_USE = {("sensorplan.outdir", "_exchange")}  # the renameat2 exchange, not its fallback
 
 
 def _module_name(path: Path) -> str:

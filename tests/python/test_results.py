@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 import sensorplan as sp
-from sensorplan import results
+from sensorplan import outdir, results
+from sensorplan.outdir import MANIFEST_FORMAT, MANIFEST_NAME, OutputError
 from sensorplan.planner import PlanResult
 from sensorplan.results import read_results, write_results
 from sensorplan.run_data import RunData
@@ -100,8 +101,9 @@ def test_failed_write_leaves_the_old_set(
     small_plan: PlanResult, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     out = tmp_path / "out"
-    out.mkdir()
-    (out / "plans.json").write_text("old")
+    write_results(small_plan, out, figures=False)
+    (out / "notes.txt").write_text("mine")
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
 
     def broken(*args: object, **kwargs: object) -> None:
         raise RuntimeError("disk full")
@@ -109,29 +111,42 @@ def test_failed_write_leaves_the_old_set(
     monkeypatch.setattr("sensorplan.plotting.render_all", broken)
     with pytest.raises(RuntimeError, match="disk full"):
         write_results(small_plan, out)
-    assert [p.name for p in out.iterdir()] == ["plans.json"]
-    assert (out / "plans.json").read_text() == "old"
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert [p.name for p in tmp_path.iterdir()] == ["out"], "no staging directory left behind"
 
 
 def test_write_removes_what_a_killed_write_left(small_plan: PlanResult, tmp_path: Path) -> None:
-    # A write killed half way leaves its staging directory, or the old set parked, beside OUTDIR.
+    # A write killed half way leaves its staging directory, or the old set parked, beside OUTDIR: each
+    # with a manifest saying what in it is sensorplan's. A file of the user's found there goes back.
+    out = tmp_path / "out"
+    write_results(small_plan, out, figures=False)
     left = [tmp_path / ".out.new-abc123", tmp_path / ".out.old-def456"]
     others = [tmp_path / ".outer.new-x", tmp_path / "out.new-y"]  # another directory's, and not a stage
     for d in (*left, *others):
         d.mkdir()
         (d / "plans.json").write_text("{")
-    write_results(small_plan, tmp_path / "out")
+        (d / MANIFEST_NAME).write_text(json.dumps({"format": MANIFEST_FORMAT, "kind": "run", "files": {"plans.json": ""}}))
+    (left[1] / "notes.txt").write_text("the user's, parked with the old set")
+    write_results(small_plan, out, figures=False)
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["out", *(d.name for d in others)])
+    assert (out / "notes.txt").read_text() == "the user's, parked with the old set"
+    assert read_results(out).seed == 1
 
 
-def test_write_replaces_the_old_set_and_keeps_the_checkpoint(small_plan: PlanResult, tmp_path: Path) -> None:
+def test_write_with_force_keeps_other_files_and_the_checkpoint(small_plan: PlanResult, tmp_path: Path) -> None:
     out = tmp_path / "out"
     out.mkdir()
     (out / "stale.txt").write_text("old")
+    (out / "front.csv").write_text("the user's own front.csv: --force replaces it")
     (out / results.CHECKPOINT_NAME).write_bytes(b"state")
-    write_results(small_plan, out, figures=False)
-    assert sorted(p.name for p in out.iterdir()) == ["checkpoint.bin", "front.csv", "plans.json", "timings.json"]
+    with pytest.raises(OutputError, match="--force"):
+        write_results(small_plan, out, figures=False)
+    assert (out / "front.csv").read_text().startswith("the user's")
+    write_results(small_plan, out, figures=False, force=True)
+    assert sorted(p.name for p in out.iterdir()) == sorted(
+        ["checkpoint.bin", "front.csv", "plans.json", "timings.json", "stale.txt", MANIFEST_NAME]
+    )
+    assert (out / "stale.txt").read_text() == "old"
     assert (out / results.CHECKPOINT_NAME).read_bytes() == b"state"
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
 
@@ -142,7 +157,7 @@ def test_exchange_swaps_two_directories(tmp_path: Path) -> None:
     b.mkdir()
     (a / "x").write_text("a")
     (b / "x").write_text("b")
-    assert results._exchange(a, b)
+    assert outdir._exchange(a, b)
     assert (a / "x").read_text() == "b"
     assert (b / "x").read_text() == "a"
 
@@ -151,9 +166,15 @@ def test_read_results_refuses_other_files(tmp_path: Path) -> None:
     with pytest.raises(FileNotFoundError, match=r"no plans\.json"):
         read_results(tmp_path)
     (tmp_path / "plans.json").write_text("{")
+    with pytest.raises(ValueError, match=f"no {MANIFEST_NAME}"):
+        read_results(tmp_path)
+    outdir.write_manifest(tmp_path, "run", ["plans.json"])
     with pytest.raises(ValueError, match="not valid JSON"):
         read_results(tmp_path)
     (tmp_path / "plans.json").write_text('{"format": "other"}')
+    with pytest.raises(ValueError, match="plans.json: corrupted"):
+        read_results(tmp_path)
+    outdir.write_manifest(tmp_path, "run", ["plans.json"])
     with pytest.raises(ValueError, match="not a sensorplan plans file"):
         read_results(tmp_path)
 

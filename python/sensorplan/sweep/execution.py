@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..outdir import OutputError, check, read_manifest, write_manifest
 from ..scenario import Scenario, ScenarioError
 from .analysis import Analysis, analyse
 from .layout import ERROR_FILE, FORMAT, RUN_FILE, SWEEP_FILE, is_done, run_dir, write_atomic
@@ -68,7 +69,6 @@ def plan_run(
             "(another sensorplan version on the cluster?)"
         )
     result = plan(scn, threads=threads)  # InfeasibleScenario when it has no feasible plan: a failed run
-    write_results(result, directory, figures=figures)
     s = result.statistics
     record = {
         "format": FORMAT,
@@ -79,7 +79,10 @@ def plan_run(
         "evaluations": s["evaluations"],
         "worker_pid": os.getpid(),
     }
-    write_atomic(Path(directory) / RUN_FILE, json.dumps(record, indent=2) + "\n")
+    # run.json is one of the set (and in its manifest), so a directory with run.json is complete. The
+    # run directory is the sweep's own: force, so that an error.txt of an earlier try does not stop it.
+    extra = {RUN_FILE: (json.dumps(record, indent=2) + "\n").encode()}
+    write_results(result, directory, figures=figures, force=True, extra=extra)
     return record
 
 
@@ -113,6 +116,7 @@ def run_sweep(
     threads: int | None = None,
     progress: SweepProgress | None = None,
     figures: bool | None = None,
+    force: bool = False,
 ) -> SweepResult:
     """Run every run not done yet on Dask, then write the combined table, the analysis and the figures.
 
@@ -121,8 +125,10 @@ def run_sweep(
     core). ``threads``: threads of each plan (default: the sweep's ``[run].threads``); ``figures``: draw
     each run's figures (default: ``[run].figures``; the sweep's own figures are always drawn). A failed run is
     recorded (failures.json, its error.txt) and the others go on; it is retried on the next call.
+    ``outdir`` must be new, empty or a sweep's output (its manifest); ``force``: any directory, whose
+    files other than the sweep's are kept.
     """
-    outdir = Path(outdir)
+    outdir = _prepare(outdir, force)
     threads = sweep.threads if threads is None else threads
     figures = sweep.figures if figures is None else figures
     runs = sweep.runs()
@@ -158,7 +164,24 @@ def run_sweep(
     ]
     write_atomic(outdir / "failures.json", json.dumps(failures, indent=2) + "\n")
     analysis = analyse(outdir)
+    write_manifest(outdir, "sweep", [SWEEP_FILE, "failures.json", *analysis.files])
     return SweepResult(outdir, done, skipped, failed, analysis.files, analysis)
+
+
+def _prepare(outdir: str | Path, force: bool) -> Path:
+    """Refuse an OUTDIR that is not a sweep's (sensorplan.outdir.check); create it with its manifest."""
+    target = check(outdir, "sweep", force=force)
+    try:
+        target.mkdir(parents=True, exist_ok=True)
+        try:
+            manifest = read_manifest(target)
+        except OutputError:  # damaged: only with force
+            manifest = None
+        if manifest is None or manifest.get("kind") != "sweep":
+            write_manifest(target, "sweep", ())
+    except OSError as e:
+        raise OutputError(f"{target}: cannot be created: {e.strerror or e}") from None
+    return target
 
 
 class _client:

@@ -28,12 +28,15 @@ def run_dir(outdir: str | Path, run: SweepRun) -> Path:
 
 def finished_results(directory: Path, key: str) -> RunData | None:
     """The results in a run directory if they are the finished results of the run with this key:
-    run.json holds the key, and plans.json and front.csv read back."""
+    run.json holds the key, and run.json, front.csv and plans.json match the SHA-256 in the run's
+    manifest and read back (a corrupted or changed file makes the run one to plan again)."""
+    from ..outdir import verified_bytes
     from ..results import read_results
 
     try:
-        if json.loads((directory / RUN_FILE).read_text()).get("key") != key or not (directory / "front.csv").is_file():
+        if json.loads(verified_bytes(directory, RUN_FILE)).get("key") != key:
             return None
+        verified_bytes(directory, "front.csv")
         return read_results(directory)
     except (OSError, ValueError, KeyError, TypeError, AttributeError):
         return None

@@ -14,7 +14,7 @@ from typing import Annotated, Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from ..kinematics import data_path
-from ..scenario import Scenario, ScenarioError, describe_validation_error, overlay, read_toml
+from ..scenario import Name, Scenario, ScenarioError, describe_validation_error, overlay, read_toml
 
 __all__ = ["Sweep", "SweepError", "SweepRun", "bundled_sweeps", "scenario_key", "value_text"]
 
@@ -35,7 +35,7 @@ class _RunSection(BaseModel):
 
 class _SweepFile(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
-    name: Annotated[str, Field(min_length=1)]
+    name: Name
     base: str = ""
     axes: dict[str, Any]
     run: _RunSection = Field(default_factory=_RunSection)
