@@ -107,7 +107,7 @@ def read_manifest(directory: Path) -> dict[str, Any] | None:
 
 def write_manifest(directory: Path, kind: str, names: Iterable[str]) -> Path:
     """Write the manifest of ``directory`` listing ``names`` (present ones with their SHA-256)."""
-    from . import __version__
+    from ._core import __version__
 
     files = {n: sha256_file(directory / n) for n in sorted(set(names)) if (directory / n).is_file()}
     manifest = {"format": MANIFEST_FORMAT, "kind": kind, "sensorplan": __version__, "files": files}

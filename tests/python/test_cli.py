@@ -4,6 +4,7 @@ of broken scenarios that must each give one clear line and exit status 2."""
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import subprocess
 import sys
@@ -43,7 +44,11 @@ def test_run_writes_every_file(small_run: tuple[Path, str]) -> None:
     expected = {"front.csv", "plans.json", "timings.json"} | {
         f"{f}.{e}" for f in ("front", "networks", "convergence") for e in ("png", "svg")
     }
-    assert names == expected
+    assert names == expected | {"sensorplan-manifest.json"}
+    manifest = json.loads((out / "sensorplan-manifest.json").read_text())
+    assert set(manifest["files"]) == expected
+    for name, digest in manifest["files"].items():
+        assert hashlib.sha256((out / name).read_bytes()).hexdigest() == digest, name
     assert not [p for p in out.parent.iterdir() if p.name.startswith(".")], "staging directories left behind"
 
 
@@ -109,13 +114,24 @@ def test_run_is_deterministic_across_thread_counts(
             assert (out1 / name).read_bytes() == (out / name).read_bytes(), (out.name, name)
 
 
-def test_run_replaces_an_existing_outdir_whole(small_scenario: Path, tmp_path: Path) -> None:
+def test_run_refuses_a_directory_not_its_own_and_force_keeps_its_files(
+    small_scenario: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "out"
     out.mkdir()
-    (out / "stale.txt").write_text("from an earlier run")
-    assert cli.main(["run", str(small_scenario), "-o", str(out), "--generations", "2"]) == 0
-    assert not (out / "stale.txt").exists()
+    (out / "thesis.tex").write_text("the user's")
+    assert cli.main(["run", str(small_scenario), "-o", str(out), "--generations", "2"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("sensorplan: error: ") and err.count("\n") == 1
+    assert "not a sensorplan output" in err and "--force" in err
+    assert [p.name for p in out.iterdir()] == ["thesis.tex"]
+    assert cli.main(["run", str(small_scenario), "-o", str(out), "--generations", "2", "--force"]) == 0
+    assert (out / "thesis.tex").read_text() == "the user's"
     assert json.loads((out / "plans.json").read_text())["scenario"]["nsga2"]["generations"] == 2
+    # Now a sensorplan output: a rerun needs no --force, and keeps the user's file still.
+    assert cli.main(["run", str(small_scenario), "-o", str(out), "--generations", "3"]) == 0
+    assert (out / "thesis.tex").read_text() == "the user's"
+    assert json.loads((out / "plans.json").read_text())["scenario"]["nsga2"]["generations"] == 3
 
 
 def test_checkpoint_and_resume_continue_the_same_run(
