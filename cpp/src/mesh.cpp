@@ -8,8 +8,12 @@
 
 #include <algorithm>
 #include <assimp/Importer.hpp>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include "detail/line_of_sight.hpp"
 #include "sensorplan/errors.hpp"
@@ -151,19 +155,89 @@ Mesh::Mesh(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector3i> f
   data_ = std::move(data);
 }
 
+namespace {
+
+// The primitive types a mesh's faces really have (a loader may claim others); a face of no vertex is
+// refused.
+void recount_primitive_types(aiMesh& mesh, const std::string& path) {
+  unsigned types = 0;
+  for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+    const unsigned n = mesh.mFaces[f].mNumIndices;
+    if (n == 0 || mesh.mFaces[f].mIndices == nullptr)
+      SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: face ", f, " has no vertex");
+    for (unsigned i = 0; i < n; ++i)
+      if (mesh.mFaces[f].mIndices[i] >= mesh.mNumVertices)
+        SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: face ", f, " names vertex ",
+                         mesh.mFaces[f].mIndices[i], " of ", mesh.mNumVertices);
+    types |= n == 1   ? aiPrimitiveType_POINT
+             : n == 2 ? aiPrimitiveType_LINE
+             : n == 3 ? aiPrimitiveType_TRIANGLE
+                      : aiPrimitiveType_POLYGON;
+  }
+  mesh.mPrimitiveTypes = types;
+}
+
+// assimp 5.2 hangs, or grows its memory without bound, on some damaged files (found by
+// benchmarks/fuzz_campaign.py): a PLY header with no end_header line, a COLLADA index or number list
+// with a byte that is no part of a number. Such files are refused before assimp sees them.
+void refuse_what_hangs_assimp(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext != ".ply" && ext != ".dae") return;
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (ext == ".ply") {
+    const size_t end = text.find("end_header");
+    if (end == std::string::npos || end > (1u << 16))
+      SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: a PLY header with no end_header line");
+    for (size_t i = 0; i < end; ++i) {
+      const auto c = static_cast<unsigned char>(text[i]);
+      if (c > 126 || (c < 32 && c != '\n' && c != '\r' && c != '\t'))
+        SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: a byte that is not text in the PLY header");
+    }
+    return;
+  }
+  for (const char* tag : {"<p>", "<p ", "<vcount", "<float_array", "<int_array"}) {
+    for (size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + 1)) {
+      const size_t open = text.find('>', at);
+      const size_t close = open == std::string::npos ? open : text.find('<', open);
+      if (close == std::string::npos)
+        SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: an unclosed ", tag, " element");
+      for (size_t i = open + 1; i < close; ++i) {
+        const char c = text[i];
+        if (!(std::isdigit(static_cast<unsigned char>(c)) || std::isspace(static_cast<unsigned char>(c)) ||
+              c == '.' || c == '-' || c == '+' || c == 'e' || c == 'E'))
+          SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: byte ", i, " (code ",
+                           static_cast<int>(static_cast<unsigned char>(c)), ") is no part of a number in a COLLADA list");
+      }
+    }
+  }
+}
+
+}  // namespace
+
 Mesh Mesh::load(const std::string& path, const Eigen::Vector3d& scale) {
   if (!std::ifstream(path).good()) SENSORPLAN_THROW(FileNotFound, "mesh file not found or unreadable: ", path);
   if (!scale.allFinite() || (scale.array() == 0.0).any()) {
     SENSORPLAN_THROW(InvalidArgument, path, ": mesh scale must be finite and non-zero, got (", scale.transpose(), ")");
   }
+  refuse_what_hangs_assimp(path);
   Assimp::Importer importer;
   // Points and lines are dropped; node transforms (DAE) are baked into the vertices.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   // assimp turns Z-up COLLADA files to Y-up by default; robot meshes (URDF, ROS) are Z-up as written.
   // The file's unit (<unit meter=...>) is still applied.
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
-  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                                     aiProcess_SortByPType | aiProcess_PreTransformVertices);
+  // Read and validate first, post-process after: Debian's assimp is built with its assertions on, and
+  // a damaged file whose meshes claim polygons they do not have (PLY) aborts the process in
+  // Triangulate. The primitive types are recomputed from the faces before the post-processing
+  // (found by benchmarks/fuzz_campaign.py).
+  const aiScene* scene = importer.ReadFile(path, aiProcess_ValidateDataStructure);
+  if (scene != nullptr) {
+    for (unsigned m = 0; m < scene->mNumMeshes; ++m) recount_primitive_types(*scene->mMeshes[m], path);
+    scene = importer.ApplyPostProcessing(aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                         aiProcess_SortByPType | aiProcess_PreTransformVertices);
+  }
   if (scene == nullptr) SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: ", importer.GetErrorString());
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3i> faces;
