@@ -238,6 +238,7 @@ CORPUS = {
     "missing_mesh.toml": ("object.mesh", "file not found"),
     "missing_features.toml": ("object.features", "file not found"),
     "home_wrong_length.toml": ("robot.home", "3 values for a robot with 6 joints"),
+    "name_is_a_path.toml": ("name", "must be a plain name"),
     "unreachable_sphere.toml": ("", ""),
     "enclosed_object.toml": ("", ""),
     "feature_hidden.toml": ("", ""),

@@ -74,8 +74,9 @@ def test_runs_are_the_cartesian_product_of_the_axes(tmp_path: Path) -> None:
 
 
 def test_run_names_are_filesystem_safe_and_unique() -> None:
-    # "a b" and "a/b" both read a-b: the names collide and take a hash of the values.
-    sweep = Sweep.from_dict({"name": "n", "axes": {"name": ["a b", "a/b"]}})
+    # "a b" and "a:b" both read a-b: the names collide and take a hash of the values. ("a/b" is no
+    # scenario name at all: a name is not a path.)
+    sweep = Sweep.from_dict({"name": "n", "axes": {"name": ["a b", "a:b"]}})
     names = [r.name for r in sweep.runs()]
     assert len(set(names)) == 2
     assert all(n.startswith("name=a-b_") and "/" not in n and " " not in n for n in names)
@@ -92,6 +93,14 @@ def test_run_names_are_filesystem_safe_and_unique() -> None:
     ]
     assert sweep.runs()[1].scenario.environment.table.center == [0.5, 0.1]
     assert sweep.runs()[1].scenario.environment.table.height == sp.Scenario.default().environment.table.height
+
+
+def test_a_name_that_is_a_path_is_refused() -> None:
+    for bad in ("a/b", "..", "../up", "a\\b"):
+        with pytest.raises(SweepError, match="must be a plain name"):
+            Sweep.from_dict({"name": bad, "axes": {"nsga2.seed": [1]}})
+        with pytest.raises(SweepError, match=r"name: must be a plain name"):
+            Sweep.from_dict({"name": "n", "axes": {"name": [bad]}}).runs()
 
 
 def test_range_syntax_is_inclusive() -> None:
@@ -158,7 +167,9 @@ def test_every_run_directory_holds_what_sensorplan_run_writes(swept) -> None:
     assert not result.skipped
     for run in sweep.runs():
         d = out / "runs" / run.name
-        assert {p.name for p in d.iterdir()} == RUN_FILES | {"run.json"}
+        assert {p.name for p in d.iterdir()} == RUN_FILES | {"run.json", "sensorplan-manifest.json"}
+        manifest = json.loads((d / "sensorplan-manifest.json").read_text())
+        assert set(manifest["files"]) == RUN_FILES | {"run.json"}, "run.json is one of the set, under its SHA-256"
         record = json.loads((d / "run.json").read_text())
         assert record["key"] == run.key
         assert record["values"] == run.values
@@ -299,6 +310,10 @@ def test_resume_does_no_finished_run_again(swept, tmp_path: Path) -> None:
     for d in (*left, kept):
         d.mkdir()
         (d / "plans.json").write_text("{")
+        # A staging directory has its manifest from its first moment: it says what in it is sensorplan's.
+        (d / "sensorplan-manifest.json").write_text(
+            json.dumps({"format": "sensorplan-manifest/1", "kind": "run", "files": {"plans.json": ""}})
+        )
     # This time on an existing cluster, by its scheduler's address.
     with LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None, silence_logs=logging.CRITICAL) as c:
         third = run_sweep(sweep, out, scheduler=c.scheduler_address)
@@ -321,6 +336,34 @@ def test_a_run_of_another_scenario_in_the_directory_is_redone(swept, tmp_path: P
     states = {r.name: s for r, s in sp.sweep.describe_runs(sweep, out)}
     assert states[run.name] == "to do"
     assert list(states.values()).count("done") == len(sweep) - 1
+
+
+def test_a_run_whose_files_changed_on_disk_is_redone(swept, tmp_path: Path) -> None:
+    """run.json, plans.json and front.csv are checked against the run's manifest (SHA-256): a flipped
+    byte in any of them makes the run one to plan again, not a result to trust."""
+    sweep, first, _ = swept
+    for i, name in enumerate(("run.json", "plans.json", "front.csv")):
+        out = tmp_path / f"out{i}"
+        shutil.copytree(first, out)
+        run = sweep.runs()[i % len(sweep)]
+        path = out / "runs" / run.name / name
+        content = bytearray(path.read_bytes())
+        content[len(content) // 2] ^= 0x01
+        path.write_bytes(bytes(content))
+        states = {r.name: s for r, s in sp.sweep.describe_runs(sweep, out)}
+        assert states[run.name] == "to do", name
+        assert list(states.values()).count("done") == len(sweep) - 1
+
+
+def test_a_sweep_refuses_a_directory_not_its_own(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "notes.txt").write_text("the user's")
+    path = _sweep_file(tmp_path, '"network.cameras" = [4]', "[run]\nfigures = false\n")
+    assert cli.main(["sweep", str(path), "-o", str(out), "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "not a sensorplan output" in err and "--force" in err
+    assert [p.name for p in out.iterdir()] == ["notes.txt"]
 
 
 # -- a failing run --------------------------------------------------------------------------------------
