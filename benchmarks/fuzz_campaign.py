@@ -168,9 +168,10 @@ def stl_binary(V: Any, F: Any) -> bytes:
 
 
 def obj(V: Any, F: Any) -> bytes:
-    return ("".join(f"v {x:.6g} {y:.6g} {z:.6g}\n" for x, y, z in V) + "".join(
-        f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in F
-    )).encode()
+    return (
+        "".join(f"v {x:.6g} {y:.6g} {z:.6g}\n" for x, y, z in V)
+        + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in F)
+    ).encode()
 
 
 def ply(V: Any, F: Any) -> bytes:
@@ -178,9 +179,9 @@ def ply(V: Any, F: Any) -> bytes:
         f"ply\nformat ascii 1.0\nelement vertex {len(V)}\nproperty float x\nproperty float y\nproperty float z\n"
         f"element face {len(F)}\nproperty list uchar int vertex_indices\nend_header\n"
     )
-    return (head + "".join(f"{x:.6g} {y:.6g} {z:.6g}\n" for x, y, z in V) + "".join(
-        f"3 {a} {b} {c}\n" for a, b, c in F
-    )).encode()
+    return (
+        head + "".join(f"{x:.6g} {y:.6g} {z:.6g}\n" for x, y, z in V) + "".join(f"3 {a} {b} {c}\n" for a, b, c in F)
+    ).encode()
 
 
 def dae(V: Any, F: Any) -> bytes:
@@ -232,7 +233,8 @@ def mesh_description(work: Path) -> bytes:
         return f'<geometry>\n        <mesh filename="link{i}.{writers[i][0]}" scale="2 2 2"/>\n      </geometry>'
 
     text = re.sub(r"<geometry>\s*<(?:cylinder|box|sphere)[^>]*/>\s*</geometry>", to_mesh, text)
-    assert count > 0 and "<mesh" in text
+    assert count > 0
+    assert "<mesh" in text
     return text.encode()
 
 
@@ -371,7 +373,7 @@ def worker(target: str, start: int, count: int, work: Path) -> None:
         out.flush()
         try:
             outcome = run_case(target, path, index)
-        except Exception as e:  # noqa: BLE001  a finding: a reader failing with an unclear error
+        except Exception as e:
             where = traceback.extract_tb(e.__traceback__)[-1]
             outcome = f"finding {type(e).__name__}: {str(e)[:200]!r} at {Path(where.filename).name}:{where.lineno}"
         out.write(f"done {index} {outcome}\n")
@@ -522,6 +524,7 @@ def main() -> int:
     for t, f in report["findings"].items():
         print(f"findings in {t}: {len(f)} (first: {f[0]})")
     return 1 if report["crashes"] or report["hangs"] else 0
+
 
 if __name__ == "__main__":
     sys.exit(main())

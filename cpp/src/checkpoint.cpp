@@ -1,7 +1,6 @@
 #include "sensorplan/checkpoint.hpp"
 
 #include <unistd.h>
-
 #include <zlib.h>
 
 #include <algorithm>

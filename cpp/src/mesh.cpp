@@ -205,10 +205,11 @@ void refuse_what_hangs_assimp(const std::string& path) {
         SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: an unclosed ", tag, " element");
       for (size_t i = open + 1; i < close; ++i) {
         const char c = text[i];
-        if (!(std::isdigit(static_cast<unsigned char>(c)) || std::isspace(static_cast<unsigned char>(c)) ||
-              c == '.' || c == '-' || c == '+' || c == 'e' || c == 'E'))
+        if (!(std::isdigit(static_cast<unsigned char>(c)) || std::isspace(static_cast<unsigned char>(c)) || c == '.' ||
+              c == '-' || c == '+' || c == 'e' || c == 'E'))
           SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: byte ", i, " (code ",
-                           static_cast<int>(static_cast<unsigned char>(c)), ") is no part of a number in a COLLADA list");
+                           static_cast<int>(static_cast<unsigned char>(c)),
+                           ") is no part of a number in a COLLADA list");
       }
     }
   }

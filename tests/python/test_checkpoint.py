@@ -77,21 +77,23 @@ def test_every_corruption_is_refused(engine: tuple[object, bytes, Path], tmp_pat
     path = tmp_path / "checkpoint.bin"
     cases = corruptions(good)
     assert len(cases) >= 64 + 200 + 60
-    resumed, messages = [], set()
+    resumed, messages, unnamed = [], set(), []
     for what, content in cases:
         path.write_bytes(content)
         try:
             resume(problem, path)
         except ValueError as e:
-            assert str(path) in str(e), (what, str(e))
+            if str(path) not in str(e):
+                unnamed.append((what, str(e)))
             messages.add(" ".join(str(e).replace(str(path), "<path>").split()))
             continue
         resumed.append(what)
     assert resumed == [], f"{len(resumed)} corrupted checkpoints resumed: {resumed[:5]}"
+    assert unnamed == [], "every message names the file"
     # Refused for what they are: corrupted (CRC-32) or, cut before the version, not a checkpoint at all.
-    assert all("is corrupted" in m or "not a sensorplan NSGA-II checkpoint" in m or "truncated" in m for m in messages), (
-        messages
-    )
+    assert all(
+        "is corrupted" in m or "not a sensorplan NSGA-II checkpoint" in m or "truncated" in m for m in messages
+    ), messages
 
 
 def test_an_older_format_is_refused_as_such(engine: tuple[object, bytes, Path], tmp_path: Path) -> None:
@@ -124,6 +126,7 @@ def test_the_command_line_refuses_a_corrupted_checkpoint(small_scenario: Path, t
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     proc = subprocess.run([*run, "--generations", "4", "--resume"], capture_output=True, text=True)
     assert proc.returncode == 2
-    assert proc.stderr.startswith("sensorplan: error: ") and proc.stderr.count("\n") == 1, proc.stderr
+    assert proc.stderr.startswith("sensorplan: error: "), proc.stderr
+    assert proc.stderr.count("\n") == 1, proc.stderr
     assert "checkpoint.bin is corrupted" in proc.stderr
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before, "nothing written"

@@ -122,8 +122,10 @@ def test_run_refuses_a_directory_not_its_own_and_force_keeps_its_files(
     (out / "thesis.tex").write_text("the user's")
     assert cli.main(["run", str(small_scenario), "-o", str(out), "--generations", "2"]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("sensorplan: error: ") and err.count("\n") == 1
-    assert "not a sensorplan output" in err and "--force" in err
+    assert err.startswith("sensorplan: error: ")
+    assert err.count("\n") == 1
+    assert "not a sensorplan output" in err
+    assert "--force" in err
     assert [p.name for p in out.iterdir()] == ["thesis.tex"]
     assert cli.main(["run", str(small_scenario), "-o", str(out), "--generations", "2", "--force"]) == 0
     assert (out / "thesis.tex").read_text() == "the user's"

@@ -161,7 +161,7 @@ def cases() -> list[tuple[str, str, tuple[Any, ...], dict[str, Any]]]:
     """(entry point, what is hostile, args, kwargs) for every call of the walk."""
     valid = valid_calls()
     out = []
-    for name, fn in entry_points().items():
+    for name in entry_points():
         if name in valid:
             args, kwargs = valid[name]
             out.append((name, "valid call", args, kwargs))
@@ -190,7 +190,7 @@ def _worker(start: int) -> None:
         try:
             functions[name](*args, **kwargs)
             outcome = "ok"
-        except Exception as e:  # noqa: BLE001  any Python exception is a clean end
+        except Exception as e:
             outcome = type(e).__name__
         sys.stdout.write(f"done {i} {outcome}\n")
         sys.stdout.flush()
@@ -199,7 +199,16 @@ def _worker(start: int) -> None:
 def test_every_entry_point_is_walked() -> None:
     names = set(entry_points())
     # The walk sees the API a user sees: classes, their loaders, functions, the problems.
-    for expected in ("Mesh", "Mesh.load", "Robot.from_urdf", "Robot.bundled", "Camera", "nsga2", "plan", "problems.zdt1"):
+    for expected in (
+        "Mesh",
+        "Mesh.load",
+        "Robot.from_urdf",
+        "Robot.bundled",
+        "Camera",
+        "nsga2",
+        "plan",
+        "problems.zdt1",
+    ):
         assert expected in names, expected
     assert set(valid_calls()) <= names, set(valid_calls()) - names
 
@@ -252,7 +261,8 @@ def test_hostile_values_end_in_an_exception_or_a_result(tmp_path: Path) -> None:
     (tmp_path / "outcomes.json").write_text(json.dumps(outcomes))
     assert crashes == [], f"{len(crashes)} calls crashed the interpreter: {crashes[:10]}"
     assert sum(outcomes.values()) == total
-    assert outcomes.get("ok", 0) > 0 and outcomes.get("ValueError", 0) > 0, outcomes
+    assert outcomes.get("ok", 0) > 0, outcomes
+    assert outcomes.get("ValueError", 0) > 0, outcomes
     print(f"{total} hostile calls over {len(entry_points())} entry points: {outcomes}")
 
 

@@ -74,7 +74,8 @@ def test_a_new_outdir_gets_the_files_and_a_manifest_of_them(data: RunData, tmp_p
     out = tmp_path / "a" / "b" / "out"
     files = write_results(data, out, figures=False)
     manifest = json.loads((out / MANIFEST_NAME).read_text())
-    assert manifest["format"] == "sensorplan-manifest/1" and manifest["kind"] == "run"
+    assert manifest["format"] == "sensorplan-manifest/1"
+    assert manifest["kind"] == "run"
     assert set(manifest["files"]) == {"front.csv", "plans.json"}
     assert {n: sha(out / n) for n in manifest["files"]} == manifest["files"]
     assert set(files) == {"front.csv", "plans.json", MANIFEST_NAME}
@@ -111,7 +112,8 @@ def test_files_added_to_a_sensorplan_output_are_kept(data: RunData, tmp_path: Pa
     write_results(data, out, figures=False)  # no timings this time: timings.json goes, it was ours
     after = snapshot(out)
     assert users_part(after) == users_part(before)
-    assert "timings.json" in before and "timings.json" not in after
+    assert "timings.json" in before
+    assert "timings.json" not in after
 
 
 def test_a_changed_output_is_refused_unless_forced(data: RunData, tmp_path: Path) -> None:
@@ -143,7 +145,8 @@ def test_an_outdir_that_is_no_directory_is_refused(
     before = snapshot(tmp_path)
     assert cli.main(["run", str(small_scenario), "-o", str(out), "--generations", "1"]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("sensorplan: error: ") and err.count("\n") == 1, err
+    assert err.startswith("sensorplan: error: "), err
+    assert err.count("\n") == 1, err
     assert "nothing written" in err
     assert snapshot(tmp_path) == before
 
@@ -154,7 +157,8 @@ def test_a_symlink_to_a_directory_is_written_through_and_stays(data: RunData, tm
     real.mkdir()
     link.symlink_to(real.name)
     write_results(data, link, figures=False)
-    assert link.is_symlink() and os.readlink(link) == "real"
+    assert link.is_symlink()
+    assert os.readlink(link) == "real"
     assert read_results(real).seed == data.seed
     write_results(data, link, figures=False)
     assert link.is_symlink()
@@ -184,7 +188,9 @@ def test_plot_replaces_the_figures_only(data: RunData, tmp_path: Path) -> None:
     (out / "notes.txt").write_text("mine")
     before = snapshot(out)
     written = redraw_figures(out)
-    assert {p.name for p in written} == {f"{f}.{e}" for f in ("front", "networks", "convergence") for e in ("png", "svg")}
+    assert {p.name for p in written} == {
+        f"{f}.{e}" for f in ("front", "networks", "convergence") for e in ("png", "svg")
+    }
     after = snapshot(out)
     for name in ("front.csv", "plans.json", "notes.txt"):
         assert after[name] == before[name]
@@ -254,8 +260,10 @@ def test_no_space_left_keeps_the_old_set(
         before["filler"] = ("file", (disk / "filler").read_bytes())
         assert cli.main(["run", str(small_scenario), "-o", str(out), "--generations", "1"]) == 2
         err = capsys.readouterr().err
-        assert err.startswith("sensorplan: error: ") and err.count("\n") == 1, err
-        assert "No space left on device" in err and "the old files are unchanged" in err
+        assert err.startswith("sensorplan: error: "), err
+        assert err.count("\n") == 1, err
+        assert "No space left on device" in err
+        assert "the old files are unchanged" in err
         assert snapshot(disk) == before, "the old set whole, no staging left"
 
 
@@ -270,7 +278,8 @@ def test_a_read_only_outdir_is_refused_unchanged(
         subprocess.run(["mount", "-o", "remount,ro", str(disk)], check=True)
         assert cli.main(["run", str(small_scenario), "-o", str(out), "--generations", "1"]) == 2
         err = capsys.readouterr().err
-        assert err.count("\n") == 1 and "not writable" in err, err
+        assert err.count("\n") == 1, err
+        assert "not writable" in err, err
         assert snapshot(disk) == before
 
 
@@ -292,7 +301,7 @@ def test_the_disk_turning_read_only_mid_write_keeps_the_old_set(
             return real(d, where)
 
         monkeypatch.setattr(plotting, "render_all", remount_then_draw)
-        with pytest.raises(OutputError, match="Read-only file system.*the old files are unchanged"):
+        with pytest.raises(OutputError, match=r"Read-only file system.*the old files are unchanged"):
             write_results(data, out)
         subprocess.run(["mount", "-o", "remount,rw", str(disk)], check=True)
         left = snapshot(disk)

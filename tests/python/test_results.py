@@ -125,7 +125,9 @@ def test_write_removes_what_a_killed_write_left(small_plan: PlanResult, tmp_path
     for d in (*left, *others):
         d.mkdir()
         (d / "plans.json").write_text("{")
-        (d / MANIFEST_NAME).write_text(json.dumps({"format": MANIFEST_FORMAT, "kind": "run", "files": {"plans.json": ""}}))
+        (d / MANIFEST_NAME).write_text(
+            json.dumps({"format": MANIFEST_FORMAT, "kind": "run", "files": {"plans.json": ""}})
+        )
     (left[1] / "notes.txt").write_text("the user's, parked with the old set")
     write_results(small_plan, out, figures=False)
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["out", *(d.name for d in others)])
@@ -172,7 +174,7 @@ def test_read_results_refuses_other_files(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="not valid JSON"):
         read_results(tmp_path)
     (tmp_path / "plans.json").write_text('{"format": "other"}')
-    with pytest.raises(ValueError, match="plans.json: corrupted"):
+    with pytest.raises(ValueError, match=r"plans\.json: corrupted"):
         read_results(tmp_path)
     outdir.write_manifest(tmp_path, "run", ["plans.json"])
     with pytest.raises(ValueError, match="not a sensorplan plans file"):

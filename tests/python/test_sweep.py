@@ -362,7 +362,9 @@ def test_a_sweep_refuses_a_directory_not_its_own(tmp_path: Path, capsys: pytest.
     path = _sweep_file(tmp_path, '"network.cameras" = [4]', "[run]\nfigures = false\n")
     assert cli.main(["sweep", str(path), "-o", str(out), "--workers", "1"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "not a sensorplan output" in err and "--force" in err
+    assert err.count("\n") == 1
+    assert "not a sensorplan output" in err
+    assert "--force" in err
     assert [p.name for p in out.iterdir()] == ["notes.txt"]
 
 
