@@ -376,6 +376,8 @@ def worker(target: str, start: int, count: int, work: Path) -> None:
         except Exception as e:
             where = traceback.extract_tb(e.__traceback__)[-1]
             outcome = f"finding {type(e).__name__}: {str(e)[:200]!r} at {Path(where.filename).name}:{where.lineno}"
+        if outcome == "ok" and target == "checkpoint" and data not in corpus:
+            outcome = "finding a changed checkpoint resumed"
         out.write(f"done {index} {outcome}\n")
         out.flush()
 

@@ -21,9 +21,14 @@ using detail::to_eigen;
 bool wrap_into_limits(double& q, double lo, double hi, double near) {
   constexpr double two_pi = 2.0 * M_PI;
   double candidate = lo + std::fmod(std::fmod(q - lo, two_pi) + two_pi, two_pi);
+  // The nearest candidate lies within a period of min(near, hi): start one period below it, look at
+  // four. (Walking up from lo, limits of 1e19 rad in a URDF made this loop run for ever: found by
+  // benchmarks/fuzz_campaign.py.)
+  const double from = std::min(near, hi) - two_pi;
+  if (from > candidate) candidate += two_pi * std::floor((from - candidate) / two_pi);
   bool found = false;
   double best = q;
-  for (; candidate <= hi + 1e-12; candidate += two_pi) {
+  for (int k = 0; k < 4 && candidate <= hi + 1e-12; ++k, candidate += two_pi) {
     if (!found || std::abs(candidate - near) < std::abs(best - near)) best = candidate;
     found = true;
   }

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <string>
 
 #include "detail/line_of_sight.hpp"
@@ -188,28 +189,61 @@ void refuse_what_hangs_assimp(const std::string& path) {
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (ext == ".ply") {
     const size_t end = text.find("end_header");
-    if (end == std::string::npos || end > (1u << 16))
+    const size_t body = end == std::string::npos ? end : text.find_first_not_of('\r', end + 10);
+    if (end == std::string::npos || end > (1u << 16) || body == std::string::npos || text[body] != '\n')
       SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: a PLY header with no end_header line");
     for (size_t i = 0; i < end; ++i) {
       const auto c = static_cast<unsigned char>(text[i]);
       if (c > 126 || (c < 32 && c != '\n' && c != '\r' && c != '\t'))
         SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: a byte that is not text in the PLY header");
     }
+    if (text.find("format ascii") > end) return;  // binary
+    // ASCII: numbers only, and integers (list lengths, indices) that fit an int: assimp loops over a
+    // list length as large as it reads.
+    size_t start = body + 1;
+    for (size_t i = body + 1; i <= text.size(); ++i) {
+      const auto c = i < text.size() ? static_cast<unsigned char>(text[i]) : ' ';
+      if (std::isspace(c)) {
+        const std::string token = text.substr(start, i - start);
+        const size_t digits = token.find_first_not_of("+-");
+        const bool integer = !token.empty() && digits <= 1 && digits < token.size() &&
+                             token.find_first_not_of("0123456789", digits) == std::string::npos;
+        if (integer && (token.size() > 10 || std::stoll(token) > std::numeric_limits<int>::max() ||
+                        std::stoll(token) < std::numeric_limits<int>::min()))
+          SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: PLY integer ", token.substr(0, 30),
+                           " out of range (byte ", start, ")");
+        start = i + 1;
+      } else if (!(std::isdigit(c) || c == '.' || c == '-' || c == '+' || c == 'e' || c == 'E')) {
+        SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: byte ", i, " (code ", static_cast<int>(c),
+                         ") is no part of a number in an ASCII PLY");
+      }
+    }
     return;
   }
+  // Index lists (<p>, <vcount>, <int_array>) hold integers; <float_array> numbers, as many as its
+  // count says (assimp reads past the array without a count, and loops on a non-integer index).
   for (const char* tag : {"<p>", "<p ", "<vcount", "<float_array", "<int_array"}) {
+    const bool floats = std::string(tag) == "<float_array";
     for (size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + 1)) {
       const size_t open = text.find('>', at);
       const size_t close = open == std::string::npos ? open : text.find('<', open);
       if (close == std::string::npos)
         SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: an unclosed ", tag, " element");
+      long tokens = 0;
       for (size_t i = open + 1; i < close; ++i) {
-        const char c = text[i];
-        if (!(std::isdigit(static_cast<unsigned char>(c)) || std::isspace(static_cast<unsigned char>(c)) || c == '.' ||
-              c == '-' || c == '+' || c == 'e' || c == 'E'))
-          SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: byte ", i, " (code ",
-                           static_cast<int>(static_cast<unsigned char>(c)),
-                           ") is no part of a number in a COLLADA list");
+        const auto c = static_cast<unsigned char>(text[i]);
+        const bool space = std::isspace(c) != 0;
+        if (!(std::isdigit(c) || space || c == '-' || (floats && (c == '.' || c == '+' || c == 'e' || c == 'E'))))
+          SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: byte ", i, " (code ", static_cast<int>(c),
+                           ") is no part of ", floats ? "a number" : "an integer", " in a COLLADA list");
+        if (!space && (i == open + 1 || std::isspace(static_cast<unsigned char>(text[i - 1])))) ++tokens;
+      }
+      if (floats) {
+        const std::string head = text.substr(at, open - at);
+        const size_t count = head.find(" count=\"");
+        if (count == std::string::npos || std::to_string(tokens) + "\"" != head.substr(count + 8, head.find('"', count + 8) - count - 7))
+          SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: a COLLADA float_array of ", tokens,
+                           " numbers without a count=\"", tokens, "\"");
       }
     }
   }

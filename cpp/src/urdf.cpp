@@ -39,7 +39,29 @@ class CollectingHandler : public console_bridge::OutputHandler {
   std::ostringstream messages_;
 };
 
+// urdfdom 3.0 (Debian 12) passes some of its messages, which quote the file, to printf as the format:
+// a '%' in an attribute it cannot parse crashes the process (found by benchmarks/fuzz_campaign.py).
+// A '%' outside comments is refused before urdfdom sees the file; no URDF needs one.
+void refuse_percent(const std::string& xml, const std::string& source) {
+  int line = 1;
+  for (size_t i = 0; i < xml.size(); ++i) {
+    if (xml.compare(i, 4, "<!--") == 0) {
+      const size_t end = xml.find("-->", i + 4);
+      if (end == std::string::npos) return;  // an unclosed comment: urdfdom refuses it
+      line += static_cast<int>(std::count(xml.begin() + static_cast<std::ptrdiff_t>(i),
+                                          xml.begin() + static_cast<std::ptrdiff_t>(end), '\n'));
+      i = end + 2;
+    } else if (xml[i] == '\n') {
+      ++line;
+    } else if (xml[i] == '%') {
+      SENSORPLAN_THROW(ParseError, source, ": line ", line,
+                       ": a '%' outside a comment (urdfdom cannot report errors about it safely)");
+    }
+  }
+}
+
 urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const std::string& source) {
+  refuse_percent(xml, source);
   static std::mutex parse_mutex;
   std::lock_guard<std::mutex> lock(parse_mutex);
   CollectingHandler handler;

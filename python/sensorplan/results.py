@@ -154,5 +154,5 @@ def read_results(outdir: str | Path) -> RunData:
         raise ValueError(f"{path}: not valid JSON: {e}") from None
     try:
         return RunData.from_json(d)
-    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError, OverflowError) as e:
         raise ValueError(f"{path}: not a sensorplan plans file: {e}") from None
