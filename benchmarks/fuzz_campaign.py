@@ -1,6 +1,6 @@
 """A long fuzz campaign over every reader of outside data (scripts/fuzz.sh runs it; not in CI).
 
-    python benchmarks/fuzz_campaign.py [--cases 120000] [--workers 2] [--minutes 15] [--out DIR]
+    python benchmarks/fuzz_campaign.py [--cases 330000] [--workers 2] [--minutes 15] [--out DIR]
     python benchmarks/fuzz_campaign.py --replay TARGET INDEX     # rerun one case, in this process
 
 Targets (each a seed corpus of real files and a reader):
@@ -504,7 +504,7 @@ def main() -> int:
         worker(target, start, count, work)
         return 0
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--cases", type=int, default=121_000, help="cases over all targets (default 121,000)")
+    p.add_argument("--cases", type=int, default=330_000, help="cases over all targets (default 330,000: about 10 minutes on 2 cores)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--minutes", type=float, default=15.0, help="stop after this long whatever is left")
     p.add_argument("--batch", type=int, default=1000, help="cases per worker process")

@@ -242,8 +242,9 @@ void refuse_what_hangs_assimp(const std::string& path) {
       }
       if (floats) {
         const std::string head = text.substr(at, open - at);
-        const size_t count = head.find(" count=\"");
-        if (count == std::string::npos || std::to_string(tokens) + "\"" != head.substr(count + 8, head.find('"', count + 8) - count - 7))
+        const size_t q = head.find(" count=\"");
+        const std::string stated = q == std::string::npos ? "" : head.substr(q + 8, head.find('"', q + 8) - (q + 8));
+        if (stated != std::to_string(tokens))
           SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: a COLLADA float_array of ", tokens,
                            " numbers without a count=\"", tokens, "\"");
       }
