@@ -504,7 +504,7 @@ def main() -> int:
         worker(target, start, count, work)
         return 0
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--cases", type=int, default=330_000, help="cases over all targets (default 330,000: about 10 minutes on 2 cores)")
+    p.add_argument("--cases", type=int, default=330_000, help="cases over all targets (about 10 min on 2 cores)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--minutes", type=float, default=15.0, help="stop after this long whatever is left")
     p.add_argument("--batch", type=int, default=1000, help="cases per worker process")
