@@ -385,7 +385,13 @@ def test_a_failing_run_is_reported_and_the_others_complete(tmp_path: Path, capsy
     assert failures[0]["error"] == result.failed[bad]
     assert "Traceback" in (out / "runs" / bad / "error.txt").read_text()
     # [run] figures = false: the run's files but its figures
-    assert {p.name for p in (out / "runs" / good).iterdir()} == {"front.csv", "plans.json", "timings.json", "run.json"}
+    assert {p.name for p in (out / "runs" / good).iterdir()} == {
+        "front.csv",
+        "plans.json",
+        "timings.json",
+        "run.json",
+        "sensorplan-manifest.json",
+    }
     assert [r["status"] for r in _rows(out / "runs.csv")] == ["done", "failed"]
     # The CLI on the same directory: the finished run is kept, the failed one is tried again and
     # reported, and the exit status is 1.
