@@ -61,7 +61,7 @@ def default_outdir(scenario_name: str) -> Path:
 def cmd_run(args: argparse.Namespace) -> int:
     from . import __version__
     from .planner import plan
-    from .results import CHECKPOINT_NAME, write_results
+    from .results import CHECKPOINT_NAME, prepare_outdir, write_results
     from .run_data import RunData
     from .scenario import Scenario
 
@@ -82,8 +82,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     checkpoint = outdir / CHECKPOINT_NAME
     if args.resume and not checkpoint.is_file():
         raise FileNotFoundError(f"{checkpoint}: no checkpoint to resume from (write one with --checkpoint-every K)")
-    if args.checkpoint_every:
-        outdir.mkdir(parents=True, exist_ok=True)
+    # Refused now, not after the planning: an OUTDIR that is not sensorplan's, a file, not writable.
+    prepare_outdir(outdir, force=args.force, create=bool(args.checkpoint_every))
     g = scn.nsga2
     source = args.scenario or "the bundled paper experiment"
     print(
@@ -105,7 +105,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             resume=args.resume,
         )
     data = RunData.from_result(result)
-    files = write_results(data, outdir, timings=_timings(result.statistics, args.threads))
+    files = write_results(data, outdir, timings=_timings(result.statistics, args.threads), force=args.force)
     s = result.statistics
     print(
         f"\n{len(result)} plans on the front after {s['generations']} generations, "
@@ -163,6 +163,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             threads=threads,
             progress=progress,
             figures=False if args.no_run_figures else None,
+            force=args.force,
         )
     print(f"\n{len(result.done)} runs planned, {len(result.skipped)} done before, {len(result.failed)} failed")
     for law in result.analysis.cameras_law if result.analysis else []:
@@ -180,13 +181,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    from .plotting import render_all
-    from .results import read_results
+    from .results import redraw_figures
 
     outdir = Path(args.outdir)
-    data = read_results(outdir)
-    data.ensure_geometry(str(outdir / "plans.json"))
-    written = render_all(data, outdir)
+    written = redraw_figures(outdir, force=args.force)
     print(f"redrew {len(written)} figures in {outdir}/: " + ", ".join(p.name for p in written))
     return 0
 
@@ -194,19 +192,13 @@ def cmd_plot(args: argparse.Namespace) -> int:
 def cmd_report(args: argparse.Namespace) -> int:
     outdir = Path(args.outdir)
     if (outdir / "sweep.json").is_file():
-        from .sweep.analysis import analyse
-        from .sweep.report import write_sweep_report
+        from .sweep.execution import rewrite_sweep_report
 
-        path = write_sweep_report(analyse(outdir), outdir)
+        path = rewrite_sweep_report(outdir, force=args.force)
     else:
-        from .report import write_report
-        from .results import read_results
+        from .results import redraw_figures
 
-        data = read_results(outdir)
-        data.ensure_geometry(str(outdir / "plans.json"))
-        timings_file = outdir / "timings.json"
-        timings = json.loads(timings_file.read_text()) if timings_file.is_file() else None
-        path = write_report(data, outdir, timings)
+        (path,) = redraw_figures(outdir, force=args.force, report_only=True)
     print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB): open it in a browser")
     return 0
 
@@ -310,6 +302,15 @@ def _command(
     return p
 
 
+def _force_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="write into an OUTDIR that is not a sensorplan output, or whose files were changed by hand: "
+        "sensorplan's files (front.csv, plans.json, ...) are replaced, every other file is kept",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -360,11 +361,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="write OUTDIR/checkpoint.bin every K generations (default 0: never)",
     )
     run.add_argument("--resume", action="store_true", help="continue the run from OUTDIR/checkpoint.bin")
+    _force_option(run)
 
     plot = _command(
         sub, "plot", "redraw the figures of a run from its plans.json", "sensorplan plot sensorplan-out/paper", cmd_plot
     )
     plot.add_argument("outdir", metavar="OUTDIR", help="output directory of `sensorplan run`")
+    _force_option(plot)
 
     report = _command(
         sub,
@@ -374,6 +377,7 @@ def build_parser() -> argparse.ArgumentParser:
         cmd_report,
     )
     report.add_argument("outdir", metavar="OUTDIR", help="output directory of `sensorplan run` or `sensorplan sweep`")
+    _force_option(report)
 
     export = _command(
         sub,
@@ -436,6 +440,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="skip each run's figures (about 2.5 s a run); the sweep's own figures are drawn",
     )
     sweep.add_argument("--dry-run", action="store_true", help="list the runs and which are done, plan nothing")
+    _force_option(sweep)
 
     _command(sub, "robots", "list the bundled robots", "sensorplan robots", cmd_robots)
     _command(sub, "objects", "list the bundled objects", "sensorplan objects", cmd_objects)
@@ -452,7 +457,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         return int(args.func(args))
-    except (ScenarioError, ValueError, FileNotFoundError, NotADirectoryError) as e:
+    except (ScenarioError, ValueError, OSError) as e:  # OSError: OUTDIR refused, the disk failing
         if args.debug or args.debug_top:
             raise
         print(f"sensorplan: error: {_one_line(str(e))}", file=sys.stderr)
