@@ -117,14 +117,14 @@ def test_another_scenarios_checkpoint_is_refused(engine: tuple[object, bytes, Pa
 def test_the_command_line_refuses_a_corrupted_checkpoint(small_scenario: Path, tmp_path: Path) -> None:
     out = tmp_path / "out"
     run = [sys.executable, "-m", "sensorplan", "run", str(small_scenario), "-o", str(out), "--threads", "1"]
-    ok = subprocess.run([*run, "--generations", "2", "--checkpoint-every", "1"], capture_output=True, text=True)
+    ok = subprocess.run([*run, "--generations", "4", "--checkpoint-every", "1"], capture_output=True, text=True)
     assert ok.returncode == 0, ok.stderr
     checkpoint = out / "checkpoint.bin"
     bad = bytearray(checkpoint.read_bytes())
     bad[len(bad) // 2] ^= 0x01
     checkpoint.write_bytes(bytes(bad))
     before = {p.name: p.read_bytes() for p in out.iterdir()}
-    proc = subprocess.run([*run, "--generations", "4", "--resume"], capture_output=True, text=True)
+    proc = subprocess.run([*run, "--generations", "6", "--resume"], capture_output=True, text=True)
     assert proc.returncode == 2
     assert proc.stderr.startswith("sensorplan: error: "), proc.stderr
     assert proc.stderr.count("\n") == 1, proc.stderr

@@ -16,6 +16,7 @@ import shutil
 import subprocess
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -23,7 +24,7 @@ from sensorplan import cli
 from sensorplan.outdir import MANIFEST_NAME, OutputError, check, publish, read_manifest
 from sensorplan.planner import PlanResult
 from sensorplan.results import read_results, redraw_figures, write_results
-from sensorplan.run_data import RunData
+from sensorplan.run_data import FIGURE_OUTPUTS, RunData
 
 
 @pytest.fixture(scope="module")
@@ -188,9 +189,7 @@ def test_plot_replaces_the_figures_only(data: RunData, tmp_path: Path) -> None:
     (out / "notes.txt").write_text("mine")
     before = snapshot(out)
     written = redraw_figures(out)
-    assert {p.name for p in written} == {
-        f"{f}.{e}" for f in ("front", "networks", "convergence") for e in ("png", "svg")
-    }
+    assert {p.name for p in written} == set(FIGURE_OUTPUTS)  # the figures and report.html
     after = snapshot(out)
     for name in ("front.csv", "plans.json", "notes.txt"):
         assert after[name] == before[name]
@@ -258,7 +257,8 @@ def test_no_space_left_keeps_the_old_set(
         free = shutil.disk_usage(disk).free
         (disk / "filler").write_bytes(b"\0" * max(free - 8192, 0))  # a few pages left: not a plans.json
         before["filler"] = ("file", (disk / "filler").read_bytes())
-        assert cli.main(["run", str(small_scenario), "-o", str(out), "--generations", "1"]) == 2
+        # 4 generations: the small scenario's first feasible plan needs more than 1
+        assert cli.main(["run", str(small_scenario), "-o", str(out), "--generations", "4"]) == 2
         err = capsys.readouterr().err
         assert err.startswith("sensorplan: error: "), err
         assert err.count("\n") == 1, err
@@ -287,20 +287,20 @@ def test_a_read_only_outdir_is_refused_unchanged(
 def test_the_disk_turning_read_only_mid_write_keeps_the_old_set(
     data: RunData, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from sensorplan import plotting
+    from sensorplan import render
 
     with tmpfs(tmp_path / "disk", "16m") as disk:
         out = disk / "out"
         write_results(data, out, figures=False)
         users_tree(out)
         before, mine = snapshot(disk), users_part(snapshot(out))
-        real = plotting.render_all
+        real = render.render_outputs
 
-        def remount_then_draw(d: RunData, where: Path) -> object:
+        def remount_then_draw(d: RunData, where: Path, **kwargs: Any) -> object:
             subprocess.run(["mount", "-o", "remount,ro", str(disk)], check=True)
-            return real(d, where)
+            return real(d, where, **kwargs)
 
-        monkeypatch.setattr(plotting, "render_all", remount_then_draw)
+        monkeypatch.setattr(render, "render_outputs", remount_then_draw)
         with pytest.raises(OutputError, match=r"Read-only file system.*the old files are unchanged"):
             write_results(data, out)
         subprocess.run(["mount", "-o", "remount,rw", str(disk)], check=True)
@@ -319,7 +319,7 @@ def test_a_failing_disk_leaves_the_old_set_and_no_temporaries(
 ) -> None:
     """The writer's system calls failed under it: permission lost at the exchange, the staging
     directory or OUTDIR itself removed while the figures are drawn."""
-    from sensorplan import outdir, plotting
+    from sensorplan import outdir, render
 
     out = tmp_path / "out"
     write_results(data, out, figures=False)
@@ -332,13 +332,13 @@ def test_a_failing_disk_leaves_the_old_set_and_no_temporaries(
 
         monkeypatch.setattr(outdir, "_exchange", denied)
     else:
-        real = plotting.render_all
+        real = render.render_outputs
 
-        def removed(d: RunData, where: Path) -> object:
+        def removed(d: RunData, where: Path, **kwargs: Any) -> object:
             shutil.rmtree(where if failure == "staging-removed" else out)
-            return real(d, where)
+            return real(d, where, **kwargs)
 
-        monkeypatch.setattr(plotting, "render_all", removed)
+        monkeypatch.setattr(render, "render_outputs", removed)
     if failure == "outdir-removed":
         # Someone else removed OUTDIR: nothing to keep; the new set is written where it was.
         write_results(data, out)

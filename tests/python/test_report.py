@@ -351,8 +351,8 @@ def test_a_task_failing_in_a_worker_fails_the_write_and_keeps_the_old_set(
     small_plan: sp.PlanResult, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     out = tmp_path / "out"
-    out.mkdir()
-    (out / "plans.json").write_text("old")
+    write_results(small_plan, out, figures=False)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
 
     def broken(*args: object, **kwargs: object) -> None:
         raise RuntimeError("disk full in a worker")
@@ -361,8 +361,8 @@ def test_a_task_failing_in_a_worker_fails_the_write_and_keeps_the_old_set(
     monkeypatch.setattr("sensorplan.report.write_report", broken)
     with pytest.raises(RuntimeError, match="disk full in a worker"):
         write_results(small_plan, out)
-    assert [p.name for p in out.iterdir()] == ["plans.json"]
-    assert (out / "plans.json").read_text() == "old"
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")], "staging left behind"
 
 
 def test_the_table_and_an_obstacle_are_boxes_where_the_scenario_puts_them(run_dir: Path) -> None:
