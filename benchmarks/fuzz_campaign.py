@@ -429,6 +429,16 @@ def campaign(args: argparse.Namespace) -> dict[str, Any]:
         if src.exists():
             dst.write_bytes(src.read_bytes())
 
+    def give_up_case(job: Job, kind: str) -> None:
+        """Count and keep the case that crashed or hung its worker; the batch's rest goes back in line."""
+        assert job.current is not None
+        counts[job.target][kind] += 1
+        record_input(job, kind, job.current)
+        rest_start = job.current + 1
+        left = job.start + job.count - rest_start
+        if left > 0:
+            todo.appendleft((job.target, rest_start, left))
+
     while (todo or jobs) and time.monotonic() < deadline:
         while todo and free:
             t, s, c = todo.popleft()
@@ -459,24 +469,14 @@ def campaign(args: argparse.Namespace) -> dict[str, Any]:
                 rc = job.proc.wait()
                 if rc != 0 and job.current is not None:
                     crashes.append(f"{job.target} case {job.current}: exit status {rc}")
-                    counts[job.target]["crash"] += 1
-                    record_input(job, "crash", job.current)
-                    rest_start = job.current + 1
-                    left = job.start + job.count - rest_start
-                    if left > 0:
-                        todo.appendleft((job.target, rest_start, left))
+                    give_up_case(job, "crash")
                 jobs.remove(job)
                 free.append(job.work)
             elif job.current is not None and now - job.started > args.case_timeout:
                 job.proc.kill()
                 job.proc.wait()
                 hangs.append(f"{job.target} case {job.current}: over {args.case_timeout} s")
-                counts[job.target]["hang"] += 1
-                record_input(job, "hang", job.current)
-                rest_start = job.current + 1
-                left = job.start + job.count - rest_start
-                if left > 0:
-                    todo.appendleft((job.target, rest_start, left))
+                give_up_case(job, "hang")
                 jobs.remove(job)
                 free.append(job.work)
     for job in jobs:
