@@ -57,39 +57,9 @@ def profiled_split() -> tuple[dict[str, float], dict[str, float], int]:
 
 def run_pymoo() -> tuple[float, int, int]:
     """pymoo's NSGA-II with a Problem whose _evaluate calls the C++ PlanningProblem.evaluate."""
-    from pymoo.algorithms.moo.nsga2 import NSGA2
-    from pymoo.core.problem import Problem
-    from pymoo.operators.crossover.sbx import SBX
-    from pymoo.operators.mutation.pm import PM
-    from pymoo.optimize import minimize
+    from bench_quality import pymoo_minimize
 
-    scn = sp.Scenario.default()
-    g = scn.nsga2
-    t = time.perf_counter()
-    planning, _ = build_problem(scn)
-
-    class Planning(Problem):  # type: ignore[misc]
-        def __init__(self) -> None:
-            super().__init__(
-                n_var=planning.n_var,
-                n_obj=2,
-                n_ieq_constr=1,
-                xl=np.asarray(planning.lower),
-                xu=np.asarray(planning.upper),
-            )
-
-        def _evaluate(self, X, out, *args, **kwargs):
-            F, V = planning.evaluate(np.ascontiguousarray(X), threads=0)
-            out["F"], out["G"] = F, V[:, None]  # G <= 0 feasible: the total missing views
-
-    algorithm = NSGA2(
-        pop_size=g.population,
-        crossover=SBX(prob=g.crossover_prob, eta=g.crossover_eta),
-        mutation=PM(prob=1.0, prob_var=g.mutation_prob, eta=g.mutation_eta),
-    )
-    # pymoo counts the initial population as generation 1.
-    result = minimize(Planning(), algorithm, ("n_gen", g.generations + 1), seed=SEED, verbose=False)
-    wall = time.perf_counter() - t
+    result, wall = pymoo_minimize(sp.Scenario.default(), SEED)
     F = np.atleast_2d(result.F) if result.F is not None else np.zeros((0, 2))
     return wall, int(result.algorithm.evaluator.n_eval), len(np.unique(F, axis=0))
 

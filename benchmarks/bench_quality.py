@@ -202,9 +202,10 @@ def with_settings(scn: sp.Scenario, settings: list[str]) -> sp.Scenario:
     return scn.with_overrides(**sections) if sections else scn
 
 
-def run_pymoo(scn: sp.Scenario, seed: int) -> tuple[NDArray[np.float64], float]:
-    """pymoo's NSGA-II with the paper's operators on the C++ evaluation; the feasible front of its
-    final population (as sp.plan reports), with the same constraint (the total missing views)."""
+def pymoo_minimize(scn: sp.Scenario, seed: int) -> tuple[Any, float]:
+    """pymoo's NSGA-II with the paper's operators on the C++ evaluation, with the same constraint
+    (the total missing views): pymoo's result and the wall time (building and the pre-flight survey
+    included, as sp.plan counts them). bench_planner.py uses it too."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.problem import Problem
     from pymoo.operators.crossover.sbx import SBX
@@ -237,7 +238,12 @@ def run_pymoo(scn: sp.Scenario, seed: int) -> tuple[NDArray[np.float64], float]:
     )
     # pymoo counts the initial population as generation 1.
     result = minimize(Planning(), algorithm, ("n_gen", g.generations + 1), seed=seed, verbose=False)
-    wall = time.perf_counter() - t
+    return result, time.perf_counter() - t
+
+
+def run_pymoo(scn: sp.Scenario, seed: int) -> tuple[NDArray[np.float64], float]:
+    """The feasible front of pymoo's final population (as sp.plan reports its own)."""
+    result, wall = pymoo_minimize(scn, seed)
     pop = result.algorithm.pop
     F, G = pop.get("F"), pop.get("G")
     feasible = np.asarray(G).reshape(-1) <= 0
