@@ -25,9 +25,17 @@ void register_features(py::module_& m) {
            "points"_a, "normals"_a)
       .def_static(
           "load", [](const std::filesystem::path& path) { return Features::load_csv(path.string()); }, "path"_a)
-      .def_static("sample", &Features::sample, "mesh"_a, "count"_a, "min_spacing"_a, "seed"_a,
-                  "`count` points area-weighted on the mesh, at least `min_spacing` m apart, with their faces'\n"
-                  "normals; the same for the same seed. ValueError if the spacing cannot be met.")
+      .def_static(
+          "sample",
+          [](const Mesh& mesh, int count, double min_spacing, std::uint64_t seed,
+             const std::vector<bool>& exclude_faces) {
+            const std::vector<std::uint8_t> excluded(exclude_faces.begin(), exclude_faces.end());
+            return Features::sample(mesh, count, min_spacing, seed, excluded);
+          },
+          "mesh"_a, "count"_a, "min_spacing"_a, "seed"_a, "exclude_faces"_a = std::vector<bool>{},
+          "`count` points area-weighted on the mesh, at least `min_spacing` m apart, with their faces'\n"
+          "normals; the same for the same seed. `exclude_faces` (one flag per face, or empty) leaves faces\n"
+          "out. ValueError if the spacing cannot be met.")
       .def_property_readonly("points", [](const Features& f) { return points_array(f.points); })
       .def_property_readonly("normals", [](const Features& f) { return points_array(f.normals); })
       .def(
@@ -36,6 +44,18 @@ void register_features(py::module_& m) {
           "pose"_a)
       .def("__len__", &Features::size)
       .def("__repr__", [](const Features& f) { return "Features(" + std::to_string(f.size()) + ")"; });
+  m.def(
+      "contact_faces",
+      [](const Mesh& mesh, const Environment& environment, double tolerance) {
+        const std::vector<std::uint8_t> c = contact_faces(mesh, environment, tolerance);
+        py::array_t<bool> out(static_cast<py::ssize_t>(c.size()));
+        auto o = out.mutable_unchecked<1>();
+        for (std::size_t f = 0; f < c.size(); ++f) o(static_cast<py::ssize_t>(f)) = c[f] != 0;
+        return out;
+      },
+      "mesh"_a, "environment"_a, "tolerance"_a = kContactTolerance,
+      "Per face of `mesh` (world frame): whether it rests on the table or an obstacle (every vertex within\n"
+      "`tolerance` m of the solid and the outward normal pointing into it; features.hpp).");
 }
 
 }  // namespace sensorplan::bindings

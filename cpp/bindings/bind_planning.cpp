@@ -44,6 +44,9 @@ py::dict evaluation_dict(const PlanEvaluation& e, int dof) {
   d["covariances"] = cov;
   d["f1"] = e.f1;
   d["f2"] = e.f2;
+  d["f3"] = e.f3;
+  d["covered"] = e.covered;
+  d["coverage"] = e.coverage;
   d["violation"] = e.violation;
   d["feasible"] = e.feasible;
   d["repairs"] = e.repairs;
@@ -66,6 +69,8 @@ void register_planning(py::module_& m) {
       .def_readwrite("elevation_lower", &PlanningSettings::elevation_lower)
       .def_readwrite("elevation_upper", &PlanningSettings::elevation_upper)
       .def_readwrite("min_views", &PlanningSettings::min_views)
+      .def_readwrite("min_coverage", &PlanningSettings::min_coverage)
+      .def_readwrite("coverage_objective", &PlanningSettings::coverage_objective)
       .def_readwrite("noise", &PlanningSettings::noise)
       .def_property(
           "accuracy", [](const PlanningSettings& s) { return std::string(accuracy_metric_name(s.accuracy)); },

@@ -79,21 +79,33 @@ Features Features::load_csv(const std::string& path) {
   }
 }
 
-Features Features::sample(const Mesh& mesh, int count, double min_spacing, std::uint64_t seed) {
+Features Features::sample(const Mesh& mesh, int count, double min_spacing, std::uint64_t seed,
+                          const std::vector<std::uint8_t>& excluded) {
   if (count <= 0) SENSORPLAN_THROW(InvalidArgument, "feature count must be > 0, got ", count);
   if (!(min_spacing >= 0.0) || !std::isfinite(min_spacing)) {
     SENSORPLAN_THROW(InvalidArgument, "feature min_spacing must be >= 0, got ", min_spacing);
   }
+  if (!excluded.empty() && excluded.size() != static_cast<std::size_t>(mesh.num_triangles())) {
+    SENSORPLAN_THROW(InvalidArgument, mesh.source(), ": excluded faces: ", excluded.size(), " flags for ",
+                     mesh.num_triangles(), " faces");
+  }
   std::vector<double> cumulative(static_cast<std::size_t>(mesh.num_triangles()));
   double total = 0.0;
-  for (int f = 0; f < mesh.num_triangles(); ++f) cumulative[static_cast<std::size_t>(f)] = total += mesh.face_area(f);
+  for (int f = 0; f < mesh.num_triangles(); ++f) {
+    const bool out = !excluded.empty() && excluded[static_cast<std::size_t>(f)];
+    cumulative[static_cast<std::size_t>(f)] = total += out ? 0.0 : mesh.face_area(f);
+  }
+  if (!(total > 0.0)) SENSORPLAN_THROW(InvalidArgument, mesh.source(), ": no face left to sample features on");
   std::mt19937_64 rng(seed);
   std::vector<Eigen::Vector3d> points, normals;
   const long max_tries = 1000L * count;
   for (long attempt = 0; attempt < max_tries && static_cast<int>(points.size()) < count; ++attempt) {
     const double pick = unit_uniform(rng) * total;
     const int f = static_cast<int>(std::upper_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin());
-    const int face = std::min(f, mesh.num_triangles() - 1);
+    int face = std::min(f, mesh.num_triangles() - 1);
+    // (a pick on the boundary of an excluded face's zero-width interval lands on the next face with area)
+    while (!excluded.empty() && excluded[static_cast<std::size_t>(face)] && face + 1 < mesh.num_triangles()) ++face;
+    while (!excluded.empty() && excluded[static_cast<std::size_t>(face)] && face > 0) --face;
     // Uniform on the triangle: sqrt of the first variate (Osada et al. 2002).
     const double r1 = std::sqrt(unit_uniform(rng)), r2 = unit_uniform(rng);
     const Eigen::Vector3i& t = mesh.faces()[static_cast<std::size_t>(face)];
@@ -110,6 +122,45 @@ Features Features::sample(const Mesh& mesh, int count, double min_spacing, std::
                      " features fit at a spacing of ", min_spacing, " m");
   }
   return Features(std::move(points), std::move(normals), mesh.source());
+}
+
+namespace {
+
+// Distance from p to the solid box (0 inside).
+double box_distance(const Box& box, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d local = box.rotation.transpose() * (p - box.center);
+  return (local.cwiseAbs() - 0.5 * box.size).cwiseMax(0.0).norm();
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> contact_faces(const Mesh& mesh, const Environment& environment, double tolerance) {
+  if (!(std::isfinite(tolerance) && tolerance > 0.0))
+    SENSORPLAN_THROW(InvalidArgument, "contact tolerance must be > 0, got ", tolerance);
+  std::vector<const Box*> boxes;
+  if (environment.table_box()) boxes.push_back(&*environment.table_box());
+  for (const Box& b : environment.obstacles()) boxes.push_back(&b);
+  const auto& v = mesh.vertices();
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(mesh.num_triangles()), 0);
+  for (int f = 0; f < mesh.num_triangles(); ++f) {
+    const Eigen::Vector3i& t = mesh.faces()[static_cast<std::size_t>(f)];
+    const Eigen::Vector3d& a = v[t[0]];
+    const Eigen::Vector3d& b = v[t[1]];
+    const Eigen::Vector3d& c = v[t[2]];
+    const Eigen::Vector3d inward = (a + b + c) / 3.0 + 2.0 * tolerance * mesh.face_normal(f);
+    bool contact = false;
+    if (const auto& h = environment.table_height()) {  // the solid z < h
+      const double top = *h + tolerance;
+      contact = a.z() <= top && b.z() <= top && c.z() <= top && inward.z() < *h;
+    }
+    for (std::size_t k = 0; k < boxes.size() && !contact; ++k) {
+      const Box& box = *boxes[k];
+      contact = box_distance(box, a) <= tolerance && box_distance(box, b) <= tolerance &&
+                box_distance(box, c) <= tolerance && box.contains(inward);
+    }
+    out[static_cast<std::size_t>(f)] = contact ? 1 : 0;
+  }
+  return out;
 }
 
 }  // namespace sensorplan

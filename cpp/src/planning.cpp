@@ -81,6 +81,8 @@ void PlanningSettings::validate(const Robot& robot) const {
   if (min_views < 2 || min_views > cameras) {
     SENSORPLAN_THROW(InvalidArgument, "planning: min_views must be in [2, cameras=", cameras, "], got ", min_views);
   }
+  if (!(min_coverage >= 0.0 && min_coverage <= 1.0))
+    SENSORPLAN_THROW(InvalidArgument, "planning: min_coverage must be in [0, 1], got ", min_coverage);
   intrinsics.validate();
   noise.validate();
   if (!sphere_center.allFinite()) SENSORPLAN_THROW(InvalidArgument, "planning: sphere center must be finite");
@@ -204,6 +206,7 @@ struct PlanningProblem::ThreadState {
   std::vector<Camera> cameras;
   std::vector<Observation> observations;
   std::vector<std::pair<double, int>> nearest;  // the survey repair's candidates
+  std::vector<int> short_by;                    // missing views per feature (min_coverage < 1)
   Viewpoint trial;
   PlanningStatistics stats;
 };
@@ -236,7 +239,8 @@ std::vector<bool> periodic_genes(const PlanningSettings& s) {
 
 PlanningProblem::PlanningProblem(const Robot& robot, const Scene& scene, const PlanningSettings& settings)
     // (argument evaluation order is unspecified, so each validates before it sizes anything)
-    : ParallelProblem(2, gene_bounds(validated(settings, robot), false), gene_bounds(validated(settings, robot), true),
+    : ParallelProblem(validated(settings, robot).coverage_objective ? 3 : 2,
+                      gene_bounds(validated(settings, robot), false), gene_bounds(validated(settings, robot), true),
                       periodic_genes(validated(settings, robot))),
       robot_(robot),
       scene_(scene),
@@ -267,6 +271,12 @@ PlanningProblem::PlanningProblem(const Robot& robot, const Scene& scene, const P
 
 PlanningProblem::~PlanningProblem() = default;
 
+int PlanningProblem::required_covered(int features) const {
+  if (settings_.min_coverage >= 1.0) return features;
+  const double k = std::ceil(settings_.min_coverage * features - 1e-9);
+  return std::clamp(static_cast<int>(k), std::min(1, features), features);
+}
+
 void PlanningProblem::reserve_threads(int threads) {
   while (static_cast<int>(states_.size()) < threads)
     states_.push_back(std::make_unique<ThreadState>(robot_, settings_.ik));
@@ -279,6 +289,7 @@ double PlanningProblem::evaluate_one(const double* x, double* f, int thread) {
   const PlanEvaluation e = evaluate_genes(x, st, false);
   f[0] = e.f1;
   f[1] = e.f2;
+  if (settings_.coverage_objective) f[2] = e.f3;
   ++st.stats.evaluations;
   st.stats.infeasible += !e.feasible;
   st.stats.repaired_viewpoints += e.repairs;
@@ -585,11 +596,24 @@ PlanEvaluation PlanningProblem::evaluate_genes(const double* x, ThreadState& st,
     for (int j = 0; j < m; ++j) e.view_counts[j] += v.visible[j];
   }
   double missing = 0.0;
-  for (int c : e.view_counts) missing += std::max(0, settings_.min_views - c);
+  const int required = required_covered(m);
+  if (required == m) {
+    for (int c : e.view_counts) missing += std::max(0, settings_.min_views - c);
+  } else {
+    // The `required` features nearest to being covered: their missing views, fewest first.
+    std::vector<int>& short_by = st.short_by;
+    short_by.resize(m);
+    for (int j = 0; j < m; ++j) short_by[j] = std::max(0, settings_.min_views - e.view_counts[j]);
+    std::nth_element(short_by.begin(), short_by.begin() + (required - 1), short_by.end());
+    for (int j = 0; j < required; ++j) missing += short_by[j];
+  }
+  for (int c : e.view_counts) e.covered += c >= settings_.min_views;
+  e.coverage = m > 0 ? static_cast<double>(e.covered) / m : 0.0;
   e.violation = missing + e.lost;
   e.feasible = e.violation == 0.0;
   if (!e.feasible && !detail) {
     e.f1 = e.f2 = settings_.penalty;
+    e.f3 = 1.0;
     return e;
   }
 
@@ -606,14 +630,15 @@ PlanEvaluation PlanningProblem::evaluate_genes(const double* x, ThreadState& st,
   if (detail) e.covariances.assign(m, nan3.asDiagonal());
   double f1 = 0.0;
   for (int j = 0; j < m; ++j) {
-    if (e.view_counts[j] < 2) continue;
+    const bool covered = e.view_counts[j] >= settings_.min_views;
+    if (e.view_counts[j] < 2 || (!covered && !detail)) continue;
     st.observations.clear();
     for (int i = 0; i < n; ++i) {
       const Viewpoint& v = e.viewpoints[i];
       if (v.valid && v.visible[j]) st.observations.push_back({&st.cameras[camera_of[i]], v.incidence[j]});
     }
     const Eigen::Matrix3d cov = point_covariance(st.observations, scene_.features().points[j], settings_.noise);
-    f1 = std::max(f1, accuracy_metric(cov, settings_.accuracy));  // Eq. 3: the worst feature
+    if (covered) f1 = std::max(f1, accuracy_metric(cov, settings_.accuracy));  // Eq. 3: the worst covered feature
     if (detail) e.covariances[j] = cov;
   }
   lap.add_to(st.stats.covariance);
@@ -676,8 +701,10 @@ PlanEvaluation PlanningProblem::evaluate_genes(const double* x, ThreadState& st,
   if (e.feasible) {
     e.f1 = f1;
     e.f2 = f2;
+    e.f3 = static_cast<double>(m - e.covered) / m;
   } else {
     e.f1 = e.f2 = settings_.penalty;
+    e.f3 = 1.0;
   }
   return e;
 }

@@ -231,6 +231,83 @@ TEST(Planning, SurveyRepairLandsNoFartherThanTheNearestValidGridViewpoint) {
   }
 }
 
+// min_coverage and the coverage objective, against an independent count from each plan's view counts:
+// covered features, the violation (the missing views of the required features nearest to being
+// covered), f1 (the worst metric over the covered features, from the plan's own covariances) and f3.
+TEST(Planning, CoverageCountsTheFeaturesSeenByMinViewsAndScoresOnlyThose) {
+  Paper paper;
+  PlanningSettings s = paper.settings;
+  s.cameras = 3;
+  s.min_views = 2;
+  s.min_coverage = 0.6;
+  s.coverage_objective = true;
+  PlanningProblem p(paper.robot, paper.scene, s);
+  ASSERT_EQ(p.n_obj(), 3);
+  const int m = paper.scene.features().size();
+  const int required = static_cast<int>(std::ceil(0.6 * m));
+  EXPECT_EQ(p.required_covered(m), required);
+  const RowMatrixXd X = random_plans(p, 80, 11);
+  RowMatrixXd F(80, 3);
+  Eigen::VectorXd V(80);
+  p.evaluate(X, F, V, 2);
+  int feasible = 0, partial = 0;
+  for (int r = 0; r < 80; ++r) {
+    const PlanEvaluation e = p.evaluate_plan(X.row(r).transpose());
+    std::vector<int> short_by;
+    int covered = 0;
+    for (int c : e.view_counts) {
+      short_by.push_back(std::max(0, 2 - c));
+      covered += c >= 2;
+    }
+    std::sort(short_by.begin(), short_by.end());
+    double missing = 0;
+    for (int j = 0; j < required; ++j) missing += short_by[j];
+    EXPECT_EQ(e.covered, covered);
+    EXPECT_DOUBLE_EQ(e.coverage, static_cast<double>(covered) / m);
+    EXPECT_DOUBLE_EQ(e.violation, missing + e.lost + e.colliding_legs) << r;
+    // (the batch evaluation stops before the path check once a plan violates data sufficiency)
+    EXPECT_EQ(V[r], missing + e.lost > 0 ? missing + e.lost : e.colliding_legs) << r;
+    if (!e.feasible) {
+      EXPECT_EQ(F(r, 2), 1.0);
+      continue;
+    }
+    ++feasible;
+    partial += covered < m;
+    EXPECT_GE(covered, required);
+    double f1 = 0;
+    for (int j = 0; j < m; ++j)
+      if (e.view_counts[j] >= 2) f1 = std::max(f1, e.covariances[j].diagonal().maxCoeff());
+    EXPECT_EQ(F(r, 0), f1);
+    EXPECT_EQ(F(r, 0), e.f1);
+    EXPECT_EQ(F(r, 1), e.f2);
+    EXPECT_EQ(F(r, 2), static_cast<double>(m - covered) / m);
+  }
+  EXPECT_GT(feasible, 0);
+  EXPECT_GT(partial, 0) << "some feasible plans cover only part of the features";
+}
+
+TEST(Planning, FullCoverageIsThePapersDataSufficiency) {
+  // min_coverage = 1 gives exactly the paper's violation and objectives (two of them).
+  Paper paper;
+  PlanningSettings s = paper.settings;
+  s.min_coverage = 1.0;
+  PlanningProblem p(paper.robot, paper.scene, s);
+  EXPECT_EQ(p.n_obj(), 2);
+  const RowMatrixXd X = random_plans(p, 48, 13);
+  RowMatrixXd F(48, 2);
+  Eigen::VectorXd V(48);
+  p.evaluate(X, F, V, 1);
+  for (int r = 0; r < 48; ++r) {
+    const PlanEvaluation e = p.evaluate_plan(X.row(r).transpose());
+    double missing = 0;
+    for (int c : e.view_counts) missing += std::max(0, 2 - c);
+    EXPECT_EQ(V[r], missing + e.lost > 0 ? missing + e.lost : e.colliding_legs);
+    EXPECT_EQ(e.feasible, e.covered == paper.scene.features().size() && e.lost == 0 && e.colliding_legs == 0);
+  }
+  s.min_coverage = 1.5;
+  EXPECT_THROW(PlanningProblem(paper.robot, paper.scene, s), InvalidArgument);
+}
+
 TEST(Planning, RepairSchemeNamesParseAndABadOneIsRefused) {
   EXPECT_EQ(parse_repair_scheme("paper"), RepairScheme::Paper);
   EXPECT_EQ(parse_repair_scheme("survey"), RepairScheme::Survey);

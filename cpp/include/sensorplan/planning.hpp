@@ -21,6 +21,13 @@
 //
 // Data sufficiency (global restriction): every feature must be seen by at least min_views valid
 // cameras. Its violation is the total number of missing views, plus one per lost viewpoint.
+// Coverage (beyond the paper): a feature is covered when at least min_views valid cameras see it,
+// and a plan's coverage is the fraction of features covered. With min_coverage < 1, data
+// sufficiency asks for k = max(1, ceil(min_coverage m)) covered features of the m: the violation
+// counts the missing views of the k features nearest to being covered (the fewest missing views
+// first), so with min_coverage = 1 it is the paper's sum over all features. f1 (Eq. 3) is the worst
+// metric over the covered features only. With coverage_objective the engine gets a third
+// objective, f3 = 1 - coverage = (m - covered) / m, to minimise (1 for a violating plan).
 //   Dominance: the engine gets that violation (Deb's constrained domination).
 //   Penalty (the paper): a violating plan gets f1 = f2 = penalty and is reported feasible to the
 //   engine, so it still takes part in the evolution (§4.2: "f2(x) = 2.0").
@@ -72,6 +79,8 @@ struct PlanningSettings {
   double azimuth_lower = -180.0, azimuth_upper = 180.0;     // deg, periodic
   double elevation_lower = 0.0, elevation_upper = 90.0;     // deg
   int min_views = 2;
+  double min_coverage = 1.0;        // fraction of the features data sufficiency asks to be covered
+  bool coverage_objective = false;  // f3 = 1 - coverage, a third objective
   NoiseModel noise;
   AccuracyMetric accuracy = AccuracyMetric::MaxDiagonal;
   MotionMetric motion = MotionMetric::Joint;
@@ -129,6 +138,9 @@ struct PlanEvaluation {
   std::vector<int> view_counts;              // per feature
   std::vector<Eigen::Matrix3d> covariances;  // per feature; NaN where views < max(2, min_views)
   double f1 = 0.0, f2 = 0.0;                 // as given to the engine
+  double f3 = 1.0;                           // 1 - coverage as given to the engine (coverage_objective)
+  int covered = 0;                           // features seen by >= min_views valid cameras
+  double coverage = 0.0;                     // covered / features
   double violation = 0.0;                    // missing views + lost viewpoints
   bool feasible = false;                     // violation == 0
   int repairs = 0;                           // viewpoints that were repaired
@@ -184,6 +196,9 @@ class PlanningProblem : public ParallelProblem {
   // most features (all of them, in a scenario that allows it), within half a grid step of it, so
   // the run starts with feasible plans of little motion. Deterministic for `seed`.
   RowMatrixXd survey_seeds(int count, std::uint64_t seed);
+
+  // Covered features data sufficiency asks of a plan over `features`: max(1, ceil(min_coverage m)).
+  int required_covered(int features) const;
 
   // The valid viewpoints of the survey repair's grid, (alpha, beta) in degrees (empty under the paper's).
   const std::vector<std::array<double, 2>>& repair_viewpoints() const { return repair_genes_; }
