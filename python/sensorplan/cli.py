@@ -44,14 +44,27 @@ def summary_table(data: RunData) -> str:
 
     unit = data.motion_unit
     f2 = f"f2 [{unit}]"
-    head = f"{'plan':4s}  {'f1 [m^2]':>10s}  {f2:>10s}  cameras (azimuth, elevation) [deg] in visiting order"
+    cover = f"  {'covered':>8s}" if data.reports_coverage else ""
+    head = f"{'plan':4s}  {'f1 [m^2]':>10s}  {f2:>10s}{cover}  cameras (azimuth, elevation) [deg] in visiting order"
     rows = [head, "-" * len(head)]
     for a, i in enumerate(data.chosen):
+        c = f"  {100 * data.coverage[i]:7.1f}%" if data.reports_coverage else ""
         rows.append(
-            f"{LABELS[a]:4s}  {data.F[i, 0]:10.3e}  {data.F[i, 1]:10.4g}  "
+            f"{LABELS[a]:4s}  {data.F[i, 0]:10.3e}  {data.F[i, 1]:10.4g}{c}  "
             f"{_format_cameras(data.viewpoints[i], data.order[i])}"
         )
     return "\n".join(rows)
+
+
+def dropped_summary(data: RunData) -> str:
+    """How many and which features were left out as unseeable (``[network] unseeable = "drop"``)."""
+    if not data.dropped:
+        return ""
+    shown = ", ".join(str(j) for j in data.dropped[:20]) + (", ..." if len(data.dropped) > 20 else "")
+    return (
+        f"{len(data.dropped)} of {data.all_features} features seen from no viewpoint of the sphere were left out "
+        f'(network.unseeable = "drop"): {shown} (all in plans.json, dropped_features)'
+    )
 
 
 def default_outdir(scenario_name: str) -> Path:
@@ -116,6 +129,8 @@ def cmd_run(args: argparse.Namespace) -> int:
             f"stopped by the time limit of {g.time_limit:g} s after {s['generations']} of {g.generations} "
             f"generations; replay exactly with --generations {s['generations']} (and no --time-limit)"
         )
+    if data.dropped:
+        print(dropped_summary(data))
     print(summary_table(data))
     print(f"\nfiles in {outdir}/: " + ", ".join(sorted(p.name for p in files.values())))
     return 0

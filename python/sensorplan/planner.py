@@ -12,7 +12,7 @@ import hashlib
 import json
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -56,6 +56,11 @@ class PlanningContext:
     features: Features  # posed in the world
     sphere_center: NDArray[np.float64]
     base_pose: NDArray[np.float64]
+    #: ``[network] unseeable = "drop"``: the scenario's features that no survey viewpoint sees, left out
+    #: of the problem (indices among the scenario's features, and their points in the world)
+    dropped: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
+    dropped_points: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
+    all_features: int = 0  # the scenario's features, dropped ones included (0: as many as ``features``)
 
 
 def robot_of(scn: Scenario) -> Robot:
@@ -103,7 +108,7 @@ def disabled_collisions(srdf: str | Path) -> list[tuple[str, str]]:
     return pairs
 
 
-def _object(scn: Scenario) -> tuple[Mesh, Features]:
+def _object(scn: Scenario, environment: Environment) -> tuple[Mesh, Features]:
     o = scn.object
     if is_file_path(o.mesh):
         mesh = Mesh.load(o.mesh)
@@ -113,13 +118,30 @@ def _object(scn: Scenario) -> tuple[Mesh, Features]:
             mesh, features = bundled_object(o.mesh)
         except ValueError as e:
             raise ScenarioError(f"{scn.source}: object.mesh: {e}") from None
+    pose = pose_matrix(o.pose.xyz, o.pose.rpy)
     if o.sample_features > 0:
-        features = Features.sample(mesh, o.sample_features, o.feature_spacing, scn.nsga2.seed)
+        # Faces resting on the table or an obstacle cannot be seen: sampling leaves them out.
+        resting: NDArray[np.bool_] = (
+            _core.contact_faces(mesh.transformed(pose), environment)
+            if o.contact_faces == "drop"
+            else np.zeros(0, dtype=bool)
+        )
+        try:
+            features = Features.sample(
+                mesh, o.sample_features, o.feature_spacing, scn.nsga2.seed, [bool(b) for b in resting]
+            )
+        except ValueError as e:
+            hint = (
+                f" (the {int(np.sum(resting))} faces resting on the table or an obstacle are left out: "
+                'lower object.feature_spacing, or object.contact_faces = "keep")'
+                if np.any(resting)
+                else " (lower object.feature_spacing)"
+            )
+            raise ScenarioError(f"{scn.source}: object.sample_features: {e}{hint}") from None
     elif o.features:
         features = Features.load(o.features)
     if features is None:
         raise ScenarioError(f"{scn.source}: object.features: a mesh file needs a features CSV or sample_features > 0")
-    pose = pose_matrix(o.pose.xyz, o.pose.rpy)
     return mesh.transformed(pose), features.transformed(pose)
 
 
@@ -142,8 +164,9 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
     home = np.asarray(scn.robot.home, dtype=float)
     if not robot.within_limits(home):
         raise ScenarioError(f"{scn.source}: robot.home: outside the joint limits of {robot}")
-    mesh, features = _object(scn)
-    scene = Scene(mesh, features, _environment(scn), scn.network.max_incidence, scn.network.image_margin)
+    environment = _environment(scn)
+    mesh, features = _object(scn, environment)
+    scene = Scene(mesh, features, environment, scn.network.max_incidence, scn.network.image_margin)
     lo, hi = np.asarray(mesh.bounds)
     center = np.asarray(scn.sphere.center if scn.sphere.center else (np.asarray(lo) + np.asarray(hi)) / 2, float)
     base_pose = pose_matrix(scn.robot.base_pose.xyz, scn.robot.base_pose.rpy)
@@ -157,6 +180,8 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
     s.azimuth_lower, s.azimuth_upper = scn.sphere.azimuth
     s.elevation_lower, s.elevation_upper = scn.sphere.elevation
     s.min_views = scn.network.min_views
+    s.min_coverage = scn.network.min_coverage
+    s.coverage_objective = scn.objectives.coverage
     s.accuracy = scn.objectives.accuracy
     s.motion = scn.objectives.motion
     s.joint_weights = np.asarray(scn.objectives.joint_weights, dtype=float)
@@ -179,7 +204,35 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
     except ValueError as e:
         raise ScenarioError(f"{scn.source}: {e}") from None
     ctx = PlanningContext(scn, robot, scene, s, mesh, features, center, base_pose)
+    if scn.network.unseeable == "drop":
+        problem, ctx = _drop_unseeable(problem, ctx, environment)
     return problem, ctx
+
+
+def _drop_unseeable(
+    problem: _core.PlanningProblem, ctx: PlanningContext, environment: Environment
+) -> tuple[_core.PlanningProblem, PlanningContext]:
+    """``[network] unseeable = "drop"``: the problem again without the features that no valid viewpoint
+    of the pre-flight survey sees (the survey :func:`check_reachable` makes), and the context saying
+    which were left out (their indices among the scenario's features)."""
+    scn = ctx.scenario
+    seen_from = np.asarray(problem.survey(PREFLIGHT_STEP, 0)["seen_from"])
+    kept = np.flatnonzero(seen_from > 0)
+    if len(kept) == len(seen_from):
+        return problem, ctx
+    if len(kept) == 0:
+        raise InfeasibleScenario(
+            f"{scn.source}: network.unseeable: no feature is seen from any viewpoint of the sphere "
+            f"(checked on a {PREFLIGHT_STEP:g}-degree grid), so none is left to plan for"
+        )
+    points, normals = np.asarray(ctx.features.points), np.asarray(ctx.features.normals)
+    features = Features(points[kept], normals[kept])
+    scene = Scene(ctx.object_mesh, features, environment, scn.network.max_incidence, scn.network.image_margin)
+    problem = _core.PlanningProblem(ctx.robot.native, scene, ctx.settings)
+    dropped = np.flatnonzero(seen_from == 0)
+    return problem, replace(
+        ctx, scene=scene, features=features, dropped=dropped, dropped_points=points[dropped], all_features=len(points)
+    )
 
 
 def check_reachable(
@@ -211,12 +264,14 @@ def check_reachable(
 class PlanResult:
     """The feasible non-dominated sensing plans of a run, sorted by f1 (most accurate first).
 
-    k plans of n viewpoints: ``F`` (k, 2) = (f1 [m^2], f2 [the motion metric's unit]), ``X`` (k, 2n)
+    k plans of n viewpoints: ``F`` (k, 2) = (f1 [m^2], f2 [the motion metric's unit]), or (k, 3) with
+    f3 = 1 - coverage under ``[objectives] coverage``; ``coverage`` (k,) the fraction of the features
+    seen by at least ``min_views`` cameras (f1 is over those); ``X`` (k, 2n)
     the genes, ``viewpoints`` (k, n, 2) the evaluated (repaired) (alpha, beta) in degrees,
     ``joints`` (k, n, dof), ``camera_poses`` (k, n, 4, 4) in the world, ``order`` (k, n) the visiting
     order, ``view_counts`` (k, m) per feature, ``covariances`` (k, m, 3, 3) per feature [m^2],
     ``repaired`` (k, n). ``history`` holds per generation the evaluations, the feasible fraction and
-    the hypervolume of the feasible front (normalised by the final front, reference 1.1, 1.1).
+    the hypervolume of the feasible front (normalised by the final front, reference 1.1 in each objective).
     """
 
     scenario: Scenario
@@ -230,6 +285,7 @@ class PlanResult:
     view_counts: NDArray[np.int64]
     covariances: NDArray[np.float64]
     repaired: NDArray[np.bool_]
+    coverage: NDArray[np.float64]
     statistics: dict[str, Any]
     history: list[dict[str, float]]
     population: dict[str, NDArray[np.float64]] = field(repr=False)
@@ -276,12 +332,25 @@ class PlanResult:
 
     def pick(self, count: int = 6) -> list[int]:
         """Indices of ``count`` plans along the front like the paper's A-F (Fig. 2, 3): the two
-        extremes and plans evenly spaced between them by arc length on the normalised front."""
+        extremes and plans evenly spaced between them by arc length on the normalised front.
+
+        With three objectives (coverage) the front is a surface and has no arc: the most accurate plan
+        first, then each time the plan farthest (Euclidean, in the normalised objectives) from those
+        already chosen, the first in front order on a tie; so the extremes of every objective come
+        early and the rest spread over the surface."""
         k = len(self)
         if k <= count:
             return list(range(k))
         lo, hi = self.F.min(axis=0), self.F.max(axis=0)
         G = (self.F - lo) / np.where(hi > lo, hi - lo, 1.0)
+        if G.shape[1] > 2:
+            picked = [0]
+            nearest = np.linalg.norm(G - G[0], axis=1)
+            while len(picked) < count:
+                far = int(np.argmax(nearest))
+                picked.append(far)
+                nearest = np.minimum(nearest, np.linalg.norm(G - G[far], axis=1))
+            return sorted(picked)
         arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(G, axis=0), axis=1))])
         chosen: list[int] = []
         for target in np.linspace(0.0, arc[-1], count):
@@ -305,7 +374,7 @@ def _feasible(F: NDArray[np.float64], violations: NDArray[np.float64], scn: Scen
     violation, and a violating plan is recognised by its penalty objective values."""
     feasible: NDArray[np.bool_]
     if scn.constraints.handling == "penalty":
-        feasible = ~np.all(np.asarray(F) == scn.constraints.penalty, axis=1)
+        feasible = ~np.all(np.asarray(F)[:, :2] == scn.constraints.penalty, axis=1)
     else:
         feasible = np.asarray(violations) == 0
     return feasible
@@ -390,10 +459,11 @@ def plan(
     front = front[np.sort(first)]
     front = front[np.lexsort((run.F[front, 1], run.F[front, 0]))]
     if len(front) == 0:
+        share = "every feature" if scn.network.min_coverage >= 1 else f"{scn.network.min_coverage:.0%} of the features"
         raise InfeasibleScenario(
-            f"{scn.source}: no plan meets data sufficiency (every feature seen by network.min_views = "
+            f"{scn.source}: no plan meets data sufficiency ({share} seen by network.min_views = "
             f"{scn.network.min_views} cameras) after {g.generations} generations; check the viewing sphere, "
-            "the obstacles and the features"
+            "the obstacles and the features (or lower network.min_coverage)"
         )
     chosen = [details[i] for i in front]
 
@@ -413,7 +483,7 @@ def plan(
         viewpoints[a] = [[v["alpha"], v["beta"]] for v in d["viewpoints"]]
 
     F_front = run.F[front]
-    lo, hi = (F_front.min(axis=0), F_front.max(axis=0)) if k else (np.zeros(2), np.ones(2))
+    lo, hi = F_front.min(axis=0), F_front.max(axis=0)
     history = []
     for h in run.history:
         ok = _feasible(h.F, h.violations, scn)
@@ -452,6 +522,7 @@ def plan(
         view_counts=np.array([d["view_counts"] for d in chosen], dtype=np.int64).reshape(k, m),
         covariances=np.array([d["covariances"] for d in chosen]).reshape(k, m, 3, 3),
         repaired=stack("repaired", (), bool),
+        coverage=np.array([d["coverage"] for d in chosen], dtype=float),
         statistics=stats,
         history=history,
         population={"X": run.X, "F": run.F, "violations": run.violations},

@@ -70,6 +70,8 @@ class Geometry:
     robot: Robot | None = None
     #: the robot's collision geometry as triangles: (link index, vertices in the link frame, faces)
     robot_meshes: list[tuple[int, NDArray[np.float64], NDArray[np.int64]]] = field(default_factory=list)
+    #: (d, 3) the features left out as unseeable (``[network] unseeable = "drop"``), drawn apart
+    dropped_points: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
 
 
 @dataclass
@@ -79,7 +81,7 @@ class RunData:
     scenario: dict[str, Any]
     version: str
     seed: int
-    F: NDArray[np.float64]  # (k, 2): f1 [m^2], f2 [motion unit]
+    F: NDArray[np.float64]  # (k, 2): f1 [m^2], f2 [motion unit]; (k, 3) with f3 = 1 - coverage
     X: NDArray[np.float64]  # (k, 2n) genes (alpha_1, beta_1, ...) in degrees
     viewpoints: NDArray[np.float64]  # (k, n, 2) evaluated (repaired) alpha, beta in degrees
     repaired: NDArray[np.bool_]  # (k, n)
@@ -92,6 +94,25 @@ class RunData:
     history: list[dict[str, float]]
     statistics: dict[str, Any]
     geometry: Geometry | None = field(default=None, repr=False)
+    #: (k,) the fraction of the features seen by at least min_views cameras
+    coverage: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    #: the scenario's features left out as unseeable (``[network] unseeable = "drop"``), and how many it had
+    dropped: list[int] = field(default_factory=list)
+    all_features: int = 0
+
+    @property
+    def coverage_objective(self) -> bool:
+        """Whether coverage is the third objective (F has three columns)."""
+        return bool(self.scenario["objectives"].get("coverage", False))
+
+    @property
+    def reports_coverage(self) -> bool:
+        """Whether the files say each plan's coverage: when it can be below 1 (``min_coverage`` < 1)."""
+        return float(self.scenario["network"].get("min_coverage", 1.0)) < 1.0 or self.coverage_objective
+
+    @property
+    def n_obj(self) -> int:
+        return 3 if self.coverage_objective else 2
 
     @property
     def motion_unit(self) -> str:
@@ -124,6 +145,9 @@ class RunData:
             chosen=list(result.pick(count)),
             history=list(result.history),
             statistics=plain(stats),
+            coverage=result.coverage,
+            dropped=[int(j) for j in result.context.dropped],
+            all_features=int(result.context.all_features or len(result.context.features)),
         )
         data.geometry = _geometry(result.context, data.joints, data.camera_poses)
         return data
@@ -183,11 +207,16 @@ class RunData:
                     for b in range(n)
                 ],
                 "view_counts": plain(self.view_counts[a]),
-                "covariances": plain(self.covariances[a]),
+                "covariances": _nan_as_null(self.covariances[a]),
             }
             for a in range(len(self.F))
         ]
-        return {
+        if self.reports_coverage:
+            for a, p in enumerate(plans):
+                p["coverage"] = float(self.coverage[a])
+                if self.n_obj == 3:
+                    p["f3"] = float(self.F[a, 2])  # 1 - coverage, as the engine minimised it
+        out: dict[str, Any] = {
             "format": FORMAT,
             "version": self.version,
             "seed": self.seed,
@@ -205,6 +234,10 @@ class RunData:
             "statistics": self.statistics,
             "scenario": self.scenario,
         }
+        if self.dropped:
+            # after the plans' view counts, which are over the features kept
+            out["dropped_features"] = {"count": len(self.dropped), "of": self.all_features, "indices": self.dropped}
+        return out
 
     @classmethod
     def from_json(cls, d: dict[str, Any]) -> RunData:
@@ -218,11 +251,13 @@ class RunData:
             return np.array([[v[key] for v in p["viewpoints"]] for p in plans], dtype=dtype)
 
         m = len(plans[0]["view_counts"]) if k else 0
+        objectives = ("f1", "f2", "f3") if d["scenario"]["objectives"].get("coverage", False) else ("f1", "f2")
+        dropped = d.get("dropped_features", {})
         return cls(
             scenario=d["scenario"],
             version=d["version"],
             seed=int(d["seed"]),
-            F=np.array([[p["f1"], p["f2"]] for p in plans], dtype=float).reshape(k, 2),
+            F=np.array([[p[o] for o in objectives] for p in plans], dtype=float).reshape(k, len(objectives)),
             X=np.array([p["genes"] for p in plans], dtype=float).reshape(k, 2 * n),
             viewpoints=np.array(
                 [[[v["alpha"], v["beta"]] for v in p["viewpoints"]] for p in plans], dtype=float
@@ -236,6 +271,9 @@ class RunData:
             chosen=[int(c["index"]) for c in d["chosen"]],
             history=list(d["history"]),
             statistics=dict(d["statistics"]),
+            coverage=np.array([p.get("coverage", 1.0) for p in plans], dtype=float).reshape(k),
+            dropped=[int(j) for j in dropped.get("indices", [])],
+            all_features=int(dropped.get("of", m)),
         )
 
     # -- front.csv -------------------------------------------------------------------------------
@@ -244,10 +282,20 @@ class RunData:
         genes = [f"gene_{ab}_{i + 1}_deg" for i in range(n) for ab in ("alpha", "beta")]
         out = io.StringIO()
         w = csv.writer(out, lineterminator="\n")
-        w.writerow(["plan", "label", "f1_m2", f"f2_{self.motion_unit.replace(' ', '_')}", *genes])
+        cover = ["coverage"] if self.reports_coverage else []
+        w.writerow(["plan", "label", "f1_m2", f"f2_{self.motion_unit.replace(' ', '_')}", *cover, *genes])
         for a in range(len(self.F)):
-            w.writerow([a, self.labels.get(a, ""), *(repr(float(v)) for v in (*self.F[a], *self.X[a]))])
+            c = [self.coverage[a]] if cover else []
+            w.writerow([a, self.labels.get(a, ""), *(repr(float(v)) for v in (*self.F[a, :2], *c, *self.X[a]))])
         return out.getvalue()
+
+
+def _nan_as_null(a: NDArray[np.float64]) -> Any:
+    """An array as plain lists, NaN as None (JSON null): the covariance of a feature seen by fewer than
+    two cameras, which a plan of partial coverage may have (it reads back as NaN)."""
+    if not np.isnan(a).any():
+        return plain(a)
+    return [_nan_as_null(r) for r in a] if a.ndim > 1 else [None if np.isnan(v) else float(v) for v in a]
 
 
 def plain(value: Any) -> Any:
@@ -294,4 +342,5 @@ def _geometry(ctx: PlanningContext, joints: NDArray[np.float64], poses: NDArray[
         visible=visible,
         robot=ctx.robot,
         robot_meshes=ctx.robot.collision_meshes(),
+        dropped_points=np.asarray(ctx.dropped_points, dtype=float).reshape(-1, 3),
     )

@@ -43,6 +43,10 @@ OMITTED_AT_DEFAULT: dict[tuple[str, str], Any] = {
     ("constraints", "path_resolution"): 0.005,
     ("camera", "mount"): None,
     ("camera", "body"): None,
+    ("object", "contact_faces"): "drop",
+    ("network", "unseeable"): "error",
+    ("network", "min_coverage"): 1.0,
+    ("objectives", "coverage"): False,
 }
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
@@ -158,6 +162,7 @@ class ObjectSection(_Section):
     features: str
     sample_features: Annotated[int, Field(ge=0)]
     feature_spacing: Annotated[float, Field(ge=0, allow_inf_nan=False)]
+    contact_faces: Literal["drop", "keep"]
     pose: Pose
 
 
@@ -213,6 +218,8 @@ class NetworkSection(_Section):
     min_views: Annotated[int, Field(ge=1)]
     max_incidence: Annotated[float, Field(gt=0, lt=90)]
     image_margin: Annotated[float, Field(ge=0, allow_inf_nan=False)]
+    unseeable: Literal["error", "drop"]
+    min_coverage: Probability
 
     @model_validator(mode="after")
     def _views(self) -> NetworkSection:
@@ -226,6 +233,7 @@ class ObjectivesSection(_Section):
     motion: Literal["joint", "weighted", "time", "cartesian"]
     order: Literal["genome", "shortest"]
     joint_weights: list[PositiveFloat]
+    coverage: bool
 
 
 class ConstraintsSection(_Section):
@@ -276,6 +284,11 @@ class Scenario(_Section):
     def _consistent(self) -> Scenario:
         if self.objectives.motion == "weighted" and not self.objectives.joint_weights:
             raise ValueError("objectives.joint_weights must be given for motion = 'weighted'")
+        if self.objectives.coverage and self.network.min_coverage >= 1.0:
+            raise ValueError(
+                "objectives.coverage: a coverage objective needs network.min_coverage < 1 (with 1, the "
+                "default, every feasible plan covers every feature); set e.g. min_coverage = 0.5"
+            )
         need, have = self.memory_estimate(), _physical_memory()
         if have and need > have / 2:
             raise ValueError(
@@ -292,7 +305,7 @@ class Scenario(_Section):
         final detailed evaluation of the population (a covariance per feature per plan)."""
         n, pop, gens = self.network.cameras, self.nsga2.population, self.nsga2.generations
         features = self.object.sample_features or _count_rows(self.object.features) or 64
-        per_individual = 8 * (2 * n + 2 + 1)
+        per_individual = 8 * (2 * n + (3 if self.objectives.coverage else 2) + 1)
         history = per_individual * pop * (gens + 1)
         engine = 4 * per_individual * pop
         # per entry: a visibility flag and an incidence angle per feature, a pose, joints, overhead
