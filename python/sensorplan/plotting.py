@@ -69,7 +69,24 @@ def plot_front(data: RunData) -> Figure:
     F = data.F
     accuracy = data.scenario["objectives"]["accuracy"]
     motion = data.scenario["objectives"]["motion"]
-    if len(F):
+    if len(F) and data.reports_coverage:
+        # Three objectives (or coverage below 1): the f1-f2 projection, each plan coloured by its coverage.
+        # Plans of one projection point may differ in coverage, so no line joins them.
+        points = ax.scatter(
+            F[:, 0],
+            F[:, 1],
+            s=22,
+            c=100 * data.coverage,
+            cmap="viridis",
+            vmin=100 * min(float(data.coverage.min()), 0.999),
+            vmax=100,
+            zorder=2,
+            label=f"front ({len(F)} plans)",
+        )
+        fig.colorbar(
+            points, ax=ax, label=f"coverage: features seen by >= {data.scenario['network']['min_views']} cameras [%]"
+        )
+    elif len(F):
         ax.plot(F[:, 0], F[:, 1], "-", color="0.75", lw=1, zorder=1)
         ax.scatter(F[:, 0], F[:, 1], s=18, color="0.35", zorder=2, label=f"front ({len(F)} plans)")
     for a, i in enumerate(data.chosen):
@@ -86,7 +103,8 @@ def plot_front(data: RunData) -> Figure:
     ax.set_xscale("log")
     ax.set_xlabel(f"f1: reconstruction uncertainty, {ACCURACY_NAMES[accuracy]} [m$^2$] (log scale)")
     ax.set_ylabel(f"f2: robot motion, {MOTION_NAMES[motion]} [{data.motion_unit}]")
-    ax.set_title(f"Pareto front: accuracy vs motion ({data.scenario['name']}, seed {data.seed})")
+    what = "accuracy, motion and coverage" if data.coverage_objective else "accuracy vs motion"
+    ax.set_title(f"Pareto front: {what} ({data.scenario['name']}, seed {data.seed})")
     ax.grid(True, which="both", alpha=0.3)
     if len(F):
         ax.legend(loc="upper right")
@@ -104,7 +122,7 @@ def plot_convergence(data: RunData) -> Figure:
     ax.plot(g, hv, color="tab:blue", lw=2, label="hypervolume")
     ax.set_xlabel("generation")
     ax.set_ylabel(
-        "hypervolume of the feasible front\n(objectives normalised by the final front, reference 1.1, 1.1)",
+        "hypervolume of the feasible front\n(objectives normalised by the final front, reference 1.1 in each)",
         color="tab:blue",
     )
     ax.tick_params(axis="y", labelcolor="tab:blue")
@@ -185,6 +203,8 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
         _draw_box(ax, o["center"], o["size"], rpy_rotation(o["rpy"]), facecolor="tab:brown", edgecolor="k", alpha=0.3)
     features = geo.feature_points
     ax.scatter(*features.T, s=4, color="black", depthshade=False)
+    if len(geo.dropped_points):  # unseeable features left out of the plan
+        ax.scatter(*geo.dropped_points.T, s=10, marker="x", color="tab:red", linewidths=0.8, depthshade=False)
     depth = 0.25 * geo.sphere_radius
     # One collection per kind of line, not a line artist each: a panel has hundreds of lines of
     # sight, and drawing them one by one was most of the time `sensorplan run` spent on its figures.
@@ -210,8 +230,9 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
     ax.set_ylabel("y [m]", fontsize=8, labelpad=-2)
     ax.set_zlabel("z [m]", fontsize=8, labelpad=-2)
     ax.tick_params(labelsize=7, pad=0)
+    cover = f", {100 * data.coverage[i]:.0f} % covered" if data.reports_coverage else ""
     ax.set_title(
-        f"{LABELS[a]}: f1 {data.F[i, 0]:.3g} m$^2$, f2 {data.F[i, 1]:.3g} {data.motion_unit}",
+        f"{LABELS[a]}: f1 {data.F[i, 0]:.3g} m$^2$, f2 {data.F[i, 1]:.3g} {data.motion_unit}{cover}",
         color=colour,
         fontsize=11,
         fontweight="bold",
@@ -266,9 +287,10 @@ def plot_networks(data: RunData) -> Figure:
     for a, i in enumerate(chosen):
         ax = fig.add_subplot(rows, cols, a + 1, projection="3d")
         _network_panel(ax, data, geo, a, i, bounds)
+    dropped = f"; {len(geo.dropped_points)} unseeable features left out (red x)" if len(geo.dropped_points) else ""
     fig.suptitle(
         f"Camera networks of the chosen plans ({data.scenario['name']}): object, viewing sphere, "
-        "camera frustums and lines of sight; the robot at the first view (solid) and the others (faint)",
+        f"camera frustums and lines of sight; the robot at the first view (solid) and the others (faint){dropped}",
         fontsize=12,
     )
     fig.subplots_adjust(left=0.01, right=0.99, bottom=0.02, top=0.92, wspace=0.02, hspace=0.12)
@@ -351,8 +373,23 @@ def plot_sweep_fronts(analysis: Any) -> Figure:
     law = analysis.cameras_law
     ax = fig.add_subplot(1, 2, 1) if law else fig.add_subplot()
     settings = analysis.settings
+    three = bool(getattr(analysis, "three", False))
     for s, colour in zip(settings, _setting_colours(len(settings)), strict=True):
         low, median, high = (s.attainment.get(p, np.zeros((0, 2))) for p in (25, 50, 75))
+        if three:
+            # Three objectives: the median surface's points projected on f1-f2, the fuller their
+            # coverage the larger (attainment.csv holds the third coordinate).
+            if len(median):
+                cover = 1.0 - median[:, 2]
+                ax.scatter(
+                    median[:, 0],
+                    median[:, 1],
+                    s=6 + 40 * cover**4,
+                    color=colour,
+                    alpha=0.7,
+                    label=f"{s.label} ({len(s.runs)} run{'s' if len(s.runs) > 1 else ''})",
+                )
+            continue
         if len(median):
             ax.step(
                 median[:, 0],
@@ -374,7 +411,12 @@ def plot_sweep_fronts(analysis: Any) -> Figure:
     ax.set_xlabel("f1: reconstruction uncertainty [m$^2$] (log scale)")
     unit = analysis.fronts[0].motion_unit if analysis.fronts else ""
     ax.set_ylabel(f"f2: robot motion [{unit}] (log scale)")
-    ax.set_title(f"Median attainment surfaces over seeds, 25-75 % band ({analysis.name})")
+    ax.set_title(
+        f"Median attainment surfaces over seeds, f1-f2 projection, larger = fuller coverage ({analysis.name})"
+        if three
+        else f"Median attainment surfaces over seeds, 25-75 % band ({analysis.name})",
+        fontsize=10 if three else None,
+    )
     ax.grid(True, which="both", alpha=0.3)
     if settings:
         ax.legend(loc="upper right", fontsize=8)
@@ -435,7 +477,11 @@ def plot_sweep_hypervolume(analysis: Any) -> Figure:
     else:
         ax.set_xticks(x, [s.label for s in settings], rotation=30, ha="right", fontsize=8)
         ax.set_xlabel("setting")
-    ax.set_ylabel("hypervolume over the seeds\n(log10 f1 and f2 normalised over the sweep, reference 1.1, 1.1)")
+    ax.set_ylabel(
+        "hypervolume over the seeds\n(log10 f1, f2 and 1 - coverage normalised over the sweep, reference 1.1 in each)"
+        if getattr(analysis, "three", False)
+        else "hypervolume over the seeds\n(log10 f1 and f2 normalised over the sweep, reference 1.1, 1.1)"
+    )
     ax.set_title(f"Hypervolume per setting ({analysis.name})")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)

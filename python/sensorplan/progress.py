@@ -71,13 +71,16 @@ class Progress:
         if len(front) == 0:
             return 0.0
         G = log10_f1(front)
+        if self.lo.shape != (G.shape[1],):  # three objectives with coverage
+            self.lo, self.hi = np.full(G.shape[1], np.inf), np.full(G.shape[1], -np.inf)
         self.lo = np.minimum(self.lo, G.min(axis=0))
         self.hi = np.maximum(self.hi, G.max(axis=0))
         return normalised_hypervolume(front, self.lo, self.hi, log_f1=True)
 
     def __call__(self, generation: int, evaluations: int, feasible: float, front: NDArray[np.float64]) -> bool:
         self.feasible = feasible
-        hv = self.hypervolume(np.asarray(front, dtype=float).reshape(-1, 2))
+        front = np.asarray(front, dtype=float)
+        hv = self.hypervolume(front.reshape(len(front), -1) if front.size else front.reshape(0, 2))
         elapsed = time.perf_counter() - self.started
         rate = evaluations / elapsed if elapsed > 0 else 0.0
         status = f"{rate:8,.0f} eval/s  feasible {100 * feasible:5.1f}%  HV {hv:.3f}"

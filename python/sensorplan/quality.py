@@ -1,7 +1,8 @@
 """The quality of a front as one number: the hypervolume of its plans with the objectives normalised,
-to the reference point (1.1, 1.1). One function for the three places that measure it: the history of
-a run (normalised by the final front), the command line's progress (by the range seen so far) and a
-sweep's comparison of runs (by the range over every run of the sweep).
+to the reference point (1.1, 1.1) (1.1 in each objective: (1.1, 1.1, 1.1) with coverage the third).
+One function for the three places that measure it: the history of a run (normalised by the final
+front), the command line's progress (by the range seen so far) and a sweep's comparison of runs (by
+the range over every run of the sweep).
 
 f1 spans orders of magnitude when the number of cameras varies, so the progress and the sweep take it
 in log10 (``log_f1=True``); a run's history, whose front does not move that far, takes it as it is.
@@ -21,8 +22,8 @@ HV_REFERENCE = (1.1, 1.1)
 
 
 def log10_f1(F: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The objectives (log10 f1, f2), f1 kept above 1e-300 so that its logarithm is finite."""
-    T: NDArray[np.float64] = np.c_[np.log10(np.maximum(F[:, 0], 1e-300)), F[:, 1]]
+    """The objectives (log10 f1, f2, ...), f1 kept above 1e-300 so that its logarithm is finite."""
+    T: NDArray[np.float64] = np.c_[np.log10(np.maximum(F[:, 0], 1e-300)), F[:, 1:]]
     return T
 
 
@@ -37,14 +38,17 @@ def normalised_hypervolume(
     upper: NDArray[np.float64],
     *,
     log_f1: bool = False,
-    reference: ArrayLike = HV_REFERENCE,
+    reference: ArrayLike | None = None,
 ) -> float:
-    """Hypervolume of the plans ``F`` (k, 2) = (f1, f2) in the normalised objective space, to ``reference``.
+    """Hypervolume of the plans ``F`` (k, 2) = (f1, f2), or (k, 3) = (f1, f2, 1 - coverage), in the
+    normalised objective space, to ``reference`` (default 1.1 in each objective).
 
-    ``lower`` and ``upper`` bound the objectives of that space: (f1, f2), or (log10 f1, f2) with
-    ``log_f1``. Plans beyond the reference point add nothing; no plan, or none within it, gives 0."""
+    ``lower`` and ``upper`` bound the objectives of that space: (f1, f2, ...), or (log10 f1, f2, ...)
+    with ``log_f1``. Plans beyond the reference point add nothing; no plan, or none within it, gives 0."""
     if len(F) == 0:
         return 0.0
+    if reference is None:
+        reference = HV_REFERENCE if F.shape[1] == 2 else (1.1,) * F.shape[1]
     G = normalised(log10_f1(F) if log_f1 else F, lower, upper)
     G = G[np.all(G < np.asarray(reference, dtype=float), axis=1)]
     return float(hypervolume(G, reference)) if len(G) else 0.0

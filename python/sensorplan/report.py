@@ -170,6 +170,7 @@ def payload(data: RunData, timings: dict[str, Any] | None = None) -> dict[str, A
             "sees": [np.flatnonzero(geo.visible[i, b]).tolist() for b in data.order[i]],
             "repaired": [bool(data.repaired[i, b]) for b in data.order[i]],
             "views": plain(data.view_counts[i]),
+            "coverage": float(data.coverage[i]) if data.reports_coverage else None,
         }
         for i in range(k)
     ]
@@ -184,6 +185,8 @@ def payload(data: RunData, timings: dict[str, Any] | None = None) -> dict[str, A
         "accuracy": ACCURACY_NAMES[objectives["accuracy"]],
         "motion": MOTION_NAMES[objectives["motion"]],
         "plans": plans,
+        "coverage": data.reports_coverage,
+        "min_views": int(data.scenario["network"]["min_views"]),
         "chosen": list(data.chosen),
         "uncertainty": uncertainty,
         "uncertainty_range": [min(finite), max(finite)] if finite else [0, 1],
@@ -191,6 +194,7 @@ def payload(data: RunData, timings: dict[str, Any] | None = None) -> dict[str, A
         "scene": {
             "mesh": {"vertices": _rounded(geo.mesh_vertices.T), "faces": plain(geo.mesh_faces.T)},
             "features": _rounded(geo.feature_points.T),
+            "dropped": _rounded(geo.dropped_points.T),
             "sphere": _sphere_lines(geo, data.scenario),
             "boxes": _boxes(geo),
         },

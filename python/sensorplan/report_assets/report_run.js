@@ -128,6 +128,13 @@
       type: "scatter3d", mode: "lines", name: "viewing sphere", x: scene.sphere[0], y: scene.sphere[1],
       z: scene.sphere[2], line: { color: "rgba(70,80,100,0.35)", width: 1.5 }, hoverinfo: "skip",
     });
+    const X = scene.dropped;
+    if (X && X[0].length) {
+      traces.push({
+        type: "scatter3d", mode: "markers", name: `unseeable, left out (${X[0].length})`, x: X[0], y: X[1], z: X[2],
+        marker: { size: 3, symbol: "x", color: "#d62728" }, hoverinfo: "skip",
+      });
+    }
     return traces;
   }
   const fixed = staticTraces();
@@ -242,15 +249,24 @@
   // -- the front ---------------------------------------------------------------------------------
   const frontDiv = document.getElementById("front");
   const all = plans.map((_, i) => i);
+  const coverText = (i) => (D.coverage ? `<br>coverage = ${(100 * plans[i].coverage).toFixed(1)} %` : "");
   const hoverOf = (i) =>
     `<b>plan ${i}${plans[i].label ? " (" + plans[i].label + ")" : ""}</b><br>f1 = ${fmt1(plans[i].f1)} m²` +
-    `<br>f2 = ${fmt2(plans[i].f2)} ${D.unit}<br>cameras (azimuth, elevation) in visiting order:<br>${plans[i].cameras}`;
+    `<br>f2 = ${fmt2(plans[i].f2)} ${D.unit}${coverText(i)}` +
+    `<br>cameras (azimuth, elevation) in visiting order:<br>${plans[i].cameras}`;
+  // With coverage (a third objective, or a minimum below 1): plans coloured by it, and no line joining them.
+  const frontMarker = D.coverage
+    ? {
+        size: 8, color: all.map((i) => 100 * plans[i].coverage), colorscale: "Viridis", cmax: 100,
+        colorbar: { title: { text: `coverage [%]<br>(>= ${D.min_views} views)`, side: "top" }, thickness: 12 },
+      }
+    : { color: "#59606b", size: 7 };
   const frontTraces = [
     {
-      type: "scatter", mode: "lines+markers", name: `front (${plans.length} plans)`,
+      type: "scatter", mode: D.coverage ? "markers" : "lines+markers", name: `front (${plans.length} plans)`,
       x: all.map((i) => plans[i].f1), y: all.map((i) => plans[i].f2), customdata: all,
       hovertext: all.map(hoverOf), hovertemplate: "%{hovertext}<extra></extra>",
-      line: { color: "#c5cad3", width: 1 }, marker: { color: "#59606b", size: 7 },
+      line: { color: "#c5cad3", width: 1 }, marker: frontMarker,
     },
     {
       type: "scatter", mode: "markers+text", name: "chosen plans A-F",
@@ -301,7 +317,8 @@
     Plotly.restyle(frontDiv, { x: [[P.f1]], y: [[P.f2]] }, [2]);
     document.getElementById("plan-title").innerHTML =
       `<span style="color:${P.colour}">plan ${i}${P.label ? " (" + P.label + ")" : ""}</span>: ` +
-      `f1 ${fmt1(P.f1)} m², f2 ${fmt2(P.f2)} ${D.unit}`;
+      `f1 ${fmt1(P.f1)} m², f2 ${fmt2(P.f2)} ${D.unit}` +
+      (D.coverage ? `, ${(100 * P.coverage).toFixed(1)} % of the features covered` : "");
     document.getElementById("plan-info").textContent =
       `Cameras (azimuth, elevation) [deg] in visiting order: ${P.cameras}. The arm is drawn from ${arm.source} ` +
       "posed by FK: faint at each view, solid along the motion (home, then each view in joint space).";
@@ -334,12 +351,17 @@
   // -- tables ------------------------------------------------------------------------------------
   function planTable() {
     const t = document.getElementById("plans");
-    const rows = [`<tr><th>plan</th><th>f1 [m²]</th><th>f2 [${D.unit}]</th><th>cameras in visiting order [deg]</th></tr>`];
+    const coverHead = D.coverage ? "<th>coverage [%]</th>" : "";
+    const rows = [
+      `<tr><th>plan</th><th>f1 [m²]</th><th>f2 [${D.unit}]</th>${coverHead}<th>cameras in visiting order [deg]</th></tr>`,
+    ];
     for (const i of D.chosen) {
       const P = plans[i];
       rows.push(
         `<tr data-plan="${i}"><td><span class="swatch" style="background:${P.colour}">${P.label}</span></td>` +
-          `<td class="num">${fmt1(P.f1)}</td><td class="num">${fmt2(P.f2)}</td><td class="cams">${P.cameras}</td></tr>`
+          `<td class="num">${fmt1(P.f1)}</td><td class="num">${fmt2(P.f2)}</td>` +
+          (D.coverage ? `<td class="num">${(100 * P.coverage).toFixed(1)}</td>` : "") +
+          `<td class="cams">${P.cameras}</td></tr>`
       );
     }
     t.innerHTML = rows.join("");

@@ -32,6 +32,19 @@
     for (const p of ["25", "50", "75"]) {
       const surface = s.attainment[p] || [];
       if (!surface.length || (p !== "50" && s.runs.length < 2)) continue;
+      if (D.three) {
+        // three objectives: the median surface's points projected on f1-f2, with their coverage
+        if (p !== "50") continue;
+        traces.push({
+          type: "scatter", mode: "markers", x: surface.map((q) => q[0]), y: surface.map((q) => q[1]),
+          legendgroup: s.label, name: `${s.label} (${s.runs.length} run${s.runs.length > 1 ? "s" : ""})`,
+          customdata: surface.map((q) => (100 * (1 - q[2])).toFixed(1)),
+          marker: { color: c, size: surface.map((q) => 4 + 10 * Math.pow(1 - q[2], 4)), opacity: 0.8 },
+          hovertemplate: `${esc(s.label)}: 50 % attainment<br>f1 %{x:.3e} m²<br>f2 %{y:.4g} ${D.unit}` +
+            "<br>coverage %{customdata} %<extra></extra>",
+        });
+        continue;
+      }
       const st = step(surface);
       traces.push({
         type: "scatter", mode: "lines", x: st.x, y: st.y, legendgroup: s.label, showlegend: p === "50",

@@ -45,10 +45,21 @@ class RunFront:
     name: str
     key: str
     values: dict[str, Any]
-    F: NDArray[np.float64]  # (k, 2)
+    F: NDArray[np.float64]  # (k, 2), or (k, 3) with f3 = 1 - coverage
     viewpoints: NDArray[np.float64]  # (k, n, 2) degrees
     labels: dict[int, str]
     motion_unit: str
+    #: (k,) the fraction of the features seen by min_views cameras (1 where the run asks for all)
+    coverage: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    reports_coverage: bool = False
+
+    def objectives(self, three: bool) -> NDArray[np.float64]:
+        """(f1, f2), or with ``three`` (f1, f2, 1 - coverage): a run without the coverage objective
+        takes its plans' coverage as the third, so every run of a sweep is compared in one space."""
+        if not three:
+            return self.F[:, :2]
+        G: NDArray[np.float64] = np.c_[self.F[:, :2], 1.0 - self.coverage.reshape(len(self.F))]
+        return G
 
 
 @dataclass
@@ -59,7 +70,7 @@ class Setting:
     label: str
     runs: list[str]
     hypervolumes: NDArray[np.float64]
-    #: percentile -> (p, 2) points of that attainment surface, sorted by f1
+    #: percentile -> (p, 2) points of that attainment surface (p, 3) with coverage, sorted by f1
     attainment: dict[int, NDArray[np.float64]]
 
     def summary(self) -> dict[str, float]:
@@ -86,13 +97,16 @@ class Analysis:
     axes: dict[str, list[Any]]
     fronts: list[RunFront]
     settings: list[Setting]
-    #: the normalisation of the hypervolume: lo, hi of (log10 f1, f2) over every front of the sweep
+    #: the normalisation of the hypervolume: lo, hi of (log10 f1, f2[, 1 - coverage]) over every front
     hv_lo: NDArray[np.float64]
     hv_hi: NDArray[np.float64]
     #: with a network.cameras axis: per group of the other settings, n -> best f1, and c of f1 ~ c/n
     cameras_law: list[dict[str, Any]]
     missing: list[str]
     files: dict[str, Path] = field(default_factory=dict)
+    #: some run has the coverage objective (or a coverage below 1): runs are compared in three objectives,
+    #: (f1, f2, 1 - coverage)
+    three: bool = False
 
     @property
     def setting_axes(self) -> list[str]:
@@ -115,24 +129,25 @@ def front_hypervolume(F: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArr
 def attainment_surfaces(
     fronts: list[NDArray[np.float64]], percentiles: tuple[int, ...] = PERCENTILES
 ) -> dict[int, NDArray[np.float64]]:
-    """The empirical attainment surfaces (moocore's EAF) of N fronts (minimised objectives): for each
-    percentile p, the minimal points of the region attained (weakly dominated) by at least
-    k = ceil(p N / 100) of the fronts, sorted by f1. An empty front (a run with no plan) attains
-    nothing but counts in N."""
+    """The empirical attainment surfaces (moocore's EAF) of N fronts (minimised objectives, two or
+    three): for each percentile p, the minimal points of the region attained (weakly dominated) by
+    at least k = ceil(p N / 100) of the fronts, sorted by f1. An empty front (a run with no plan)
+    attains nothing but counts in N."""
     import moocore
 
-    sets = [F for F in (np.asarray(F, dtype=float).reshape(-1, 2) for F in fronts) if len(F)]
+    d = max((np.asarray(F).shape[1] for F in fronts if np.asarray(F).ndim == 2 and len(F)), default=2)
+    sets = [F for F in (np.asarray(F, dtype=float).reshape(-1, d) for F in fronts) if len(F)]
     levels = {p: max(1, math.ceil(p * len(fronts) / 100 - 1e-9)) for p in percentiles}
-    out = {p: np.zeros((0, 2)) for p in percentiles}
+    out = {p: np.zeros((0, d)) for p in percentiles}
     if not sets:
         return out
     points = np.concatenate(sets)
     ids = np.concatenate([np.full(len(F), i + 1) for i, F in enumerate(sets)])
     eaf = moocore.eaf(points, ids)  # every level: the last column is 100 k / (number of sets)
-    attained_by = np.rint(eaf[:, 2] * len(sets) / 100).astype(int)
+    attained_by = np.rint(eaf[:, d] * len(sets) / 100).astype(int)
     for p, k in levels.items():
-        surface = eaf[attained_by == k, :2]
-        out[p] = surface[np.lexsort((surface[:, 1], surface[:, 0]))]
+        surface = eaf[attained_by == k, :d]
+        out[p] = surface[np.lexsort(tuple(surface[:, c] for c in reversed(range(d))))]
     return out
 
 
@@ -144,7 +159,17 @@ def _read_fronts(outdir: Path, record: dict[str, Any]) -> tuple[list[RunFront], 
             missing.append(r["name"])
             continue
         fronts.append(
-            RunFront(r["name"], r["key"], r["values"], data.F, data.viewpoints, data.labels, data.motion_unit)
+            RunFront(
+                r["name"],
+                r["key"],
+                r["values"],
+                data.F,
+                data.viewpoints,
+                data.labels,
+                data.motion_unit,
+                data.coverage if data.reports_coverage else np.ones(len(data.F)),
+                data.reports_coverage,
+            )
         )
     return fronts, missing
 
@@ -165,12 +190,14 @@ def analyse(outdir: str | Path) -> Analysis:
     record = json.loads(path.read_text())
     axes: dict[str, list[Any]] = record["axes"]
     fronts, missing = _read_fronts(outdir, record)
-    everything = np.concatenate([f.F for f in fronts]) if fronts else np.zeros((0, 2))
+    three = any(f.reports_coverage for f in fronts)
+    d = 3 if three else 2
+    everything = np.concatenate([f.objectives(three) for f in fronts]) if fronts else np.zeros((0, d))
     if len(everything):
         lo, hi = log10_f1(everything).min(axis=0), log10_f1(everything).max(axis=0)
     else:
-        lo, hi = np.zeros(2), np.ones(2)
-    hv = {f.name: front_hypervolume(f.F, lo, hi) for f in fronts}
+        lo, hi = np.zeros(d), np.ones(d)
+    hv = {f.name: front_hypervolume(f.objectives(three), lo, hi) for f in fronts}
 
     groups: dict[tuple[tuple[str, str], ...], list[RunFront]] = {}
     for f in fronts:
@@ -184,10 +211,11 @@ def analyse(outdir: str | Path) -> Analysis:
                 _label(values),
                 [m.name for m in members],
                 np.array([hv[m.name] for m in members]),
-                attainment_surfaces([m.F for m in members]),
+                attainment_surfaces([m.objectives(three) for m in members]),
             )
         )
     analysis = Analysis(record["name"], axes, fronts, settings, lo, hi, _cameras_law(fronts, axes), missing)
+    analysis.three = three
     analysis.files = _write_analysis(outdir, analysis, record, hv)
     return analysis
 
@@ -207,9 +235,12 @@ def _cameras_law(fronts: list[RunFront], axes: dict[str, list[Any]]) -> list[dic
         others = {k: v for k, v in f.values.items() if k not in (SEED_AXIS, "network.cameras")}
         g = json.dumps(others, sort_keys=True)
         values_of[g] = others
+        full = f.coverage >= 1.0  # f1 of a plan of partial coverage is over fewer features: not comparable
+        if not full.any():
+            continue
         n = int(f.values["network.cameras"])
         best = groups.setdefault(g, {})
-        best[n] = min(best.get(n, math.inf), float(f.F[:, 0].min()))
+        best[n] = min(best.get(n, math.inf), float(f.F[full, 0].min()))
     law = []
     for g, best in groups.items():
         cameras = np.array(sorted(best), dtype=float)
@@ -252,10 +283,12 @@ def fronts_table(analysis: Analysis) -> str:
     axes = list(analysis.axes)
     n = max((f.viewpoints.shape[1] for f in analysis.fronts if f.viewpoints.ndim == 3), default=0)
     views = [f"{ab}_{i + 1}_deg" for i in range(n) for ab in ("alpha", "beta")]
-    header = ["run", "key", *axes, "plan", "label", "f1_m2", "f2", "f2_unit", *views]
+    cover = ["coverage"] if analysis.three else []
+    header = ["run", "key", *axes, "plan", "label", "f1_m2", "f2", "f2_unit", *cover, *views]
     rows = []
     for f in analysis.fronts:
         for a in range(len(f.F)):
+            c = [_cell(float(f.coverage[a]))] if cover else []
             vp = [_cell(float(v)) for v in f.viewpoints[a].ravel()] if f.viewpoints.ndim == 3 else []
             rows.append(
                 [
@@ -267,6 +300,7 @@ def fronts_table(analysis: Analysis) -> str:
                     _cell(float(f.F[a, 0])),
                     _cell(float(f.F[a, 1])),
                     f.motion_unit,
+                    *c,
                     *vp,
                     *([""] * (len(views) - len(vp))),
                 ]
@@ -301,12 +335,14 @@ def _write_analysis(outdir: Path, analysis: Analysis, record: dict[str, Any], hv
             [*cells, len(s.runs), *(_cell(summary[k]) for k in ("mean", "std", "median", "q25", "q75", "min", "max"))]
         )
         for p, surface in s.attainment.items():
-            at_rows.extend([*cells, len(s.runs), p, _cell(float(x)), _cell(float(y))] for x, y in surface)
+            at_rows.extend([*cells, len(s.runs), p, *(_cell(float(v)) for v in point)] for point in surface)
     tables = {
         "fronts.csv": fronts_table(analysis),
         "runs.csv": _csv_text(["run", "key", *axes, "status", "front_size", "hypervolume"], run_rows),
         "hypervolume.csv": _csv_text([*set_axes, "runs", "mean", "std", "median", "q25", "q75", "min", "max"], hv_rows),
-        "attainment.csv": _csv_text([*set_axes, "runs", "percentile", "f1_m2", "f2"], at_rows),
+        "attainment.csv": _csv_text(
+            [*set_axes, "runs", "percentile", "f1_m2", "f2", *(["uncovered"] if analysis.three else [])], at_rows
+        ),
     }
     if analysis.cameras_law:
         others = [a for a in set_axes if a != "network.cameras"]

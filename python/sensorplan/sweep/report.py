@@ -29,6 +29,7 @@ def sweep_payload(analysis: Analysis, outdir: Path) -> dict[str, Any]:
         "name": analysis.name,
         "axes": plain(analysis.axes),
         "unit": analysis.fronts[0].motion_unit if analysis.fronts else "",
+        "three": analysis.three,
         "settings": [
             {
                 "label": s.label,
