@@ -92,7 +92,7 @@ def plot_front(data: RunData) -> Figure:
     for a, i in enumerate(data.chosen):
         ax.scatter(F[i, 0], F[i, 1], s=70, color=_colour(a), edgecolor="black", zorder=3)
         ax.annotate(
-            LABELS[a],
+            f"{LABELS[a]} {100 * data.coverage[i]:.0f}%" if data.reports_coverage else LABELS[a],
             (F[i, 0], F[i, 1]),
             xytext=(7, 6),
             textcoords="offset points",
@@ -204,7 +204,7 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
     features = geo.feature_points
     ax.scatter(*features.T, s=4, color="black", depthshade=False)
     if len(geo.dropped_points):  # unseeable features left out of the plan
-        ax.scatter(*geo.dropped_points.T, s=10, marker="x", color="tab:red", linewidths=0.8, depthshade=False)
+        ax.scatter(*geo.dropped_points.T, s=16, marker="x", color="tab:red", linewidths=1.0, depthshade=False)
     depth = 0.25 * geo.sphere_radius
     # One collection per kind of line, not a line artist each: a panel has hundreds of lines of
     # sight, and drawing them one by one was most of the time `sensorplan run` spent on its figures.
@@ -287,13 +287,17 @@ def plot_networks(data: RunData) -> Figure:
     for a, i in enumerate(chosen):
         ax = fig.add_subplot(rows, cols, a + 1, projection="3d")
         _network_panel(ax, data, geo, a, i, bounds)
-    dropped = f"; {len(geo.dropped_points)} unseeable features left out (red x)" if len(geo.dropped_points) else ""
+    dropped = (
+        f"\n{len(geo.dropped_points)} features seen from no viewpoint of the sphere left out of the plan (red x)"
+        if len(geo.dropped_points)
+        else ""
+    )
     fig.suptitle(
         f"Camera networks of the chosen plans ({data.scenario['name']}): object, viewing sphere, "
         f"camera frustums and lines of sight; the robot at the first view (solid) and the others (faint){dropped}",
         fontsize=12,
     )
-    fig.subplots_adjust(left=0.01, right=0.99, bottom=0.02, top=0.92, wspace=0.02, hspace=0.12)
+    fig.subplots_adjust(left=0.01, right=0.99, bottom=0.02, top=0.89 if dropped else 0.92, wspace=0.02, hspace=0.12)
     return fig
 
 

@@ -301,3 +301,88 @@ def test_a_run_with_dropped_features_lists_them(tmp_path: Path, capsys: pytest.C
     from sensorplan.report import payload
 
     assert len(payload(back)["scene"]["dropped"][0]) == d  # the report draws them apart
+
+
+# -- a sweep over the number of cameras with the coverage objective -------------------------------------
+def test_a_coverage_sweep_compares_runs_in_three_objectives(tmp_path: Path) -> None:
+    import moocore
+
+    from sensorplan.quality import log10_f1
+    from sensorplan.sweep import Sweep, run_sweep
+
+    base = _cube_scenario(tmp_path, 4, "min_coverage = 0.3\n[objectives]\ncoverage = true\n")
+    sweep_path = tmp_path / "sweep.toml"
+    sweep_path.write_text(
+        f'name = "cover"\nbase = "{base.name}"\n[axes]\n"network.cameras" = [4, 6]\n"nsga2.seed" = [1, 2]\n'
+        "[run]\nfigures = false\n"
+    )
+    result = run_sweep(Sweep.load(sweep_path), tmp_path / "out", workers=1)
+    assert not result.failed
+    a = result.analysis
+    assert a is not None
+    assert a.three
+    with open(tmp_path / "out" / "attainment.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert "uncovered" in rows[0]
+    # n = 4 never attains full coverage; n = 6 does, at every level its runs reach it
+    by_n = {int(r["network.cameras"]): [] for r in rows}
+    for r in rows:
+        by_n[int(r["network.cameras"])].append(float(r["uncovered"]))
+    assert min(by_n[4]) >= 2 / 6 - 1e-12
+    assert min(by_n[6]) == 0.0
+    # each run's hypervolume: moocore on (log10 f1, f2, 1 - coverage) normalised over the sweep
+    G = {f.name: np.c_[log10_f1(f.F)[:, :2], 1 - f.coverage] for f in a.fronts}
+    everything = np.concatenate(list(G.values()))
+    lo, hi = everything.min(axis=0), everything.max(axis=0)
+    with open(tmp_path / "out" / "runs.csv", newline="") as f:
+        runs = {r["run"]: float(r["hypervolume"]) for r in csv.DictReader(f)}
+    for name, g in G.items():
+        N = (g - lo) / np.where(hi > lo, hi - lo, 1.0)
+        assert runs[name] == pytest.approx(float(moocore.hypervolume(N, ref=[1.1, 1.1, 1.1])), rel=1e-12)
+    # the cameras law takes f1 of full-coverage plans only: none with 4 cameras
+    assert [law["cameras"] for law in a.cameras_law] == [[6]]
+
+
+# -- the report of a run with coverage and dropped features, in a real browser ---------------------------
+def test_the_report_colours_the_front_by_coverage_and_draws_the_dropped_features(tmp_path: Path) -> None:
+    import os
+    import shutil
+
+    chromium = shutil.which("chromium")
+    try:
+        import playwright.sync_api as sync_api
+    except ImportError:  # pragma: no cover - CI has both
+        sync_api = None
+    if sync_api is None or chromium is None:
+        if os.environ.get("CI"):
+            pytest.fail("no playwright or chromium: the browser tests must run in CI")
+        pytest.skip("no playwright or chromium (scripts/setup.sh --dev installs them)")
+    path = tmp_path / "drop.toml"
+    path.write_text(
+        'name = "drop"\n[object]\nsample_features = 200\nfeature_spacing = 0.012\n'
+        '[network]\nunseeable = "drop"\nmin_coverage = 0.6\n[objectives]\ncoverage = true\n'
+        "[nsga2]\npopulation = 16\ngenerations = 3\nsurvey_seeds = 8\n"
+    )
+    r = sp.plan(Scenario.load(path))
+    write_results(r, tmp_path / "out")
+    errors: list[str] = []
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=chromium, args=["--no-sandbox", "--enable-unsafe-swiftshader"])
+        page = browser.new_page(viewport={"width": 1500, "height": 1200})
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+        page.goto((tmp_path / "out" / "report.html").as_uri())
+        page.wait_for_function("window.sensorplan && window.sensorplan.ready === true", timeout=120_000)
+        front = page.evaluate("document.getElementById('front').data[0]")
+        dropped = page.evaluate(
+            "document.getElementById('cell').data.filter((t) => t.name.startsWith('unseeable')).map((t) => t.x.length)"
+        )
+        page.evaluate("window.sensorplan.select(1)")  # another plan: the arm trace keeps its index
+        arm = page.evaluate(
+            "document.getElementById('cell').data[document.getElementById('cell').data.length - 1].name"
+        )
+        browser.close()
+    assert errors == []
+    np.testing.assert_allclose(front["marker"]["color"], 100 * r.coverage)
+    assert dropped == [len(r.context.dropped)]
+    assert arm == "arm"
