@@ -100,6 +100,15 @@ def plot_front(data: RunData) -> Figure:
             fontweight="bold",
             color=_colour(a),
         )
+    if data.dropped:
+        ax.text(
+            0.01,
+            0.01,
+            f"{len(data.dropped)} of {data.all_features} features left out: seen from no viewpoint of the sphere",
+            transform=ax.transAxes,
+            fontsize=9,
+            color="tab:red",
+        )
     ax.set_xscale("log")
     ax.set_xlabel(f"f1: reconstruction uncertainty, {ACCURACY_NAMES[accuracy]} [m$^2$] (log scale)")
     ax.set_ylabel(f"f2: robot motion, {MOTION_NAMES[motion]} [{data.motion_unit}]")
