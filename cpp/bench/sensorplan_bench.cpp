@@ -3,14 +3,19 @@
 // Each section is a function returning a JSON fragment; main() joins them.
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
 #include <iostream>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "sensorplan/camera.hpp"
+#include "sensorplan/errors.hpp"
 #include "sensorplan/ik.hpp"
 #include "sensorplan/nsga2.hpp"
 #include "sensorplan/parallel.hpp"
@@ -372,6 +377,189 @@ std::string bench_planning(const std::string& data_dir) {
 }  // namespace
 // ======================================================================== end bench: planning ====
 
+// ========================================================================== bench: scale ====
+// The evaluation at scale (issue #18): the paper scenario (the planning bench's, seed 1, population
+// 100) with m features sampled on the bracket (area-weighted, 3 mm apart, seed 1; those that at least
+// two valid viewpoints of the 5-degree survey grid see, the first m of them) and n cameras, on 2
+// threads. Evaluations per second of wall time in the engine's evaluation and per CPU second of the
+// process (the machine is shared: the CPU figure is what the load does not change); the load average
+// is printed with it. SENSORPLAN_BENCH_SCALE="m:n,m:n,..." picks the points (default 41:4 with the
+// bundled features, and 1000:16); SENSORPLAN_BENCH_GENERATIONS the generations (default 20).
+namespace {
+
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// The paper scenario's scene with `features` (world frame) and its settings for n cameras.
+struct PaperCell {
+  Scene scene;
+  Robot robot;
+  PlanningSettings settings;
+};
+
+PaperCell paper_cell(const std::string& data_dir, const Features* features, int cameras) {
+  const Eigen::Isometry3d object_pose = pose_xyz_yaw(Eigen::Vector3d(0.6, 0.0, 0.35), M_PI);
+  Box table;
+  table.center = Eigen::Vector3d(0.6, 0.0, 0.325);
+  table.size = Eigen::Vector3d(1.0, 1.2, 0.05);
+  VisibilityOptions vis;
+  vis.max_incidence = 80.0;
+  vis.image_margin = 10.0;
+  const Mesh mesh = Mesh::load(data_dir + "/objects/bracket.obj").transformed(object_pose);
+  Features f =
+      features ? *features : Features::load_csv(data_dir + "/objects/bracket_features.csv").transformed(object_pose);
+  PaperCell cell{Scene(mesh, std::move(f), Environment(std::nullopt, table, {}), vis),
+                 Robot::from_urdf_file(data_dir + "/robots/puma560.urdf", "base_link", "camera_optical_frame"),
+                 PlanningSettings{}};
+  cell.settings.cameras = cameras;
+  cell.settings.home.resize(6);
+  cell.settings.home << 0.0, M_PI / 4, -M_PI, 0.0, M_PI / 4, 0.0;
+  cell.settings.sphere_center = cell.scene.object().bounds().center();
+  return cell;
+}
+
+// m features of the bracket that the survey sees twice (see above).
+Features visible_features(const std::string& data_dir, int m) {
+  const Eigen::Isometry3d object_pose = pose_xyz_yaw(Eigen::Vector3d(0.6, 0.0, 0.35), M_PI);
+  const Mesh mesh = Mesh::load(data_dir + "/objects/bracket.obj").transformed(object_pose);
+  const Features all = Features::sample(mesh, 3 * m, 0.003, 1);
+  PaperCell cell = paper_cell(data_dir, &all, 4);
+  PlanningProblem problem(cell.robot, cell.scene, cell.settings);
+  const SphereSurvey survey = problem.survey(5.0, 0);
+  std::vector<Eigen::Vector3d> points, normals;
+  for (int j = 0; j < all.size() && static_cast<int>(points.size()) < m; ++j) {
+    if (survey.seen_from[j] < 2) continue;
+    points.push_back(all.points[j]);
+    normals.push_back(all.normals[j]);
+  }
+  if (static_cast<int>(points.size()) < m)
+    SENSORPLAN_THROW(InvalidArgument, "bench scale: only ", points.size(), " of ", all.size(), " features are seen");
+  return Features(points, normals);
+}
+
+std::string bench_scale(const std::string& data_dir) {
+  std::vector<std::pair<int, int>> points = {{41, 4}, {1000, 16}};
+  if (const char* env = std::getenv("SENSORPLAN_BENCH_SCALE")) {
+    points.clear();
+    std::istringstream in(env);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+      const auto colon = item.find(':');
+      points.emplace_back(std::stoi(item.substr(0, colon)), std::stoi(item.substr(colon + 1)));
+    }
+  }
+  int generations = 20;
+  if (const char* env = std::getenv("SENSORPLAN_BENCH_GENERATIONS")) generations = std::stoi(env);
+  std::ostringstream out;
+  out.precision(5);
+  out << "\"scale\": {\"threads\": 2, \"population\": 100, \"generations\": " << generations << ", \"runs\": [";
+  bool first = true;
+  for (const auto& [m, n] : points) {
+    // 41 features: the bundled ones (the default scenario); otherwise sampled.
+    std::optional<Features> sampled;
+    if (m != 41) sampled = visible_features(data_dir, m);
+    PaperCell cell = paper_cell(data_dir, sampled ? &*sampled : nullptr, n);
+    // What one camera position's sight lines cost (Scene::sight, all m features), over 200 random
+    // positions of the viewing sphere.
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> azimuth(-180.0, 180.0), elevation(0.0, 90.0);
+    std::vector<Eigen::Vector3d> eyes;
+    for (int k = 0; k < 200; ++k)
+      eyes.push_back(viewing_sphere_point(azimuth(rng), elevation(rng), cell.settings.sphere_center, 0.45));
+    std::vector<std::uint8_t> clear(static_cast<std::size_t>(m));
+    std::vector<double> incidence(static_cast<std::size_t>(m));
+    long seen = 0;
+    const double sight_cpu0 = thread_cpu_seconds();
+    for (int rep = 0; rep < 5; ++rep)
+      for (const Eigen::Vector3d& eye : eyes) {
+        cell.scene.sight(eye, clear.data(), incidence.data());
+        for (std::uint8_t c : clear) seen += c;
+      }
+    const double sight_us = 1e6 * (thread_cpu_seconds() - sight_cpu0) / (5.0 * static_cast<double>(eyes.size()));
+    // The same, one segment walk per feature (Scene::sight before issue #18), and the answers compared.
+    const auto& fp = cell.scene.features().points;
+    const double cos_max = std::cos(cell.scene.options().max_incidence * M_PI / 180.0);
+    long differ = 0;
+    std::vector<std::uint8_t> one_by_one(static_cast<std::size_t>(m));
+    const double walk_cpu0 = thread_cpu_seconds();
+    for (int rep = 0; rep < 5; ++rep)
+      for (const Eigen::Vector3d& eye : eyes) {
+        for (std::size_t k = 0; k < fp.size(); ++k) {
+          const Eigen::Vector3d to_eye = (eye - fp[k]).normalized();
+          const double c = std::clamp(to_eye.dot(cell.scene.features().normals[k]), -1.0, 1.0);
+          incidence[k] = std::acos(c) * (180.0 / M_PI);
+          one_by_one[k] = c >= cos_max && !cell.scene.occluded(eye, fp[k]);
+        }
+        if (rep == 0) {
+          cell.scene.sight(eye, clear.data(), incidence.data());
+          for (std::size_t k = 0; k < fp.size(); ++k) differ += clear[k] != one_by_one[k];
+        }
+      }
+    const double walk_us = 1e6 * (thread_cpu_seconds() - walk_cpu0) / (5.0 * static_cast<double>(eyes.size()));
+    PlanningProblem problem(cell.robot, cell.scene, cell.settings);
+    const bool profile = std::getenv("SENSORPLAN_BENCH_PROFILE") != nullptr;
+    problem.set_profiling(profile);
+    Nsga2Settings es;
+    es.pop_size = 100;
+    es.generations = generations;
+    es.crossover_prob = 0.8;
+    es.crossover_eta = 2.0;
+    es.mutation_prob = 0.012;
+    es.mutation_eta = 2.0;
+    es.seed = 1;
+    es.threads = 2;
+    double load[1] = {0.0};
+    getloadavg(load, 1);
+    const double cpu0 = process_cpu_seconds();
+    const auto t0 = Clock::now();
+    Nsga2 engine(problem, es);
+    run_nsga2(engine, es, {});
+    const double wall = seconds_since(t0), cpu = process_cpu_seconds() - cpu0;
+    const PlanningStatistics st = problem.statistics();
+    // A digest of the final population's objectives, to compare builds bit for bit.
+    std::uint64_t digest = 1469598103934665603ULL;
+    const RowMatrixXd& F = engine.population().F;
+    for (Eigen::Index r = 0; r < F.rows(); ++r)
+      for (Eigen::Index c = 0; c < F.cols(); ++c) {
+        std::uint64_t b;
+        const double v = F(r, c);
+        std::memcpy(&b, &v, sizeof b);
+        digest = (digest ^ b) * 1099511628211ULL;
+      }
+    out << (first ? "" : ", ") << "{\"features\": " << m << ", \"cameras\": " << n
+        << ", \"evaluations\": " << engine.evaluations() << ", \"wall_s\": " << wall << ", \"cpu_s\": " << cpu
+        << ", \"evaluations_per_wall_s\": " << static_cast<double>(engine.evaluations()) / wall
+        << ", \"evaluations_per_cpu_s\": " << static_cast<double>(engine.evaluations()) / cpu
+        << ", \"load_average\": " << load[0] << ", \"sight_per_position_cpu_us\": " << sight_us
+        << ", \"sight_one_walk_per_feature_cpu_us\": " << walk_us << ", \"sight_answers_differing\": " << differ
+        << ", \"clear_per_position\": " << static_cast<double>(seen) / (5.0 * static_cast<double>(eyes.size()))
+        << ", \"viewpoint_decodes\": " << st.viewpoint_decodes << ", \"cache_hits\": " << st.cache_hits
+        << ", \"digest\": \"" << std::hex << digest << std::dec << "\"";
+    if (profile) {
+      out << ", \"seconds\": {\"ik\": " << st.ik << ", \"collision\": " << st.collision
+          << ", \"visibility\": " << st.visibility << ", \"covariance\": " << st.covariance
+          << ", \"motion\": " << st.motion << ", \"path\": " << st.path
+          << ", \"engine_evaluation\": " << engine.timings().evaluation << "}";
+    }
+    out << "}";
+    first = false;
+  }
+  out << "]}";
+  return out.str();
+}
+
+}  // namespace
+// ====================================================================== end bench: scale ====
+
 // ====================================================================== bench: collision ====
 // Self-collision and motion between views on the paper scenario's PUMA 560 (the planning bench's
 // scene): the cost of one viewpoint check without and with the self-collision pairs; of one path
@@ -455,7 +643,8 @@ int main(int argc, char** argv) {
   const char* usage =
       "usage: sensorplan_bench [--section NAME]... [DATA_DIR]\n"
       "  Prints one JSON object with the figures of each section (default: all of them).\n"
-      "  NAME: kinematics, uncertainty, nsga2, scene, planning, collision. DATA_DIR defaults to the source tree's\n"
+      "  NAME: kinematics, uncertainty, nsga2, scene, planning, collision, scale. DATA_DIR defaults to the source "
+      "tree's\n"
       "  python/sensorplan/data.\n";
   std::string data_dir = SENSORPLAN_DATA_DIR;
   std::vector<std::string> wanted;
@@ -482,6 +671,7 @@ int main(int argc, char** argv) {
       {"scene", bench_scene},
       {"planning", bench_planning},
       {"collision", bench_collision},
+      {"scale", bench_scale},
   };
   for (const std::string& w : wanted) {
     if (std::none_of(all.begin(), all.end(), [&](const auto& s) { return s.first == w; })) {

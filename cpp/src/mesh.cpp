@@ -10,6 +10,7 @@
 #include <assimp/Importer.hpp>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -77,6 +78,39 @@ bool segment_crosses(const fcl::BVHModel<fcl::OBBd>& bvh, const std::vector<Eige
   }
   return segment_crosses(bvh, vertices, faces, p, d, node.leftChild()) ||
          segment_crosses(bvh, vertices, faces, p, d, node.rightChild());
+}
+
+// The same walk for many segments from one origin at once (p shared, d[k] per segment): each node's
+// box is tested against the segments still open that met its parent, and the box frame of the shared
+// origin is computed once per node. A segment is blocked exactly when segment_crosses says so: the
+// same box and triangle tests decide, in the same arithmetic; only the order of the work differs,
+// and a blocked segment takes no further part. `open` holds the indices of the segments to test
+// (consumed); `scratch` is reused between calls.
+void segments_cross(const fcl::BVHModel<fcl::OBBd>& bvh, const std::vector<Eigen::Vector3d>& vertices,
+                    const std::vector<Eigen::Vector3i>& faces, const Eigen::Vector3d& p, const Eigen::Vector3d* d,
+                    std::uint8_t* blocked, std::vector<int>& scratch, std::size_t begin, std::size_t end,
+                    int node_index = 0) {
+  const fcl::BVNode<fcl::OBBd>& node = bvh.getBV(node_index);
+  const Eigen::Vector3d o = detail::origin_in_box(node.bv.To, node.bv.axis, p);
+  const std::size_t first = scratch.size();
+  for (std::size_t i = begin; i < end; ++i) {
+    const int k = scratch[i];
+    if (!blocked[k] && detail::segment_meets_box_from(o, node.bv.axis, node.bv.extent, d[k])) scratch.push_back(k);
+  }
+  const std::size_t last = scratch.size();
+  if (first == last) return;
+  if (node.isLeaf()) {
+    const Eigen::Vector3i& t = faces[static_cast<std::size_t>(node.primitiveId())];
+    const Eigen::Vector3d &a = vertices[t[0]], &b = vertices[t[1]], &c = vertices[t[2]];
+    for (std::size_t i = first; i < last; ++i) {
+      const int k = scratch[i];
+      if (segment_meets_triangle(p, d[k], a, b, c)) blocked[k] = 1;
+    }
+  } else {
+    segments_cross(bvh, vertices, faces, p, d, blocked, scratch, first, last, node.leftChild());
+    segments_cross(bvh, vertices, faces, p, d, blocked, scratch, first, last, node.rightChild());
+  }
+  scratch.resize(first);
 }
 
 }  // namespace
@@ -344,6 +378,28 @@ bool Mesh::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& target
   if (!segment_box.intersects(data_->bounds)) return false;
   const auto sight = sight_segment(origin, target, end_epsilon);
   return sight && segment_crosses(*data_->bvh, data_->vertices, data_->faces, sight->first, sight->second);
+}
+
+void Mesh::occluded_from(const Eigen::Vector3d& origin, const Eigen::Vector3d* targets, std::size_t count,
+                         double end_epsilon, std::uint8_t* blocked) const {
+  check_point(origin, "line of sight origin");
+  std::vector<Eigen::Vector3d> directions(count, Eigen::Vector3d::Zero());
+  std::vector<int> scratch;
+  scratch.reserve(4 * count + 16);
+  for (std::size_t k = 0; k < count; ++k) {
+    check_point(targets[k], "line of sight target");
+    blocked[k] = 0;
+    // As occluded(): a segment whose box misses the mesh's box cannot cross it.
+    const Eigen::AlignedBox3d segment_box(origin.cwiseMin(targets[k]), origin.cwiseMax(targets[k]));
+    if (!segment_box.intersects(data_->bounds)) continue;
+    const auto sight = sight_segment(origin, targets[k], end_epsilon);
+    if (!sight) continue;
+    directions[k] = sight->second;
+    scratch.push_back(static_cast<int>(k));
+  }
+  const std::size_t open = scratch.size();
+  if (open > 0)
+    segments_cross(*data_->bvh, data_->vertices, data_->faces, origin, directions.data(), blocked, scratch, 0, open);
 }
 
 bool Mesh::contains(const Eigen::Vector3d& point) const {

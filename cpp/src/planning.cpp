@@ -157,11 +157,27 @@ class ShardedCache {
   std::atomic<long> hits_{0};
 };
 
-// What a camera position sees whatever the camera's roll (Scene::sight).
+// What a camera position may see whatever the camera's roll (Scene::clear_features within the view
+// cone): the features facing it, inside the cone and with a clear line of sight, and their
+// incidence angles (degrees).
 struct Sight {
-  std::vector<std::uint8_t> clear;
+  std::vector<int> clear;
   std::vector<double> incidence;
 };
+
+// The cosine of the half-angle of the cone about the optical axis that holds the whole image (its
+// farthest corner from the principal point), widened by 1e-3 rad: a camera on the sphere looks at
+// the centre whatever its roll, and the IK holds its axis and position within 1e-7 of the look-at
+// pose, so no feature outside the cone can be in the image. -1 (no cone) for a field of view of 180
+// degrees or more.
+double view_cone_cosine(const Intrinsics& k) {
+  double radius = 0.0;
+  for (double u : {0.0, static_cast<double>(k.width)})
+    for (double v : {0.0, static_cast<double>(k.height)})
+      radius = std::max(radius, std::hypot((u - k.cx) / k.fx, (v - k.cy) / k.fy));
+  const double half = std::atan(radius) + 1e-3;
+  return half >= 0.5 * M_PI ? -1.0 : std::cos(half);
+}
 
 }  // namespace
 
@@ -243,7 +259,8 @@ PlanningProblem::PlanningProblem(const Robot& robot, const Scene& scene, const P
       settings_(settings),
       collision_(robot_, scene_, settings.base_pose),
       motion_(MotionModel::for_robot(robot_, settings.motion, settings.joint_weights)),
-      base_inverse_(settings.base_pose.inverse(Eigen::Isometry)) {
+      base_inverse_(settings.base_pose.inverse(Eigen::Isometry)),
+      cos_view_cone_(view_cone_cosine(settings_.intrinsics)) {
   if (settings_.home.size() == 0) settings_.home = Eigen::VectorXd::Zero(robot_.dof());
   if (settings_.self_collision) {
     self_collision_ = self_collision_matrix(robot_, collision_, settings_.self_collision_options);
@@ -289,13 +306,24 @@ double PlanningProblem::evaluate_one(const double* x, double* f, int thread) {
 PlanEvaluation PlanningProblem::evaluate_plan(const Eigen::VectorXd& x) {
   if (x.size() != n_var()) SENSORPLAN_THROW(InvalidArgument, "a plan has ", n_var(), " genes, got ", x.size());
   if (!x.allFinite()) SENSORPLAN_THROW(InvalidArgument, "plan genes must be finite");
-  return evaluate_genes(x.data(), state(0), true);
+  PlanEvaluation e = evaluate_genes(x.data(), state(0), true);
+  for (Viewpoint& v : e.viewpoints) complete_incidence(v);
+  return e;
 }
 
 Viewpoint PlanningProblem::decode_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed) {
   Viewpoint v;
   decode(alpha, beta, seed.size() ? seed : settings_.home, state(0), v);
+  complete_incidence(v);
   return v;
+}
+
+void PlanningProblem::complete_incidence(Viewpoint& v) const {
+  if (!v.valid) return;
+  // The position try_viewpoint took the sight lines from (look_at_pose's), so the same numbers.
+  const Eigen::Vector3d eye = viewing_sphere_point(v.alpha, v.beta, settings_.sphere_center, settings_.sphere_radius);
+  v.incidence.resize(static_cast<std::size_t>(scene_.features().size()));
+  scene_.incidences(eye, v.incidence.data());
 }
 
 PlanningStatistics PlanningProblem::statistics() const {
@@ -341,18 +369,23 @@ bool PlanningProblem::try_viewpoint(double alpha, double beta, const Eigen::Vect
   Sight sight;
   const CacheKey<2> sight_key{bits_of(alpha), bits_of(beta)};
   if (!cache_ || !cache_->sights.find(sight_key, sight)) {
-    sight.clear.resize(m);
-    sight.incidence.resize(m);
-    scene_.sight(look.translation(), sight.clear.data(), sight.incidence.data());
+    scene_.clear_features(look.translation(), sight.clear, sight.incidence, look.linear().col(2), cos_view_cone_);
+    for (double& x : sight.incidence) x = Scene::incidence_from_cosine(x);
     if (cache_) cache_->sights.insert(sight_key, sight);
   }
   const Camera camera(settings_.intrinsics, out.camera_pose);
   out.visible.assign(m, 0);
-  for (int j = 0; j < m; ++j) out.visible[j] = sight.clear[j] && scene_.in_view(camera, j);
-  out.incidence = std::move(sight.incidence);
-  lap.add_to(st.stats.visibility);
+  // Only the clear features' incidences: the engine's evaluation reads no other (complete_incidence).
+  out.incidence.assign(m, 0.0);
   bool sees = false;
-  for (std::uint8_t v : out.visible) sees = sees || v;
+  for (std::size_t i = 0; i < sight.clear.size(); ++i) {
+    const int j = sight.clear[i];
+    const bool in = scene_.in_view(camera, j);
+    out.visible[j] = in;
+    out.incidence[j] = sight.incidence[i];
+    sees = sees || in;
+  }
+  lap.add_to(st.stats.visibility);
   if (!sees) return false;
   out.joints = *q;
   out.valid = true;

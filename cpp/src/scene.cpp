@@ -62,23 +62,63 @@ bool Scene::sees(const Camera& camera, std::size_t k, double cos_incidence) cons
 }
 
 void Scene::sight(const Eigen::Vector3d& eye, std::uint8_t* clear, double* incidence) const {
-  for (std::size_t k = 0; k < features_.points.size(); ++k) {
-    const double c = cos_incidence(eye, k);
-    incidence[k] = std::acos(c) * kRadToDeg;
-    clear[k] = c >= cos_max_incidence_ && !occluded(eye, features_.points[k]);
+  std::vector<int> indices;
+  std::vector<double> cosines;
+  clear_features(eye, indices, cosines);
+  const std::size_t m = features_.points.size();
+  for (std::size_t k = 0; k < m; ++k) {
+    clear[k] = 0;
+    incidence[k] = incidence_from_cosine(cos_incidence(eye, k));
   }
+  for (int k : indices) clear[k] = 1;
+}
+
+void Scene::incidences(const Eigen::Vector3d& eye, double* incidence) const {
+  for (std::size_t k = 0; k < features_.points.size(); ++k) incidence[k] = incidence_from_cosine(cos_incidence(eye, k));
+}
+
+double Scene::incidence_from_cosine(double c) { return std::acos(c) * kRadToDeg; }
+
+void Scene::clear_features(const Eigen::Vector3d& eye, std::vector<int>& indices, std::vector<double>& cosines,
+                           const Eigen::Vector3d& axis, double cos_cone) const {
+  indices.clear();
+  cosines.clear();
+  // Cheap tests first: the incidence (which also means facing the eye), the cone, the environment;
+  // the object's lines of sight then in one walk of its tree for all that are left.
+  std::vector<Eigen::Vector3d> targets;
+  for (std::size_t k = 0; k < features_.points.size(); ++k) {
+    const Eigen::Vector3d& p = features_.points[k];
+    const double c = cos_incidence(eye, k);
+    if (!(c >= cos_max_incidence_)) continue;
+    if (cos_cone > -1.0 && !((p - eye).dot(axis) >= cos_cone * (p - eye).norm())) continue;
+    if (environment_.occluded(eye, p, options_.end_epsilon)) continue;
+    indices.push_back(static_cast<int>(k));
+    cosines.push_back(c);
+    targets.push_back(p);
+  }
+  std::vector<std::uint8_t> blocked(targets.size());
+  object_.occluded_from(eye, targets.data(), targets.size(), options_.end_epsilon, blocked.data());
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    if (blocked[i]) continue;
+    indices[kept] = indices[i];
+    cosines[kept] = cosines[i];
+    ++kept;
+  }
+  indices.resize(kept);
+  cosines.resize(kept);
 }
 
 double Scene::incidence_angle(const Eigen::Vector3d& eye, int feature) const {
   check_point(eye, "eye");
-  return std::acos(cos_incidence(eye, feature_index(feature))) * kRadToDeg;
+  return incidence_from_cosine(cos_incidence(eye, feature_index(feature)));
 }
 
 void Scene::visibility(const Camera& camera, std::uint8_t* visible, double* incidence) const {
   const Eigen::Vector3d eye = camera.position();
   for (std::size_t k = 0; k < features_.points.size(); ++k) {
     const double c = cos_incidence(eye, k);
-    incidence[k] = std::acos(c) * kRadToDeg;
+    incidence[k] = incidence_from_cosine(c);
     visible[k] = sees(camera, k, c);
   }
 }

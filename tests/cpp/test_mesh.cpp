@@ -135,3 +135,39 @@ TEST(LineOfSight, ExcludesTheTargetEndAndRejectsNaN) {
   EXPECT_FALSE(box.occluded(Vector3d(2, 2, 2), Vector3d(2, 2, 2)));
   EXPECT_THROW(box.occluded(Vector3d(NAN, 0, 0), Vector3d(0, 0, 0)), sp::InvalidArgument);
 }
+
+// occluded_from walks the tree once for many segments from one origin: the same answers as one walk
+// per segment, and as the brute-force test, from origins around and inside the mesh's box.
+TEST(LineOfSight, BatchFromOneOriginMatchesOneWalkPerSegmentAndBruteForce) {
+  for (const sp::Mesh& mesh : {sp::Mesh::load(kBracket), sphere_mesh(0.1, 4)}) {
+    std::mt19937_64 rng(21);
+    const Eigen::AlignedBox3d box = mesh.bounds();
+    const Vector3d centre = box.center(), half = 0.75 * box.sizes();
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    auto around = [&] { return Vector3d(centre + half.cwiseProduct(Vector3d(u(rng), u(rng), u(rng)))); };
+    const BruteForce brute{mesh};
+    int blocked = 0, total = 0;
+    for (int o = 0; o < 40; ++o) {
+      const Vector3d origin =
+          o % 4 == 0 ? around() : Vector3d(centre + 3.0 * half.cwiseProduct(Vector3d(u(rng), u(rng), u(rng))));
+      std::vector<Vector3d> targets;
+      for (int k = 0; k < 250; ++k) targets.push_back(k % 2 == 0 ? random_surface_point(mesh, rng) : around());
+      std::vector<std::uint8_t> batch(targets.size(), 7);
+      mesh.occluded_from(origin, targets.data(), targets.size(), kEndEpsilon, batch.data());
+      for (std::size_t k = 0; k < targets.size(); ++k) {
+        ASSERT_EQ(batch[k] != 0, mesh.occluded(origin, targets[k], kEndEpsilon)) << "origin " << o << " target " << k;
+        if (batch[k] != brute.crosses(origin, targets[k]))
+          EXPECT_LT(brute.distance(origin, targets[k]), kGrazingTolerance);
+        blocked += batch[k];
+        ++total;
+      }
+    }
+    EXPECT_GT(blocked, total / 10);
+    EXPECT_LT(blocked, total - total / 10);
+  }
+  const sp::Mesh box = box_mesh(Vector3d(0, 0, 0), Vector3d(1, 1, 1));
+  const Vector3d nan_target(NAN, 0, 0);
+  std::uint8_t out = 0;
+  EXPECT_THROW(box.occluded_from(Vector3d(NAN, 0, 0), &nan_target, 0, kEndEpsilon, &out), sp::InvalidArgument);
+  EXPECT_THROW(box.occluded_from(Vector3d(2, 2, 2), &nan_target, 1, kEndEpsilon, &out), sp::InvalidArgument);
+}

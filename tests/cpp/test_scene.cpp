@@ -1,6 +1,7 @@
 // Scene tests: visibility cases built by hand, and the batch against an independent evaluation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -135,6 +136,52 @@ TEST(Visibility, BatchMatchesAnIndependentEvaluation) {
     }
   }
   EXPECT_GT(seen, 0);
+}
+
+// clear_features is sight's clear, as a list; within a cone about the optical axis that holds the
+// image's farthest corner it keeps every feature that a camera looking along the axis sees, whatever
+// its roll.
+TEST(Visibility, ClearFeaturesAreSightsAndTheConeKeepsWhatAnyRollSees) {
+  sp::Mesh object = sp::Mesh::load(kBracket);
+  const sp::Features features = sp::Features::sample(object, 600, 0.004, 3);
+  const sp::Scene scene(object, features, sp::Environment(0.0, std::nullopt, {}));
+  const int m = features.size();
+  const double cos_cone = std::cos(std::atan(0.5) + 1e-3);  // corner (0, 0): hypot(320, 240) / 800
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> azimuth(-180.0, 180.0), elevation(5.0, 85.0), roll(-M_PI, M_PI),
+      radius(0.15, 0.6);
+  int seen = 0, coned = 0, clear_total = 0;
+  for (int i = 0; i < 60; ++i) {
+    const Eigen::Isometry3d look = sp::look_at_pose(azimuth(rng), elevation(rng), Vector3d(0, 0, 0.08), radius(rng));
+    const Vector3d eye = look.translation(), axis = look.linear().col(2);
+    std::vector<std::uint8_t> clear(static_cast<std::size_t>(m));
+    std::vector<double> incidence(static_cast<std::size_t>(m));
+    scene.sight(eye, clear.data(), incidence.data());
+    std::vector<int> all, in_cone;
+    std::vector<double> cosines, cone_cosines;
+    scene.clear_features(eye, all, cosines);
+    scene.clear_features(eye, in_cone, cone_cosines, axis, cos_cone);
+    std::vector<int> expected;
+    for (int j = 0; j < m; ++j)
+      if (clear[static_cast<std::size_t>(j)]) expected.push_back(j);
+    ASSERT_EQ(all, expected);
+    for (std::size_t k = 0; k < all.size(); ++k)
+      EXPECT_EQ(sp::Scene::incidence_from_cosine(cosines[k]), incidence[static_cast<std::size_t>(all[k])]);
+    clear_total += static_cast<int>(all.size());
+    coned += static_cast<int>(all.size() - in_cone.size());
+    for (int r = 0; r < 8; ++r) {
+      Eigen::Isometry3d pose = look;
+      pose.linear() = look.linear() * Eigen::AngleAxisd(roll(rng), Vector3d::UnitZ()).toRotationMatrix();
+      const sp::Camera camera(sp::Intrinsics{}, pose);
+      for (int j = 0; j < m; ++j) {
+        if (!scene.visible(camera, j)) continue;
+        ++seen;
+        EXPECT_TRUE(std::binary_search(in_cone.begin(), in_cone.end(), j)) << "camera " << i << " feature " << j;
+      }
+    }
+  }
+  EXPECT_GT(seen, 1000);
+  EXPECT_GT(coned, clear_total / 20);  // the close cameras' cones leave features out
 }
 
 TEST(Visibility, RejectsBadOptions) {

@@ -7,6 +7,8 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -46,6 +48,10 @@ class Mesh {
   // target end excluded (so a target on the surface does not block itself). An exact segment test
   // down FCL's bounding-volume tree: segments passing within 1e-6 m of the surface are blocked too.
   bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& target, double end_epsilon = 1e-4) const;
+  // occluded(origin, targets[k], end_epsilon) for count targets seen from one origin, into blocked[k]
+  // (1 blocked, 0 clear): the same answers, the tree walked once for all of them.
+  void occluded_from(const Eigen::Vector3d& origin, const Eigen::Vector3d* targets, std::size_t count,
+                     double end_epsilon, std::uint8_t* blocked) const;
   // Inside the closed surface (ray parity, majority of three rays; the mesh should be watertight).
   bool contains(const Eigen::Vector3d& point) const;
 

@@ -201,6 +201,9 @@ class PlanningProblem : public ParallelProblem {
   // The viewpoints of a plan in genome order, each warm-started from the last valid one before it.
   void decode_plan(const double* x, ThreadState& st, PlanEvaluation& e);
   int threads_for(long rows, int threads) const;
+  // Fills a valid viewpoint's incidence angles of every feature (the decode keeps those of the
+  // features clear from its position only).
+  void complete_incidence(Viewpoint& v) const;
   void decode(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out);
   bool try_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out);
   // The grid of survey(), each viewpoint decoded from home without repair, and its size along alpha.
@@ -219,6 +222,7 @@ class PlanningProblem : public ParallelProblem {
   std::unique_ptr<PathCollision> path_;
   MotionModel motion_;
   Eigen::Isometry3d base_inverse_;
+  double cos_view_cone_;  // no feature outside this cone about the optical axis is in the image
   std::vector<std::unique_ptr<ThreadState>> states_;
   std::unique_ptr<Cache> cache_;
   bool profiling_ = false;

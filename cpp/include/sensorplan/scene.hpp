@@ -63,6 +63,16 @@ class Scene {
   // of sight; `clear` and `incidence` get features().size() entries), and what depends on the
   // camera's orientation too (in front, inside the image with the margin). visible = both.
   void sight(const Eigen::Vector3d& eye, std::uint8_t* clear, double* incidence) const;
+  // The features `sight` finds clear, as increasing indices, with the cosines of their incidence
+  // angles; with cos_cone > -1 only those inside the cone about the unit `axis` whose half-angle has
+  // that cosine (a camera looking along the axis sees nothing outside it whatever its roll, so their
+  // lines of sight are not walked).
+  void clear_features(const Eigen::Vector3d& eye, std::vector<int>& indices, std::vector<double>& cosines,
+                      const Eigen::Vector3d& axis = Eigen::Vector3d::UnitZ(), double cos_cone = -1.0) const;
+  // Every feature's incidence angle (degrees) from `eye`: features().size() entries, as sight's.
+  void incidences(const Eigen::Vector3d& eye, double* incidence) const;
+  // The incidence angle in degrees from its cosine, as sight and visibility compute it.
+  static double incidence_from_cosine(double c);
   bool in_view(const Camera& camera, int feature) const {
     const Eigen::Vector3d& p = features_.points[static_cast<std::size_t>(feature)];
     return camera.depth(p) > 0.0 && camera.in_image(camera.project(p), options_.image_margin);

@@ -22,11 +22,17 @@ inline void check_point(const Eigen::Vector3d& p, const char* what) {
 // lets a line of sight through the crack between two triangles.
 constexpr double kSightMargin = 1e-6;
 
-// Does the segment p + t d, t in [0, 1], meet the box (centre, axes as columns, half sizes) grown by
-// kSightMargin? Slabs in the box's frame.
-inline bool segment_meets_box(const Eigen::Vector3d& center, const Eigen::Matrix3d& axes, const Eigen::Vector3d& half,
-                              const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
-  const Eigen::Vector3d o = axes.transpose() * (p - center);
+// The segment's origin in the frame of a box (centre, axes as columns): the part of
+// segment_meets_box that segments sharing an origin share.
+inline Eigen::Vector3d origin_in_box(const Eigen::Vector3d& center, const Eigen::Matrix3d& axes,
+                                     const Eigen::Vector3d& p) {
+  return axes.transpose() * (p - center);
+}
+
+// Does the segment o + t d (o in the box's frame, d in the world's), t in [0, 1], meet the box (axes
+// as columns, half sizes) grown by kSightMargin? Slabs in the box's frame.
+inline bool segment_meets_box_from(const Eigen::Vector3d& o, const Eigen::Matrix3d& axes, const Eigen::Vector3d& half,
+                                   const Eigen::Vector3d& d) {
   const Eigen::Vector3d v = axes.transpose() * d;
   double t0 = 0.0, t1 = 1.0;
   for (int a = 0; a < 3; ++a) {
@@ -41,6 +47,13 @@ inline bool segment_meets_box(const Eigen::Vector3d& center, const Eigen::Matrix
     if (t0 > t1) return false;
   }
   return true;
+}
+
+// Does the segment p + t d, t in [0, 1], meet the box (centre, axes as columns, half sizes) grown by
+// kSightMargin?
+inline bool segment_meets_box(const Eigen::Vector3d& center, const Eigen::Matrix3d& axes, const Eigen::Vector3d& half,
+                              const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
+  return segment_meets_box_from(origin_in_box(center, axes, p), axes, half, d);
 }
 
 // The segment origin -> target without its last end_epsilon metres, as p + t d; nullopt when
