@@ -35,6 +35,7 @@ include(CompilerWarnings)
 # The one library that does all numeric work; the extension, the tests and the bench link it.
 add_library(sensorplan_core STATIC
   cpp/src/camera.cpp
+  cpp/src/child_process.cpp
   cpp/src/mesh.cpp
   cpp/src/features.cpp
   cpp/src/environment.cpp
@@ -103,7 +104,7 @@ if(SENSORPLAN_BUILD_TESTS)
   enable_testing()
   set(SENSORPLAN_TEST_AREAS urdf robot ik motion camera uncertainty
       problem random sorting operators nsga2 checkpoint problems
-      mesh features environment scene robot_collision planning package_path self_collision path_collision)
+      child_process mesh features environment scene robot_collision planning package_path self_collision path_collision)
   include(GoogleTest)
   foreach(area ${SENSORPLAN_TEST_AREAS})
     add_executable(test_${area} tests/cpp/test_${area}.cpp)

@@ -23,7 +23,9 @@ in C++ libraries (tinyxml via urdfdom, assimp, our own checkpoint reader) not bu
 instrumentation here, so Python-level coverage feedback (atheris) would only steer the thin Python
 layer; structure-aware mutations of real files reach the deep parser paths instead.
 
-Outcomes: "ok" (loaded), "refused" (ValueError / OSError: the clean failure), "finding" (any other
+Outcomes: "ok" (loaded), "refused" (ValueError / OSError: the clean failure), "contained" (refused
+because assimp died reading the mesh in the child process that Mesh.load runs it in: a parser bug
+that would have killed the interpreter, counted apart), "finding" (any other
 exception: a reader that fails with an unclear error), "crash" (the worker process died: a signal),
 "hang" (a case over --case-timeout seconds). Workers are separate processes fed batches; the parent
 watches them, so a crash or a hang is recorded with its input (in --out) and the campaign goes on.
@@ -351,8 +353,9 @@ def run_case(target: str, path: Path, index: int) -> str:
             else:
                 write_manifest(d, "run", ["plans.json"])
             read_results(d)
-    except (ValueError, OSError):  # ScenarioError, SweepError, FileNotFoundError, OutputError among them
-        return "refused"
+    except (ValueError, OSError) as e:  # ScenarioError, SweepError, FileNotFoundError, OutputError among them
+        # assimp died in the child process that reads meshes (mesh.cpp): refused, and counted apart
+        return "contained" if "reader died on it" in str(e) else "refused"
     return "ok"
 
 
@@ -405,13 +408,14 @@ class Job:
 def campaign(args: argparse.Namespace) -> dict[str, Any]:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    per_target = args.cases // len(TARGETS)
+    targets = args.targets or TARGETS
+    per_target = args.cases // len(targets)
     todo: collections.deque[tuple[str, int, int]] = collections.deque()
     batch = args.batch
     for k in range(0, per_target, batch):
-        for t in TARGETS:
+        for t in targets:
             todo.append((t, k, min(batch, per_target - k)))
-    counts: dict[str, collections.Counter[str]] = {t: collections.Counter() for t in TARGETS}
+    counts: dict[str, collections.Counter[str]] = {t: collections.Counter() for t in targets}
     findings: dict[str, list[str]] = collections.defaultdict(list)
     crashes: list[str] = []
     hangs: list[str] = []
@@ -509,6 +513,7 @@ def main() -> int:
     p.add_argument("--minutes", type=float, default=15.0, help="stop after this long whatever is left")
     p.add_argument("--batch", type=int, default=1000, help="cases per worker process")
     p.add_argument("--case-timeout", type=float, default=20.0, help="seconds before a case counts as a hang")
+    p.add_argument("--targets", nargs="+", choices=TARGETS, help="only these targets (default: all)")
     p.add_argument("--out", default="fuzz-out", help="directory for report.json and the inputs of findings")
     p.add_argument("--replay", nargs=2, metavar=("TARGET", "INDEX"), help="rerun one case here, with its traceback")
     args = p.parse_args()

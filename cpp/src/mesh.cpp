@@ -10,12 +10,16 @@
 #include <assimp/Importer.hpp>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <sstream>
 #include <string>
 
+#include "detail/child_process.hpp"
 #include "detail/line_of_sight.hpp"
 #include "sensorplan/errors.hpp"
 
@@ -199,6 +203,32 @@ void refuse_what_hangs_assimp(const std::string& path) {
       if (c > 126 || (c < 32 && c != '\n' && c != '\r' && c != '\t'))
         SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: a byte that is not text in the PLY header");
     }
+    // Every header line is one of the PLY keywords', and an element is declared once: assimp writes
+    // the faces of a second "element face" past the array it sized for the first (a heap overflow).
+    std::vector<std::string> elements;
+    for (size_t at = 0, line = 1; at < end; ++line) {
+      const size_t eol = std::min(text.find('\n', at), end);
+      std::string head = text.substr(at, eol - at);
+      at = eol + 1;
+      const size_t first = head.find_first_not_of(" \t\r");
+      if (first == std::string::npos) continue;
+      head = head.substr(first);
+      const std::string word = head.substr(0, head.find_first_of(" \t\r"));
+      if (line == 1
+              ? word != "ply"
+              : word != "format" && word != "comment" && word != "obj_info" && word != "element" && word != "property")
+        SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: PLY header line ", line,
+                         " is not a header line (\"", head.substr(0, 40), "\")");
+      if (word == "element") {
+        std::istringstream fields(head);
+        std::string name;
+        fields >> name >> name;
+        if (std::find(elements.begin(), elements.end(), name) != elements.end())
+          SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: PLY element \"", name.substr(0, 40),
+                           "\" declared twice (header line ", line, ")");
+        elements.push_back(name);
+      }
+    }
     if (text.find("format ascii") > end) return;  // binary
     // ASCII: numbers only, and integers (list lengths, indices) that fit an int: assimp loops over a
     // list length as large as it reads.
@@ -221,6 +251,35 @@ void refuse_what_hangs_assimp(const std::string& path) {
       }
     }
     return;
+  }
+  // assimp asserts (an abort: Debian builds it with its assertions on) that the primitives it read
+  // are the `count` of their element: a <triangles> or <polylist> has one <p> list holding all of
+  // them, a <polygons> one <p> per polygon. The count is required (COLLADA 1.4 schema).
+  for (const char* tag : {"<triangles", "<polylist", "<polygons"}) {
+    const size_t len = std::strlen(tag);
+    for (size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + 1)) {
+      if (at + len < text.size() && std::isalnum(static_cast<unsigned char>(text[at + len]))) continue;
+      const size_t open = text.find('>', at);
+      const size_t close = text.find(std::string("</") + (tag + 1), at);
+      const std::string head = text.substr(at, open == std::string::npos ? open : open - at);
+      const std::string inside = text.substr(at, close == std::string::npos ? close : close - at);
+      const size_t q = head.find(" count=\"");
+      const std::string count = q == std::string::npos ? "" : head.substr(q + 8, head.find('"', q + 8) - (q + 8));
+      if (count.empty() || count.size() > 9 || count.find_first_not_of("0123456789") != std::string::npos)
+        SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: a COLLADA <", tag + 1,
+                         "> element without a count=\"N\" (byte ", at, ")");
+      long lists = 0;
+      for (size_t p = inside.find("<p"); p != std::string::npos; p = inside.find("<p", p + 1)) {
+        const char next = p + 2 < inside.size() ? inside[p + 2] : '\0';
+        if (next == '>' || next == '/' || std::isspace(static_cast<unsigned char>(next))) ++lists;
+      }
+      const long primitives = std::stol(count);
+      const bool polygons = std::string(tag) == "<polygons";
+      if (polygons ? lists != primitives : primitives > 0 && lists != 1)
+        SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: a COLLADA <", tag + 1, " count=\"", count,
+                         "\"> element with ", lists, " <p> lists (",
+                         polygons ? "one per polygon" : "one holds all its primitives", ")");
+    }
   }
   // Index lists (<p>, <vcount>, <int_array>) hold integers; <float_array> numbers, as many as its
   // count says (assimp reads past the array without a count, and loops on a non-integer index).
@@ -254,12 +313,12 @@ void refuse_what_hangs_assimp(const std::string& path) {
 
 }  // namespace
 
-Mesh Mesh::load(const std::string& path, const Eigen::Vector3d& scale) {
-  if (!std::ifstream(path).good()) SENSORPLAN_THROW(FileNotFound, "mesh file not found or unreadable: ", path);
-  if (!scale.allFinite() || (scale.array() == 0.0).any()) {
-    SENSORPLAN_THROW(InvalidArgument, path, ": mesh scale must be finite and non-zero, got (", scale.transpose(), ")");
-  }
-  refuse_what_hangs_assimp(path);
+namespace {
+
+// What assimp read: the triangles of every mesh of the file, node transforms applied, as flat
+// arrays (x y z per vertex, three indices per triangle) in a string, the bytes a child process
+// sends back: the vertex count (8 bytes), the coordinates (doubles), the triangle count, the indices.
+std::string read_with_assimp(const std::string& path) {
   Assimp::Importer importer;
   // Points and lines are dropped; node transforms (DAE) are baked into the vertices.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
@@ -277,21 +336,83 @@ Mesh Mesh::load(const std::string& path, const Eigen::Vector3d& scale) {
                                          aiProcess_SortByPType | aiProcess_PreTransformVertices);
   }
   if (scene == nullptr) SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: ", importer.GetErrorString());
-  std::vector<Eigen::Vector3d> vertices;
-  std::vector<Eigen::Vector3i> faces;
+  std::vector<double> xyz;
+  std::vector<std::int32_t> triangles;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh* mesh = scene->mMeshes[m];
-    const int base = static_cast<int>(vertices.size());
+    const auto base = static_cast<std::int32_t>(xyz.size() / 3);
     for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
       const aiVector3D& v = mesh->mVertices[i];
-      vertices.emplace_back(scale.cwiseProduct(Eigen::Vector3d(v.x, v.y, v.z)));
+      xyz.insert(xyz.end(), {v.x, v.y, v.z});
     }
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const aiFace& face = mesh->mFaces[f];
       if (face.mNumIndices != 3) continue;
-      faces.emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
-                         base + static_cast<int>(face.mIndices[2]));
+      for (int k = 0; k < 3; ++k) triangles.push_back(base + static_cast<std::int32_t>(face.mIndices[k]));
     }
+  }
+  std::string out;
+  const auto put = [&out](const void* data, std::size_t bytes) { out.append(static_cast<const char*>(data), bytes); };
+  const std::uint64_t nv = xyz.size() / 3, nf = triangles.size() / 3;
+  out.reserve(16 + xyz.size() * sizeof(double) + triangles.size() * sizeof(std::int32_t));
+  put(&nv, sizeof nv);
+  put(xyz.data(), xyz.size() * sizeof(double));
+  put(&nf, sizeof nf);
+  put(triangles.data(), triangles.size() * sizeof(std::int32_t));
+  return out;
+}
+
+// assimp's parsers run in a child process: one that dies on a damaged file (an assertion, a heap
+// overflow: benchmarks/fuzz_campaign.py found both in assimp 5.2's PLY and COLLADA readers, past
+// every check above) takes the child down, not the interpreter, and the load is refused.
+std::string read_isolated(const std::string& path) {
+  const detail::ChildOutcome o = detail::run_in_child([&path] { return read_with_assimp(path); });
+  switch (o.status) {
+    case detail::ChildOutcome::Status::Ok:
+      return o.text;
+    case detail::ChildOutcome::Status::Threw:
+      if (o.kind == 'P') throw ParseError(o.text, __FILE__, __LINE__);
+      SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: ", o.text);
+    case detail::ChildOutcome::Status::Died:
+      break;
+  }
+  SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: assimp's reader died on it in its process (", o.text,
+                   ")");
+}
+
+}  // namespace
+
+Mesh Mesh::load(const std::string& path, const Eigen::Vector3d& scale) {
+  if (!std::ifstream(path).good()) SENSORPLAN_THROW(FileNotFound, "mesh file not found or unreadable: ", path);
+  if (!scale.allFinite() || (scale.array() == 0.0).any()) {
+    SENSORPLAN_THROW(InvalidArgument, path, ": mesh scale must be finite and non-zero, got (", scale.transpose(), ")");
+  }
+  refuse_what_hangs_assimp(path);
+  const std::string arrays = read_isolated(path);
+  std::uint64_t nv = 0, nf = 0;
+  std::size_t at = 0;
+  const auto get = [&](void* data, std::size_t bytes) {
+    if (arrays.size() - at < bytes) SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: a short reply");
+    std::memcpy(data, arrays.data() + at, bytes);
+    at += bytes;
+  };
+  get(&nv, sizeof nv);
+  if (nv > (arrays.size() - at) / (3 * sizeof(double)))
+    SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: a short reply");
+  std::vector<Eigen::Vector3d> vertices(nv);
+  for (auto& v : vertices) {
+    double c[3];
+    get(c, sizeof c);
+    v = scale.cwiseProduct(Eigen::Vector3d(c[0], c[1], c[2]));
+  }
+  get(&nf, sizeof nf);
+  if (nf > (arrays.size() - at) / (3 * sizeof(std::int32_t)))
+    SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: a short reply");
+  std::vector<Eigen::Vector3i> faces(nf);
+  for (auto& f : faces) {
+    std::int32_t t[3];
+    get(t, sizeof t);
+    f = Eigen::Vector3i(t[0], t[1], t[2]);
   }
   Mesh mesh(std::move(vertices), std::move(faces), path);
   // A negative scale mirrors the mesh; flip the winding so normals stay outward.
