@@ -7,7 +7,9 @@ sensing plans.
 
 from __future__ import annotations
 
-from . import _core, problems, sweep
+from types import ModuleType as _ModuleType
+
+from . import _core, problems
 from ._core import (
     Camera,
     Intrinsics,
@@ -75,3 +77,13 @@ __all__ = [
     "triangulate",
     "viewing_sphere_point",
 ]
+
+
+def __getattr__(name: str) -> _ModuleType:
+    """``sensorplan.sweep``, imported on first use: `sensorplan run` needs none of it (its models,
+    its analysis and moocore's data helpers) and starts faster without (docs/benchmarks.md)."""
+    if name == "sweep":
+        import importlib
+
+        return importlib.import_module(".sweep", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
