@@ -161,7 +161,10 @@ def _shaded(V: NDArray[np.float64], T: NDArray[np.int64]) -> NDArray[np.float64]
     return colours
 
 
-def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds: NDArray[np.float64]) -> None:
+def _network_panel(
+    ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds: NDArray[np.float64], closed: list[bool]
+) -> None:
+    from matplotlib.ticker import MaxNLocator
     from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
     colour = _colour(a)
@@ -197,19 +200,25 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
         sight_lines += [(P[0], p) for p in features[geo.visible[i, b]]]
         ax.text(*P[0], f" {step + 1}", color=colour, fontsize=8)
     if sight_lines:
-        ax.add_collection3d(Line3DCollection(sight_lines, colors=colour, linewidths=0.3, alpha=0.35))
+        sight = Line3DCollection(sight_lines, colors=colour, linewidths=0.3, alpha=0.35)
+        sight.set_rasterized(True)  # hundreds of faint lines: a bitmap in the SVG, as the meshes
+        ax.add_collection3d(sight)
     if frustum_edges:
         ax.add_collection3d(Line3DCollection(frustum_edges, colors=colour, linewidths=1.2))
-    _draw_robot(ax, geo, i, [int(b) for b in data.order[i]])
     ax.set_xlim(bounds[0, 0], bounds[1, 0])
     ax.set_ylim(bounds[0, 1], bounds[1, 1])
     ax.set_zlim(bounds[0, 2], bounds[1, 2])
     ax.set_box_aspect(bounds[1] - bounds[0], zoom=1.05)
     ax.view_init(elev=22, azim=-125)
+    _draw_robot(ax, geo, i, [int(b) for b in data.order[i]], closed)  # after the view: it culls by it
     ax.set_xlabel("x [m]", fontsize=8, labelpad=-2)
     ax.set_ylabel("y [m]", fontsize=8, labelpad=-2)
     ax.set_zlabel("z [m]", fontsize=8, labelpad=-2)
     ax.tick_params(labelsize=7, pad=0)
+    # At most 5 intervals an axis: the y labels no longer crowd (9 at 0.1 m before), and fewer ticks
+    # to make and draw (ticks and their grid were a quarter of the figure's time).
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(5))
     ax.set_title(
         f"{LABELS[a]}: f1 {data.F[i, 0]:.3g} m$^2$, f2 {data.F[i, 1]:.3g} {data.motion_unit}",
         color=colour,
@@ -218,9 +227,40 @@ def _network_panel(ax: Any, data: RunData, geo: Geometry, a: int, i: int, bounds
     )
 
 
-def _draw_robot(ax: Any, geo: Geometry, i: int, order: list[int]) -> None:
+def _closed_outward(V: NDArray[np.float64], F: NDArray[np.int64]) -> bool:
+    """Is the mesh a closed surface wound outward: every edge met once each way, a positive volume?"""
+    F = np.asarray(F, dtype=np.int64)
+    if len(F) == 0:
+        return False
+    edges = F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    forward, backward = edges[:, 0] * len(V) + edges[:, 1], edges[:, 1] * len(V) + edges[:, 0]
+    if len(np.unique(forward)) != len(forward) or not np.array_equal(np.sort(forward), np.sort(backward)):
+        return False
+    return bool(np.einsum("ij,ij->", V[F[:, 0]], np.cross(V[F[:, 1]], V[F[:, 2]])) > 0.0)
+
+
+def _facing(ax: Any, triangles: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Which triangles (N, 3, 3), wound counter-clockwise seen from outside, face the viewer of the
+    3-D axes ``ax`` as its limits and view now stand: their projections turn counter-clockwise."""
+    from mpl_toolkits.mplot3d import proj3d
+
+    x, y, _ = proj3d.proj_transform(*triangles.reshape(-1, 3).T, ax.get_proj())
+    x, y = x.reshape(-1, 3), y.reshape(-1, 3)
+    facing: NDArray[np.bool_] = (x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) >= (x[:, 2] - x[:, 0]) * (y[:, 1] - y[:, 0])
+    return facing
+
+
+#: Opacity of the arm at the views after the first. A closed shape is drawn with its front faces only,
+#: each as opaque as its front and back face together (1 - (1 - a)^2): every line of sight through
+#: it crosses as many front faces as back ones, so the picture is the same with half the triangles.
+_FAINT = 0.07
+_FAINT_FRONT = 1.0 - (1.0 - _FAINT) ** 2
+
+
+def _draw_robot(ax: Any, geo: Geometry, i: int, order: list[int], closed: list[bool]) -> None:
     """The arm from its own collision geometry posed by FK at every view of plan i: the first view
-    solid and shaded, the others faint (a polyline through the link frames if it has no geometry)."""
+    solid and shaded, the others faint (a polyline through the link frames if it has no geometry).
+    ``closed[k]``: shape k of ``geo.robot_meshes`` is a closed surface wound outward."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     if not order:
@@ -228,6 +268,7 @@ def _draw_robot(ax: Any, geo: Geometry, i: int, order: list[int]) -> None:
     if not geo.robot_meshes:
         ax.plot(*geo.link_frames[i, order[0], :, :3, 3].T, "-o", color="0.2", lw=3, ms=3)
         return
+    shape_closed = np.repeat(closed, [len(F) for _, _, F in geo.robot_meshes])
     for step, b in enumerate(reversed(order)):
         solid = step == len(order) - 1  # the first view, drawn last, on top
         triangles = []
@@ -241,7 +282,10 @@ def _draw_robot(ax: Any, geo: Geometry, i: int, order: list[int]) -> None:
             colours = _shaded(flat, faces) * np.array([0.55, 0.65, 0.85, 1.0])
             poly = Poly3DCollection(tri, facecolors=colours, edgecolors="none")
         else:
-            poly = Poly3DCollection(tri, facecolors=(0.3, 0.35, 0.5, 0.07), edgecolors="none")
+            keep = ~shape_closed | _facing(ax, tri)
+            colours = np.tile([0.3, 0.35, 0.5, _FAINT], (len(tri), 1))
+            colours[shape_closed, 3] = _FAINT_FRONT
+            poly = Poly3DCollection(tri[keep], facecolors=colours[keep], edgecolors="none")
         poly.set_rasterized(True)
         poly.set_gid(f"robot:{b}:{'solid' if solid else 'faint'}")  # which view it is, for readers of the figure
         ax.add_collection3d(poly)
@@ -263,9 +307,10 @@ def plot_networks(data: RunData) -> Figure:
     pts = np.vstack([robot, geo.sphere_center - r, geo.sphere_center + r, geo.mesh_vertices])
     bounds = np.vstack([pts.min(axis=0), pts.max(axis=0)])
     bounds[0, 2] = min(bounds[0, 2], geo.table["height"] if geo.table else bounds[0, 2])
+    closed = [_closed_outward(V, F) for _, V, F in geo.robot_meshes]
     for a, i in enumerate(chosen):
         ax = fig.add_subplot(rows, cols, a + 1, projection="3d")
-        _network_panel(ax, data, geo, a, i, bounds)
+        _network_panel(ax, data, geo, a, i, bounds, closed)
     fig.suptitle(
         f"Camera networks of the chosen plans ({data.scenario['name']}): object, viewing sphere, "
         "camera frustums and lines of sight; the robot at the first view (solid) and the others (faint)",
@@ -277,6 +322,9 @@ def plot_networks(data: RunData) -> Figure:
 
 #: Per format, the metadata left out so that the same data gives the same file.
 _METADATA: dict[str, dict[str, Any]] = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None}}
+#: Per format, the writer's options: zlib level 3 for PNG, the same pixels as the default level 6 in
+#: half the time (0.07 s against 0.135 s for networks.png) for a file 1% larger.
+_WRITER: dict[str, dict[str, Any]] = {"png": {"pil_kwargs": {"compress_level": 3}}, "svg": {}}
 
 PLOTS = {"front": plot_front, "networks": plot_networks, "convergence": plot_convergence}
 
@@ -310,7 +358,7 @@ def render_figures(
                 fd, tmp = tempfile.mkstemp(dir=outdir, prefix=f".{path.name}.")
                 os.close(fd)
                 try:
-                    fig.savefig(tmp, format=ext, dpi=_DPI, metadata=meta)
+                    fig.savefig(tmp, format=ext, dpi=_DPI, metadata=meta, **_WRITER[ext])
                     os.replace(tmp, path)
                 except BaseException:
                     Path(tmp).unlink(missing_ok=True)
