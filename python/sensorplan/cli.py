@@ -84,6 +84,9 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise FileNotFoundError(f"{checkpoint}: no checkpoint to resume from (write one with --checkpoint-every K)")
     # Refused now, not after the planning: an OUTDIR that is not sensorplan's, a file, not writable.
     prepare_outdir(outdir, force=args.force, create=bool(args.checkpoint_every))
+    from .render import preload_in_background
+
+    preload_in_background()  # matplotlib and plotly imported while the engine plans
     g = scn.nsga2
     source = args.scenario or "the bundled paper experiment"
     print(

@@ -10,23 +10,25 @@ as a Dask worker, one core) everything is drawn here, one after the other: the f
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
+import threading
 from pathlib import Path
 from typing import Any
 
 from .run_data import FIGURES, RunData
 
-__all__ = ["TASKS", "groups", "render_outputs"]
+__all__ = ["TASKS", "groups", "preload_in_background", "render_outputs"]
 
 #: The tasks, with their cost relative to the longest (measured: benchmarks/bench_run.py), longest first:
 #: (figure stem, file formats) or ("report", ()).
 TASKS: tuple[tuple[tuple[str, tuple[str, ...]], float], ...] = (
     (("networks", ("png",)), 1.0),
-    (("front", ("png", "svg")), 0.5),
-    (("networks", ("svg",)), 0.45),
-    (("report", ()), 0.25),
-    (("convergence", ("png", "svg")), 0.2),
+    (("networks", ("svg",)), 0.95),
+    (("front", ("png", "svg")), 0.43),
+    (("convergence", ("png", "svg")), 0.33),
+    (("report", ()), 0.15),
 )
 
 _JOB: dict[str, Any] = {}
@@ -74,6 +76,7 @@ def render_outputs(
     data.ensure_geometry()  # once, here, rather than in every worker
     shares = groups(_workers() if workers is None else workers)
     _JOB.update(data=data, outdir=Path(outdir), timings=timings)
+    _join_preload()  # no import half done in another thread when this process forks
     try:
         if len(shares) == 1:
             done = [_run(shares[0])]
@@ -94,3 +97,26 @@ def _preload() -> None:
 
     for module in ("matplotlib.figure", "matplotlib.backends.backend_agg", "mpl_toolkits.mplot3d", "plotly.offline"):
         importlib.import_module(module)
+
+
+_PRELOADING: list[threading.Thread] = []
+
+
+def preload_in_background() -> None:
+    """Import what the figures and the report need (:func:`_preload`, about 0.45 s of CPU) in a
+    thread, while this one plans: the engine runs without the GIL, so the imports leave the path
+    from the end of the plan to the files (docs/benchmarks.md). :func:`render_outputs` waits for it.
+    A failed import is left to the drawing, which imports again and reports it."""
+
+    def quietly() -> None:
+        with contextlib.suppress(Exception):  # the drawing imports these again and raises there
+            _preload()
+
+    if not _PRELOADING:
+        _PRELOADING.append(threading.Thread(target=quietly, name="sensorplan-preload", daemon=True))
+        _PRELOADING[0].start()
+
+
+def _join_preload() -> None:
+    while _PRELOADING:
+        _PRELOADING.pop().join()
