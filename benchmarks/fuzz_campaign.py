@@ -293,7 +293,9 @@ def _plans_seed(work: Path) -> bytes:
     import sensorplan as sp
     from sensorplan.results import write_results
 
-    scn = sp.Scenario.from_dict({"name": "fuzz", "nsga2": {"population": 8, "generations": 2}})
+    # population 8 for 2 generations no longer finds a plan meeting data sufficiency (the survey's
+    # repair since): 16 for 3 does
+    scn = sp.Scenario.from_dict({"name": "fuzz", "nsga2": {"population": 16, "generations": 3}})
     out = work / "seed-run"
     write_results(sp.plan(scn, threads=1), out, figures=False)
     return (out / "plans.json").read_bytes()
@@ -419,6 +421,7 @@ def campaign(args: argparse.Namespace) -> dict[str, Any]:
     findings: dict[str, list[str]] = collections.defaultdict(list)
     crashes: list[str] = []
     hangs: list[str] = []
+    broken: list[str] = []
     jobs: list[Job] = []
     t0 = time.monotonic()
     deadline = t0 + 60 * args.minutes
@@ -474,6 +477,8 @@ def campaign(args: argparse.Namespace) -> dict[str, Any]:
                 if rc != 0 and job.current is not None:
                     crashes.append(f"{job.target} case {job.current}: exit status {rc}")
                     give_up_case(job, "crash")
+                elif rc != 0 and job.next_index == job.start:  # died before its first case: its seeds
+                    broken.append(f"{job.target}: a worker died before its first case, exit status {rc}")
                 jobs.remove(job)
                 free.append(job.work)
             elif job.current is not None and now - job.started > args.case_timeout:
@@ -494,6 +499,7 @@ def campaign(args: argparse.Namespace) -> dict[str, Any]:
         "workers": args.workers,
         "crashes": crashes,
         "hangs": hangs,
+        "broken": sorted(set(broken)),
         "per_target": {t: dict(c) for t, c in counts.items()},
         "findings": {t: f[:20] for t, f in findings.items()},
         "finished": not todo,
@@ -530,7 +536,7 @@ def main() -> int:
     print(json.dumps({k: v for k, v in report.items() if k != "findings"}, indent=2))
     for t, f in report["findings"].items():
         print(f"findings in {t}: {len(f)} (first: {f[0]})")
-    return 1 if report["crashes"] or report["hangs"] else 0
+    return 1 if report["crashes"] or report["hangs"] or report["broken"] else 0
 
 
 if __name__ == "__main__":
