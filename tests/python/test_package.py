@@ -27,3 +27,18 @@ def test_all_lists_exactly_the_public_names() -> None:
     }
     listed = {name for name in sp.__all__ if not isinstance(getattr(sp, name), types.ModuleType)}
     assert public == listed - {"__version__"}
+
+
+def test_importing_sensorplan_leaves_the_sweep_until_it_is_used() -> None:
+    """`sensorplan run` needs none of sensorplan.sweep: `import sensorplan` does not import it, and
+    `sp.sweep` imports it on first use."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, sensorplan as sp\n"
+        "before = 'sensorplan.sweep' in sys.modules\n"
+        "print(before, sp.sweep.Sweep.__module__, 'sweep' in dir(sp))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["False", "sensorplan.sweep.spec", "True"]

@@ -106,3 +106,44 @@ def test_convergence_plots_the_history(data: RunData) -> None:
     hv, feasible = (ax.get_lines()[0] for ax in fig.axes)
     np.testing.assert_array_equal(hv.get_ydata(), [h["hypervolume"] for h in data.history])
     np.testing.assert_array_equal(feasible.get_ydata(), [h["feasible_fraction"] for h in data.history])
+
+
+def test_a_faint_view_drawn_by_its_front_faces_looks_as_all_its_faces(data: RunData) -> None:
+    """A faint view of the arm keeps only the faces turned to the viewer, each as opaque as a front
+    and a back face together: rendered against the same view drawn with every face at 0.07, the
+    picture is the same to the 8-bit rounding."""
+    import io
+
+    from matplotlib.image import imread
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    geo = data.ensure_geometry()
+    fig = plotting.plot_networks(data)
+    ax, i = fig.axes[0], data.chosen[0]
+    faint = next(c for c in ax.collections if str(c.get_gid()).endswith(":faint"))
+    b = int(str(faint.get_gid()).split(":")[1])
+    for artist in [*ax.collections, *ax.texts, *ax.lines]:
+        if artist is not faint:
+            artist.remove()
+    every = np.concatenate(
+        [(V @ T[:3, :3].T + T[:3, 3])[F] for link, V, F in geo.robot_meshes for T in (geo.link_frames[i, b, link],)]
+    )
+    colours = faint.get_facecolor()  # one a face, before drawing
+    assert len(colours) < 0.6 * len(every)  # about half the faces
+    assert colours[0][3] == pytest.approx(1 - (1 - 0.07) ** 2)
+
+    def png() -> np.ndarray:
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=50)
+        buf.seek(0)
+        return np.asarray(imread(buf))[..., :3] * 255.0
+
+    now = png()
+    faint.remove()
+    blank = png()
+    ax.add_collection3d(Poly3DCollection(every, facecolors=(0.3, 0.35, 0.5, 0.07), edgecolors="none"))
+    before = png()
+    assert (np.abs(before - blank) > 8).sum() > 500  # the arm is there to compare
+    diff = np.abs(now - before)
+    assert diff.max() <= 16
+    assert (diff > 2).mean() < 0.01
