@@ -46,6 +46,9 @@ add_library(sensorplan_core STATIC
   cpp/src/urdf.cpp
   cpp/src/robot.cpp
   cpp/src/ik.cpp
+  cpp/src/opw_ik.cpp
+  cpp/src/ur_ik.cpp
+  cpp/src/closed_form_ik.cpp
   cpp/src/motion.cpp
   cpp/src/planning.cpp
   cpp/src/uncertainty.cpp
@@ -102,7 +105,7 @@ endif()
 if(SENSORPLAN_BUILD_TESTS)
   enable_testing()
   set(SENSORPLAN_TEST_AREAS urdf robot ik motion camera uncertainty
-      problem random sorting operators nsga2 checkpoint problems
+      closed_form_ik problem random sorting operators nsga2 checkpoint problems
       mesh features environment scene robot_collision planning package_path self_collision path_collision)
   include(GoogleTest)
   foreach(area ${SENSORPLAN_TEST_AREAS})

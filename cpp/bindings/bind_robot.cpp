@@ -73,6 +73,13 @@ void register_robot(py::module_& m) {
           },
           py::arg("parent"), py::arg("mount"), py::arg("body_size") = Eigen::Vector3d::Zero(),
           py::arg("body_offset") = Eigen::Vector3d::Zero())
+      .def(
+          "with_ik_solver",
+          [](const PyRobot& r, const std::string& choice) {
+            return std::make_unique<PyRobot>(r.robot->with_ik_solver(choice));
+          },
+          py::arg("choice"))
+      .def_property_readonly("ik_solver", [](const PyRobot& r) { return r.robot->ik_solver(); })
       .def_property_readonly("dof", [](const PyRobot& r) { return r.robot->dof(); })
       .def_property_readonly("joint_names", [](const PyRobot& r) { return r.robot->joint_names(); })
       .def_property_readonly("link_names", [](const PyRobot& r) { return r.robot->link_names(); })

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "detail/kdl_eigen.hpp"
+#include "sensorplan/closed_form_ik.hpp"
 #include "sensorplan/errors.hpp"
 
 namespace sensorplan {
@@ -66,7 +67,17 @@ struct KinematicsSolver::Impl {
   Eigen::Vector3d shoulder = Eigen::Vector3d::Zero(), wrist_in_tip = Eigen::Vector3d::Zero();
   double reach = std::numeric_limits<double>::infinity();
 
-  explicit Impl(const Robot& robot) : chain(robot.chain_), fk(chain), q_in(robot.dof()) {
+  // The closed form, when the robot has one (owned by the Robot), and its scratch space.
+  const ClosedFormIk* closed_form = nullptr;
+  ClosedFormIk::Limits limits;
+  std::vector<Eigen::VectorXd> candidates;
+
+  explicit Impl(const Robot& robot)
+      : chain(robot.chain_),
+        fk(chain),
+        q_in(robot.dof()),
+        closed_form(robot.closed_form()),
+        limits{robot.lower(), robot.upper()} {
     for (const auto& seg : chain.segments) {
       IkLink link;
       const KDL::Joint& j = seg.getJoint();
@@ -133,6 +144,23 @@ struct KinematicsSolver::Impl {
     shoulder = on_axis(0, t[0]);
     wrist_in_tip = T.inverse(Eigen::Isometry) * on_axis(n - 1, t[n - 1]);
     bounded = true;
+  }
+
+  // Tip pose (no Jacobian): the check of the closed form's solutions, on the chain's own segments.
+  Eigen::Isometry3d tip(const Eigen::VectorXd& q) const {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    int k = 0;
+    for (const IkLink& link : links) {
+      if (link.motion == 1) {
+        Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+        motion.linear() = Eigen::AngleAxisd(q[k], link.axis).toRotationMatrix();
+        motion.translation() = link.origin - motion.linear() * link.origin;
+        T = T * motion;
+      }
+      if (link.motion != 0) ++k;
+      T = T * link.tip;
+    }
+    return T;
   }
 
   // Tip pose and the geometric Jacobian (rows: linear velocity, angular velocity) in the base frame.
@@ -283,14 +311,26 @@ bool KinematicsSolver::may_reach(const Eigen::Isometry3d& goal, bool free_roll) 
   return distance <= k.reach + slack;
 }
 
+bool KinematicsSolver::accepts(const Eigen::Isometry3d& reached, const Eigen::Isometry3d& goal, bool free_roll) const {
+  const double position_error = (reached.translation() - goal.translation()).norm();
+  const Eigen::Vector3d reached_z = reached.linear().col(2), goal_z = goal.linear().col(2).normalized();
+  const double axis_error = std::atan2(reached_z.cross(goal_z).norm(), reached_z.dot(goal_z));
+  bool ok = position_error <= options_.position_tolerance && axis_error <= options_.axis_tolerance;
+  if (ok && !free_roll) {
+    const Eigen::AngleAxisd err(reached.linear().transpose() * goal.linear());
+    ok = std::abs(err.angle()) <= options_.axis_tolerance;
+  }
+  return ok;
+}
+
 std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goal, const Eigen::VectorXd& seed,
                                                     bool free_roll) {
   last_attempts_ = 0;
+  last_closed_form_ = false;
   robot_->check_configuration(seed);
   if (!goal.matrix().allFinite()) SENSORPLAN_THROW(InvalidArgument, "IK goal pose must be finite");
   Eigen::Isometry3d target = goal;
   target.linear().col(2).normalize();
-  const Eigen::Vector3d goal_z = target.linear().col(2);
   const Eigen::VectorXd& lo = robot_->lower();
   const Eigen::VectorXd& hi = robot_->upper();
   const auto& types = robot_->joint_types();
@@ -298,6 +338,22 @@ std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goa
   if (n > kMaxIkDof) SENSORPLAN_THROW(InvalidArgument, "IK supports up to ", kMaxIkDof, " joints, the robot has ", n);
 
   if (options_.reach_check && !may_reach(target, free_roll)) return std::nullopt;
+  if (impl_->closed_form) {
+    // Closed form: the branches within the limits, nearest the seed first; the first that the chain's
+    // own FK confirms is the answer. The numeric solver below only when the roll search of an
+    // off-axis camera may have missed a solution, or (rounding) no branch passes the check.
+    bool exhaustive = true;
+    impl_->closed_form->solve(target, seed, impl_->limits, free_roll, impl_->candidates, exhaustive);
+    last_attempts_ = 1;
+    for (const Eigen::VectorXd& c : impl_->candidates) {
+      if (accepts(impl_->tip(c), goal, free_roll)) {
+        last_closed_form_ = true;
+        return c;
+      }
+    }
+    if (exhaustive && impl_->candidates.empty()) return std::nullopt;
+  }
+  last_closed_form_ = false;
   impl_->rng.seed(options_.restart_seed);  // each call is a pure function of its arguments
   Eigen::VectorXd q = seed;
   for (int attempt = 0; attempt <= options_.restarts; ++attempt) {
@@ -318,16 +374,7 @@ std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goa
     }
     if (!inside) continue;
     // Accept on the task's own terms, with KDL's forward kinematics: independent of the solver.
-    const Eigen::Isometry3d reached = fk(q);
-    const double position_error = (reached.translation() - goal.translation()).norm();
-    const Eigen::Vector3d reached_z = reached.linear().col(2);
-    const double axis_error = std::atan2(reached_z.cross(goal_z).norm(), reached_z.dot(goal_z));
-    bool ok = position_error <= options_.position_tolerance && axis_error <= options_.axis_tolerance;
-    if (ok && !free_roll) {
-      const Eigen::AngleAxisd err(reached.linear().transpose() * goal.linear());
-      ok = std::abs(err.angle()) <= options_.axis_tolerance;
-    }
-    if (ok) return q;
+    if (accepts(fk(q), goal, free_roll)) return q;
   }
   return std::nullopt;
 }

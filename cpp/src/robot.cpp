@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "detail/kdl_eigen.hpp"
+#include "sensorplan/closed_form_ik.hpp"
 #include "sensorplan/errors.hpp"
 #include "sensorplan/urdf.hpp"
 
@@ -37,7 +38,9 @@ Robot::Robot(const Robot& other)
       tip_link_(other.tip_link_),
       urdf_path_(other.urdf_path_),
       link_names_(other.link_names_),
-      collision_shapes_(other.collision_shapes_) {}
+      collision_shapes_(other.collision_shapes_),
+      closed_form_(other.closed_form_),
+      numeric_ik_(other.numeric_ik_) {}
 
 Robot& Robot::operator=(const Robot& other) {
   if (this != &other) {
@@ -83,6 +86,7 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& base_li
   robot.tip_link_ = std::move(urdf.tip_link);
   robot.link_names_ = std::move(urdf.link_names);
   robot.collision_shapes_ = std::move(urdf.collision_shapes);
+  robot.detect_closed_form();
   return robot;
 }
 
@@ -118,6 +122,7 @@ Robot Robot::from_dh(const std::vector<DhRow>& rows, const Eigen::Isometry3d& to
   }
   robot.chain_.addSegment(KDL::Segment(robot.tip_link_, KDL::Joint("tool_mount", KDL::Joint::None), to_kdl(tool)));
   robot.link_names_.push_back(robot.tip_link_);
+  robot.detect_closed_form();
   return robot;
 }
 
@@ -165,6 +170,33 @@ Robot Robot::with_camera_mount(const std::string& parent, const Eigen::Isometry3
     body.link_name = kMountedCameraLink;
     out.collision_shapes_.push_back(body);
   }
+  out.detect_closed_form();
+  return out;
+}
+
+void Robot::detect_closed_form() {
+  closed_form_.reset();
+  for (JointType t : joint_types_) {
+    if (t == JointType::Prismatic) return;
+  }
+  // Limits beyond a few turns (a fuzzed URDF's 1e19) keep the numeric solver and its guarded wrapping.
+  for (int i = 0; i < dof(); ++i) {
+    if (!(std::abs(lower_[i]) < 1e3 && std::abs(upper_[i]) < 1e3)) return;
+  }
+  closed_form_ = ClosedFormIk::detect(chain_);
+}
+
+std::string Robot::ik_solver() const {
+  const ClosedFormIk* c = closed_form();
+  return c ? c->name() : "numeric";
+}
+
+Robot Robot::with_ik_solver(const std::string& choice) const {
+  if (choice != "auto" && choice != "numeric") {
+    SENSORPLAN_THROW(InvalidArgument, "ik solver must be \"auto\" or \"numeric\", got \"", choice, "\"");
+  }
+  Robot out(*this);
+  out.numeric_ik_ = choice == "numeric";
   return out;
 }
 

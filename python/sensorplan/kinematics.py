@@ -169,7 +169,19 @@ class Robot:
         offset = np.zeros(3) if body_offset is None else _vector(body_offset, 3, "camera body offset")
         return Robot(self._core.with_camera_mount(parent, _pose(mount, "camera mount"), size, offset))
 
+    def with_ik_solver(self, choice: str) -> Robot:
+        """This robot with its IK chosen: ``"auto"`` (the closed form when the chain's geometry fits
+        one, see :attr:`ik_solver`) or ``"numeric"`` (the Levenberg-Marquardt solver, for comparison)."""
+        return Robot(self._core.with_ik_solver(choice))
+
     # -- description -------------------------------------------------------------------------------
+    @property
+    def ik_solver(self) -> str:
+        """The IK this robot uses: ``"opw"`` (ortho-parallel arm with a spherical wrist, closed form),
+        ``"ur"`` (Universal Robots geometry, closed form) or ``"numeric"``; detected from the chain's
+        geometry when it is loaded."""
+        return str(self._core.ik_solver)
+
     @property
     def dof(self) -> int:
         """Number of movable joints."""

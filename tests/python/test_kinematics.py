@@ -140,3 +140,38 @@ def test_bad_arguments_raise_value_error():
         robot.ik(np.diag([2.0, 1, 1, 1]))
     with pytest.raises(ValueError, match="lower limit must be below"):
         sp.Robot.from_dh([0.1], [0.0], [0.0], lower=[1.0], upper=[0.0])
+
+
+def test_ik_solver_is_detected_from_the_geometry_and_can_be_forced():
+    # The bundled robots fit the closed forms; a DH chain that is a PUMA with its wrist axes no longer
+    # meeting (d5 = 1 cm) does not.
+    assert sp.Robot.bundled("puma560").ik_solver == "opw"
+    assert sp.Robot.bundled("ur5").ik_solver == "ur"
+    a, alpha = [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.0], [math.pi / 2, 0.0, -math.pi / 2, math.pi / 2, -math.pi / 2, 0.0]
+    d = [0.0, 0.0, 0.15005, 0.4318, 0.0, 0.0]
+    assert sp.Robot.from_dh(a, alpha, d).ik_solver == "opw"
+    assert sp.Robot.from_dh(a, alpha, [*d[:4], 0.01, 0.0]).ik_solver == "numeric"
+    numeric = sp.Robot.bundled("puma560").with_ik_solver("numeric")
+    assert numeric.ik_solver == "numeric"
+    assert numeric.with_ik_solver("auto").ik_solver == "opw"
+    with pytest.raises(ValueError, match="auto"):
+        numeric.with_ik_solver("fast")
+
+
+@pytest.mark.parametrize("name", ["puma560", "ur5"])
+def test_closed_form_solves_what_the_numeric_solver_solves(name):
+    closed = sp.Robot.bundled(name)
+    numeric = closed.with_ik_solver("numeric")
+    rng = np.random.default_rng(4)
+    for q_true in rng.uniform(closed.lower, closed.upper, size=(100, closed.dof)):
+        goal = closed.fk(q_true) @ rz(rng.uniform(-math.pi, math.pi))
+        seed = rng.uniform(closed.lower, closed.upper)
+        q = closed.ik(goal, seed=seed)
+        assert q is not None  # every goal is reachable (an FK pose)
+        if numeric.ik(goal, seed=seed) is None:
+            continue
+        reached = closed.fk(q)
+        assert np.linalg.norm(reached[:3, 3] - goal[:3, 3]) <= 1e-9
+        assert np.linalg.norm(np.cross(reached[:3, 2], goal[:3, 2])) <= 1e-9
+        # Seeded at the configuration that made the goal, the closed form gives it back.
+        np.testing.assert_allclose(closed.ik(closed.fk(q_true), seed=q_true), q_true, atol=1e-6)

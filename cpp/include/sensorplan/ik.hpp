@@ -48,15 +48,21 @@ class KinematicsSolver {
   // Attempts (warm + restarts) used by the last ik call; 0 if it failed its argument checks or the
   // goal was out of reach (may_reach).
   int last_attempts() const { return last_attempts_; }
+  // The last ik call's answer came from the closed form (Robot::ik_solver "opw" or "ur").
+  bool last_closed_form() const { return last_closed_form_; }
 
  private:
   struct Impl;
   // Levenberg-Marquardt from q towards the goal; q is overwritten with where it ended.
   bool converge(const Eigen::Isometry3d& goal, bool free_roll, Eigen::VectorXd& q);
+  // The task's acceptance test: position and optical axis (and, without free roll, the full
+  // orientation) within the tolerances.
+  bool accepts(const Eigen::Isometry3d& reached, const Eigen::Isometry3d& goal, bool free_roll) const;
   const Robot* robot_;
   IkOptions options_;
   std::unique_ptr<Impl> impl_;
   int last_attempts_ = 0;
+  bool last_closed_form_ = false;
 };
 
 }  // namespace sensorplan

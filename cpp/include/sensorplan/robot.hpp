@@ -17,6 +17,8 @@
 
 namespace sensorplan {
 
+class ClosedFormIk;
+
 enum class JointType { Revolute, Continuous, Prismatic };
 
 // Collision geometry of one link, for the robot collision checks (robot_collision.hpp).
@@ -98,6 +100,14 @@ class Robot {
   // Pose of the tip link in the base frame. Thread-safe (serialised); use KinematicsSolver in loops.
   Eigen::Isometry3d fk(const Eigen::VectorXd& q) const;
 
+  // The IK that KinematicsSolver uses: "opw" or "ur" (a closed form, detected from the chain's
+  // geometry: closed_form_ik.hpp) or "numeric" (Levenberg-Marquardt, ik.hpp).
+  std::string ik_solver() const;
+  const ClosedFormIk* closed_form() const { return numeric_ik_ ? nullptr : closed_form_.get(); }
+  // A copy whose IK is `choice`: "auto" (the closed form where one fits) or "numeric". Throws
+  // InvalidArgument for anything else.
+  Robot with_ik_solver(const std::string& choice) const;
+
  private:
   Robot() = default;
 
@@ -109,6 +119,10 @@ class Robot {
   std::vector<std::string> link_names_;
   std::vector<CollisionShape> collision_shapes_;
   std::unique_ptr<std::mutex> fk_mutex_ = std::make_unique<std::mutex>();
+  std::shared_ptr<const ClosedFormIk> closed_form_;  // immutable, shared by copies
+  bool numeric_ik_ = false;
+
+  void detect_closed_form();
 
   friend class KinematicsSolver;
 };

@@ -1,0 +1,64 @@
+// Which closed-form IK a chain gets (opw_ik.hpp, ur_ik.hpp), detected from its geometry, never from
+// its name: the joint axes and their points at q = 0 are fitted to each family's canonical model
+// (signs, offsets, a base and a tool transform), and the fit is accepted only if the model's FK
+// reproduces the chain's on fixed test configurations to 1e-9. Then the goal of ik.hpp (a tip pose,
+// or a position and optical axis with the roll free) is solved branch by branch, joint limits applied
+// with 2 pi wrapping, and the solutions ranked by their distance to the seed.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <kdl/chain.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sensorplan/opw_ik.hpp"
+#include "sensorplan/ur_ik.hpp"
+
+namespace sensorplan {
+
+class ClosedFormIk {
+ public:
+  enum class Family { Opw, Ur };
+
+  // The closed form whose FK is the chain's (six revolute joints), or nullptr when neither family fits.
+  static std::shared_ptr<const ClosedFormIk> detect(const KDL::Chain& chain);
+
+  Family family() const { return family_; }
+  const char* name() const { return family_ == Family::Opw ? "opw" : "ur"; }
+  // The tip's z axis is joint 6's axis (and its origin on it): the free roll is joint 6 alone.
+  bool roll_is_last_joint() const { return roll_is_joint6_; }
+
+  // Every solution (up to 8) for a full tip pose in the base frame, as joint values of the chain (not
+  // wrapped into limits); returns the bitmask of the slots filled.
+  unsigned solve_pose(const Eigen::Isometry3d& tip, const Eigen::VectorXd& seed, std::array<Joints6, 8>& out,
+                      unsigned wanted = 0xffu, double* margin = nullptr) const;
+  Eigen::Isometry3d fk(const Joints6& q) const;  // the model's FK in the chain's terms
+
+  struct Limits {
+    Eigen::VectorXd lower, upper;
+  };
+  // Solutions within the limits, nearest to the seed first (Euclidean joint distance, revolute joints
+  // wrapped by 2 pi to their value nearest the seed): with free_roll, the roll about the tip's z axis
+  // is chosen too (joint 6 alone, or a 1-D search when the tip is off joint 6's axis). `exhaustive`
+  // (out) is false when the roll search may have missed a solution (candidates empty although part
+  // of the roll circle is reachable): the caller should then try the numeric solver.
+  void solve(const Eigen::Isometry3d& goal, const Eigen::VectorXd& seed, const Limits& limits, bool free_roll,
+             std::vector<Eigen::VectorXd>& candidates, bool& exhaustive) const;
+
+ private:
+  ClosedFormIk() = default;
+  // Wraps the solution in slot into the limits, nearest the seed; false if a joint cannot be.
+  bool to_limits(const Joints6& q, const Eigen::VectorXd& seed, const Limits& limits, Eigen::VectorXd& out) const;
+
+  Family family_ = Family::Opw;
+  OpwGeometry opw_;
+  UrGeometry ur_;
+  Eigen::Isometry3d base_ = Eigen::Isometry3d::Identity(), base_inv_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d tool_ = Eigen::Isometry3d::Identity(), tool_inv_ = Eigen::Isometry3d::Identity();
+  Joints6 sign_{}, offset_{};  // theta = sign * q + offset
+  bool roll_is_joint6_ = false;
+};
+
+}  // namespace sensorplan

@@ -1,0 +1,340 @@
+#include "sensorplan/closed_form_ik.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "detail/kdl_eigen.hpp"
+
+namespace sensorplan {
+
+namespace {
+
+using detail::to_eigen;
+using Eigen::Isometry3d;
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+constexpr double kFitTolerance = 1e-9;  // FK agreement (m, rad) for a family to be accepted
+constexpr double kTwoPi = 2.0 * M_PI;
+// The roll search gives up without the numeric solver when the best sample misses the reachable set
+// by more than this, in the solution's cosines (1 - |cos|).
+constexpr double kGrazingMargin = 0.02;
+
+struct ChainAxes {
+  std::array<Vector3d, 6> axis, point;  // base frame, q = 0
+  Isometry3d tip = Isometry3d::Identity();
+};
+
+bool rotational(const KDL::Joint& j) {
+  const auto t = j.getType();
+  return t == KDL::Joint::RotAxis || t == KDL::Joint::RotX || t == KDL::Joint::RotY || t == KDL::Joint::RotZ;
+}
+
+std::optional<ChainAxes> axes_of(const KDL::Chain& chain) {
+  ChainAxes c;
+  int k = 0;
+  KDL::Frame T = KDL::Frame::Identity();
+  for (const auto& seg : chain.segments) {
+    const KDL::Joint& j = seg.getJoint();
+    if (j.getType() != KDL::Joint::None) {
+      if (!rotational(j) || k >= 6) return std::nullopt;
+      const KDL::Vector a = T.M * j.JointAxis(), o = T * j.JointOrigin();
+      c.axis[k] = Vector3d(a.x(), a.y(), a.z()).normalized();
+      c.point[k] = Vector3d(o.x(), o.y(), o.z());
+      ++k;
+    }
+    T = T * seg.pose(0.0);
+  }
+  if (k != 6) return std::nullopt;
+  c.tip = to_eigen(T);
+  return c;
+}
+
+Isometry3d chain_fk(const KDL::Chain& chain, const Joints6& q) {
+  KDL::Frame T = KDL::Frame::Identity();
+  int k = 0;
+  for (const auto& seg : chain.segments) T = T * seg.pose(seg.getJoint().getType() != KDL::Joint::None ? q[k++] : 0.0);
+  return to_eigen(T);
+}
+
+// The points of two lines nearest each other (their midpoint) and their distance; nullopt if parallel.
+std::optional<std::pair<Vector3d, double>> meet(const Vector3d& p1, const Vector3d& d1, const Vector3d& p2,
+                                                const Vector3d& d2, double* s_out = nullptr) {
+  const Vector3d w = p1 - p2;
+  const double b = d1.dot(d2), d = d1.dot(w), e = d2.dot(w);
+  const double denom = 1.0 - b * b;
+  if (denom < 1e-12) return std::nullopt;
+  const double s = (b * e - d) / denom, t = (e - b * d) / denom;
+  const Vector3d a = p1 + s * d1, c = p2 + t * d2;
+  if (s_out) *s_out = s;
+  return std::make_pair(0.5 * (a + c), (a - c).norm());
+}
+
+double angle_about(const Vector3d& from, const Vector3d& to, const Vector3d& axis) {
+  return std::atan2(axis.dot(from.cross(to)), from.dot(to));
+}
+
+Isometry3d frame(const Vector3d& x, const Vector3d& z, const Vector3d& origin) {
+  Isometry3d f = Isometry3d::Identity();
+  f.linear().col(0) = x;
+  f.linear().col(1) = z.cross(x);
+  f.linear().col(2) = z;
+  f.translation() = origin;
+  return f;
+}
+
+Matrix3d rot_y(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitY()).toRotationMatrix(); }
+Matrix3d rot_z(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix(); }
+
+bool parallel(const Vector3d& a, const Vector3d& b) { return a.cross(b).norm() < 1e-6; }
+bool perpendicular(const Vector3d& a, const Vector3d& b) { return std::abs(a.dot(b)) < 1e-6; }
+
+// Wraps a revolute angle by 2 pi into [lo, hi], nearest to `near` (ik.cpp's rule, without its guards
+// for absurd limits: those robots keep the numeric solver, see detect).
+bool wrap_near(double& q, double lo, double hi, double near) {
+  double c = q + kTwoPi * std::round((near - q) / kTwoPi);  // the candidate nearest `near`
+  if (c > hi) c -= kTwoPi * std::ceil((c - hi) / kTwoPi - 1e-15);
+  if (c < lo) c += kTwoPi * std::ceil((lo - c) / kTwoPi - 1e-15);
+  if (c < lo - 1e-12 || c > hi + 1e-12) return false;
+  // c is inside; the neighbour one period away on the seed's side may be nearer.
+  const double other = c + (near > c ? kTwoPi : -kTwoPi);
+  if (other >= lo - 1e-12 && other <= hi + 1e-12 && std::abs(other - near) < std::abs(c - near)) c = other;
+  q = std::clamp(c, lo, hi);
+  return true;
+}
+
+}  // namespace
+
+std::shared_ptr<const ClosedFormIk> ClosedFormIk::detect(const KDL::Chain& chain) {
+  const auto axes = axes_of(chain);
+  if (!axes) return nullptr;
+  const auto& A = axes->axis;
+  const auto& P = axes->point;
+  std::vector<ClosedFormIk> fits;
+
+  // OPW: 1 _|_ 2, 2 || 3, 3 _|_ 4, and 4, 5, 6 meet at the wrist centre.
+  if (perpendicular(A[0], A[1]) && parallel(A[1], A[2]) && perpendicular(A[2], A[3])) {
+    double s = 0.0;
+    const auto shoulder = meet(P[0], A[0], P[1], A[1], &s);
+    const auto wrist = meet(P[3], A[3], P[4], A[4]);
+    if (shoulder && wrist) {
+      ClosedFormIk f;
+      f.family_ = Family::Opw;
+      const Vector3d z = A[0], y = (A[1] - A[1].dot(z) * z).normalized();
+      f.base_ = frame(y.cross(z), z, P[0] + s * A[0]);
+      f.base_inv_ = f.base_.inverse(Eigen::Isometry);
+      const Matrix3d Ri = f.base_inv_.linear();
+      const Vector3d p2 = f.base_inv_ * P[1], p3 = f.base_inv_ * P[2], w = f.base_inv_ * wrist->first;
+      const Vector3d a3 = Ri * A[2], a4 = Ri * A[3], a5 = Ri * A[4], a6 = Ri * A[5];
+      OpwGeometry& g = f.opw_;
+      g.a1 = p2.x();
+      const double vx = p3.x() - g.a1, vz = p3.z();
+      g.c2 = std::hypot(vx, vz);
+      const double o2 = std::atan2(vx, vz), t23 = std::atan2(a4.x(), a4.z());
+      const double ux = w.x() - p3.x(), uz = w.z() - p3.z();
+      g.b = w.y();
+      g.a2 = ux * std::cos(t23) - uz * std::sin(t23);
+      g.c3 = ux * std::sin(t23) + uz * std::cos(t23);
+      const Vector3d a5f = rot_y(t23).transpose() * a5;
+      const double o4 = std::atan2(-a5f.x(), a5f.y());
+      const Vector3d a6w = (rot_y(t23) * rot_z(o4)).transpose() * a6;
+      const double o5 = std::atan2(a6w.x(), a6w.z());
+      f.sign_ = {1.0, 1.0, a3.y() >= 0.0 ? 1.0 : -1.0, 1.0, 1.0, 1.0};
+      f.offset_ = {0.0, o2, t23 - o2, o4, o5, 0.0};
+      if (g.c2 > 1e-6 && std::hypot(g.a2, g.c3) > 1e-6) {
+        f.tool_ = opw_fk(g, f.offset_).inverse(Eigen::Isometry) * f.base_inv_ * axes->tip;
+        fits.push_back(f);
+      }
+    }
+  }
+
+  // UR: 1 _|_ 2 meeting, 2 || 3 || 4, 4 _|_ 5 meeting, 5 _|_ 6 meeting.
+  if (perpendicular(A[0], A[1]) && parallel(A[1], A[2]) && parallel(A[1], A[3]) && perpendicular(A[3], A[4]) &&
+      perpendicular(A[4], A[5])) {
+    const auto o1 = meet(P[0], A[0], P[1], A[1]);
+    const auto o4 = meet(P[3], A[3], P[4], A[4]);
+    const auto o5 = meet(P[4], A[4], P[5], A[5]);
+    if (o1 && o4 && o5) {
+      ClosedFormIk f;
+      f.family_ = Family::Ur;
+      const Vector3d z0 = A[0], z1 = A[1], z4 = A[4], z5 = A[5];
+      const Vector3d x1 = z0.cross(z1).normalized();
+      const Vector3d O1 = o1->first;
+      const auto in_plane = [&](const Vector3d& p) { return p + (O1 - p).dot(z1) * z1; };
+      const Vector3d O2 = in_plane(P[2]), O3 = in_plane(P[3]);
+      UrGeometry& g = f.ur_;
+      g.a2 = (O2 - O1).norm();
+      g.a3 = (O3 - O2).norm();
+      if (g.a2 > 1e-6 && g.a3 > 1e-6) {
+        const Vector3d x2 = (O2 - O1) / g.a2, x3 = (O3 - O2) / g.a3;
+        const Vector3d x4 = z1.cross(z4).normalized(), x5 = z5.cross(z4).normalized();
+        g.d4 = (o4->first - O3).dot(z1);
+        g.d5 = (o5->first - o4->first).dot(z4);
+        f.base_ = frame(x1, z0, O1);
+        f.base_inv_ = f.base_.inverse(Eigen::Isometry);
+        f.sign_ = {1.0, 1.0, A[2].dot(z1) >= 0.0 ? 1.0 : -1.0, A[3].dot(z1) >= 0.0 ? 1.0 : -1.0, 1.0, 1.0};
+        f.offset_ = {
+            0.0, angle_about(x1, x2, z1), angle_about(x2, x3, z1), angle_about(x3, x4, z1), angle_about(x4, x5, z4),
+            0.0};
+        // In the model's base frame, frame 6 at q = 0 is ur_fk at the offsets.
+        f.tool_ = ur_fk(g, f.offset_).inverse(Eigen::Isometry) * f.base_inv_ * axes->tip;
+        fits.push_back(f);
+      }
+    }
+  }
+
+  // Accept a fit only if it reproduces the chain's FK (q = 0 and fixed pseudo-random configurations).
+  double scale = 1.0;
+  for (int i = 0; i < 6; ++i) scale = std::max(scale, P[i].norm());
+  scale = std::max(scale, axes->tip.translation().norm());
+  for (ClosedFormIk& f : fits) {
+    f.tool_inv_ = f.tool_.inverse(Eigen::Isometry);
+    bool same = true;
+    std::uint64_t state = 0x9e3779b97f4a7c15ULL;
+    for (int trial = 0; same && trial < 8; ++trial) {
+      Joints6 q{};
+      for (double& v : q) {
+        state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+        v = trial == 0 ? 0.0 : (static_cast<double>(state >> 11) * 0x1.0p-53 * 2.0 - 1.0) * M_PI;
+      }
+      const Isometry3d a = chain_fk(chain, q), b = f.fk(q);
+      same = (a.translation() - b.translation()).norm() <= kFitTolerance * scale &&
+             (a.linear() - b.linear()).norm() <= kFitTolerance;
+    }
+    if (!same) continue;
+    const Vector3d tz = f.tool_.linear().col(2), tp = f.tool_.translation();
+    f.roll_is_joint6_ = std::abs(std::abs(tz.z()) - 1.0) < 1e-12 && std::hypot(tp.x(), tp.y()) < 1e-12 * scale;
+    return std::make_shared<const ClosedFormIk>(f);
+  }
+  return nullptr;
+}
+
+Isometry3d ClosedFormIk::fk(const Joints6& q) const {
+  Joints6 t;
+  for (int i = 0; i < 6; ++i) t[i] = sign_[i] * q[i] + offset_[i];
+  return base_ * (family_ == Family::Opw ? opw_fk(opw_, t) : ur_fk(ur_, t)) * tool_;
+}
+
+unsigned ClosedFormIk::solve_pose(const Isometry3d& tip, const Eigen::VectorXd& seed, std::array<Joints6, 8>& out,
+                                  unsigned wanted, double* margin) const {
+  const Isometry3d flange = base_inv_ * tip * tool_inv_;
+  Joints6 s;
+  for (int i = 0; i < 6; ++i) s[i] = sign_[i] * seed[i] + offset_[i];
+  const unsigned found = family_ == Family::Opw ? opw_solve(opw_, flange, s, out, wanted, margin)
+                                                : ur_solve(ur_, flange, s, out, wanted, margin);
+  for (int b = 0; b < 8; ++b) {
+    if (!(found & (1u << b))) continue;
+    for (int i = 0; i < 6; ++i) out[b][i] = (out[b][i] - offset_[i]) * sign_[i];
+  }
+  return found;
+}
+
+bool ClosedFormIk::to_limits(const Joints6& q, const Eigen::VectorXd& seed, const Limits& limits,
+                             Eigen::VectorXd& out) const {
+  out.resize(6);
+  for (int i = 0; i < 6; ++i) {
+    double v = q[i];
+    if (!std::isfinite(v) || !wrap_near(v, limits.lower[i], limits.upper[i], seed[i])) return false;
+    out[i] = v;
+  }
+  return true;
+}
+
+void ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed, const Limits& limits, bool free_roll,
+                         std::vector<Eigen::VectorXd>& candidates, bool& exhaustive) const {
+  candidates.clear();
+  exhaustive = true;
+  std::array<Joints6, 8> sol;
+  std::array<std::pair<double, int>, 8> ranked;
+  std::array<Eigen::VectorXd, 8> wrapped;
+  auto rank = [&](unsigned found, bool roll_joint) {
+    int n = 0;
+    for (int b = 0; b < 8; ++b) {
+      if (!(found & (1u << b))) continue;
+      if (roll_joint) sol[b][5] = std::clamp(seed[5], limits.lower[5], limits.upper[5]);
+      if (!to_limits(sol[b], seed, limits, wrapped[b])) continue;
+      ranked[n++] = {(wrapped[b] - seed).squaredNorm(), b};
+    }
+    for (int i = 1; i < n; ++i) {  // insertion sort of at most 8
+      for (int j = i; j > 0 && ranked[j] < ranked[j - 1]; --j) std::swap(ranked[j], ranked[j - 1]);
+    }
+    for (int i = 0; i < n; ++i) candidates.push_back(wrapped[ranked[i].second]);
+  };
+  if (!free_roll || roll_is_joint6_) {
+    rank(solve_pose(goal, seed, sol), free_roll);
+    return;
+  }
+  // Off-axis tip: the roll phi about the goal's z axis is searched. Samples around the circle from
+  // the seed's own roll (where the seed's camera x axis lies), 8 then, if none is valid, 64; then
+  // Newton steps (finite differences) on the nearest branch's distance to the seed.
+  Joints6 seed6;
+  for (int i = 0; i < 6; ++i) seed6[i] = seed[i];
+  const Eigen::Vector3d seed_x = fk(seed6).linear().col(0);
+  const double phi_seed = std::atan2(seed_x.dot(goal.linear().col(1)), seed_x.dot(goal.linear().col(0)));
+  const auto distance_at = [&](double phi, int branch, Eigen::VectorXd& q) {
+    Isometry3d g = goal;
+    g.linear() = goal.linear() * rot_z(phi);
+    const unsigned found = solve_pose(g, seed, sol, 1u << branch);
+    if (!(found & (1u << branch)) || !to_limits(sol[branch], seed, limits, q)) {
+      return std::numeric_limits<double>::infinity();
+    }
+    return (q - seed).squaredNorm();
+  };
+  double best = std::numeric_limits<double>::infinity(), best_phi = 0.0;
+  int best_branch = -1;
+  bool reachable = false;
+  double margin = -INFINITY;  // the best over the samples
+  Eigen::VectorXd q;
+  for (int samples : {8, 64}) {
+    for (int k = 0; k < samples; ++k) {
+      if (samples == 64 && k % 8 == 0) continue;  // already tried
+      const double phi = phi_seed + kTwoPi * k / samples;
+      Isometry3d g = goal;
+      g.linear() = goal.linear() * rot_z(phi);
+      double m = -INFINITY;
+      const unsigned found = solve_pose(g, seed, sol, 0xffu, &m);
+      margin = std::max(margin, m);
+      reachable = reachable || found != 0;
+      for (int b = 0; b < 8; ++b) {
+        if (!(found & (1u << b)) || !to_limits(sol[b], seed, limits, q)) continue;
+        const double d = (q - seed).squaredNorm();
+        if (d < best) {
+          best = d;
+          best_phi = phi;
+          best_branch = b;
+        }
+      }
+    }
+    if (best_branch >= 0 || !reachable) break;
+  }
+  if (best_branch < 0) {
+    // Nothing valid: certain only when every sample is clearly out of reach. Near the boundary the
+    // reachable rolls may lie between samples (a window of a few degrees, the arm stretched).
+    exhaustive = !reachable && margin < -kGrazingMargin;
+    return;
+  }
+  double phi = best_phi, f0 = best;
+  constexpr double h = 1e-4;
+  for (int it = 0; it < 12 && f0 > 0.0; ++it) {
+    const double fp = distance_at(phi + h, best_branch, q), fm = distance_at(phi - h, best_branch, q);
+    if (!std::isfinite(fp) || !std::isfinite(fm)) break;
+    const double d1 = (fp - fm) / (2.0 * h), d2 = (fp - 2.0 * f0 + fm) / (h * h);
+    double step = d2 > 0.0 ? -d1 / d2 : (d1 > 0.0 ? -0.1 : 0.1);
+    step = std::clamp(step, -0.4, 0.4);
+    double f1 = distance_at(phi + step, best_branch, q);
+    for (int halve = 0; halve < 8 && !(f1 < f0); ++halve) {
+      step *= 0.5;
+      f1 = distance_at(phi + step, best_branch, q);
+    }
+    if (!(f1 < f0)) break;
+    phi += step;
+    f0 = f1;
+    if (std::abs(step) < 1e-9) break;
+  }
+  if (std::isfinite(distance_at(phi, best_branch, q))) candidates.push_back(q);
+  if (phi != best_phi && std::isfinite(distance_at(best_phi, best_branch, q))) candidates.push_back(q);
+}
+
+}  // namespace sensorplan
