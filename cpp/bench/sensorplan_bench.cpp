@@ -103,6 +103,84 @@ std::string bench_kinematics(const std::string& data_dir) {
 }
 // ---- end kinematics -----------------------------------------------------------------------------
 
+// ---- closed-form IK -----------------------------------------------------------------------------
+// The closed form (Robot::ik_solver) against the numeric solver on the same goals, one thread, each
+// solve timed alone (the clock's own ~20 ns included). Reachable: FK poses of random configurations
+// with a random roll, seeded near the configuration. Unreachable: random camera goals in a 2.4 m
+// cube about the base that the numeric solver (64 restarts) refuses too; and goals 2-3 m away.
+std::string bench_closed_form(const std::string& data_dir) {
+  std::ostringstream out;
+  out << "\"closed_form_ik\": {";
+  bool first = true;
+  for (const auto& [name, tip] : std::vector<std::pair<std::string, std::string>>{{"puma560", "camera_optical_frame"},
+                                                                                  {"ur5", "camera_optical_frame"},
+                                                                                  {"puma560", "flange"},
+                                                                                  {"ur5", "flange"}}) {
+    const Robot robot = Robot::from_urdf_file(data_dir + "/robots/" + name + ".urdf", "base_link", tip);
+    const Robot numeric_robot = robot.with_ik_solver("numeric");
+    KinematicsSolver closed(robot), numeric(numeric_robot);
+    std::mt19937_64 rng(2);
+    std::uniform_real_distribution<double> roll(-M_PI, M_PI), cube(-1.2, 1.2);
+    std::normal_distribution<double> jitter(0.0, 0.05);
+    const int n = 2000;
+    std::vector<Eigen::Isometry3d> goals, inside_unreachable, far;
+    std::vector<Eigen::VectorXd> seeds;
+    for (int k = 0; k < n; ++k) {
+      const Eigen::VectorXd q = random_configuration(robot, rng);
+      Eigen::Isometry3d g = robot.fk(q);
+      g.linear() = g.linear() * Eigen::AngleAxisd(roll(rng), Eigen::Vector3d::UnitZ());
+      goals.push_back(g);
+      Eigen::VectorXd seed = q;
+      for (int j = 0; j < seed.size(); ++j) seed[j] += jitter(rng);
+      seeds.push_back(seed);
+    }
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(robot.dof());
+    while (static_cast<int>(inside_unreachable.size()) < n / 4) {
+      Eigen::Isometry3d g = Eigen::Isometry3d::Identity();
+      g.translation() << cube(rng), cube(rng), cube(rng);
+      g.linear() = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
+      if (!numeric.ik(g, zero)) inside_unreachable.push_back(g);
+    }
+    for (int k = 0; k < n; ++k) {
+      Eigen::Isometry3d g = Eigen::Isometry3d::Identity();
+      const Eigen::Vector3d dir = Eigen::Vector3d(cube(rng), cube(rng), cube(rng)).normalized();
+      g.translation() = (2.0 + (k % 100) / 100.0) * dir;
+      g.linear() = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
+      far.push_back(g);
+    }
+    const auto time_all = [&](KinematicsSolver& s, const std::vector<Eigen::Isometry3d>& gs, bool warm, int& ok) {
+      std::vector<double> us;
+      ok = 0;
+      for (std::size_t k = 0; k < gs.size(); ++k) {
+        const Eigen::VectorXd& seed = warm ? seeds[k % seeds.size()] : zero;
+        const auto t = Clock::now();
+        const auto q = s.ik(gs[k], seed);
+        us.push_back(1e6 * seconds_since(t));
+        ok += q.has_value();
+      }
+      return median(us);
+    };
+    int ok_c = 0, ok_n = 0, un_c = 0, un_n = 0, far_c = 0, far_n = 0;
+    const double reach_c = time_all(closed, goals, true, ok_c), reach_n = time_all(numeric, goals, true, ok_n);
+    const double in_c = time_all(closed, inside_unreachable, false, un_c);
+    const double in_n = time_all(numeric, inside_unreachable, false, un_n);
+    const double far_cu = time_all(closed, far, false, far_c), far_nu = time_all(numeric, far, false, far_n);
+    out << (first ? "" : ", ") << "\"" << name << " -> " << tip << "\": {\"ik_solver\": \"" << robot.ik_solver()
+        << "\", \"reachable_median_us\": " << reach_c << ", \"reachable_solved\": " << ok_c
+        << ", \"numeric_reachable_median_us\": " << reach_n << ", \"numeric_reachable_solved\": " << ok_n
+        << ", \"unreachable_in_cube_median_us\": " << in_c << ", \"unreachable_in_cube_solved\": " << un_c
+        << ", \"numeric_unreachable_in_cube_median_us\": " << in_n << ", \"unreachable_far_median_us\": " << far_cu
+        << ", \"unreachable_far_solved\": " << far_c << ", \"numeric_unreachable_far_median_us\": " << far_nu
+        << ", \"goals\": " << n << ", \"unreachable_in_cube_goals\": " << inside_unreachable.size() << "}";
+    (void)un_n;
+    (void)far_n;
+    first = false;
+  }
+  out << "}";
+  return out.str();
+}
+// ---- end closed-form IK -------------------------------------------------------------------------
+
 // Median over `repeats` runs of `per_run` calls of f, in calls per second (single thread).
 template <typename F>
 double calls_per_second(long per_run, int repeats, F&& f) {
@@ -455,7 +533,8 @@ int main(int argc, char** argv) {
   const char* usage =
       "usage: sensorplan_bench [--section NAME]... [DATA_DIR]\n"
       "  Prints one JSON object with the figures of each section (default: all of them).\n"
-      "  NAME: kinematics, uncertainty, nsga2, scene, planning, collision. DATA_DIR defaults to the source tree's\n"
+      "  NAME: kinematics, closed_form_ik, uncertainty, nsga2, scene, planning, collision. DATA_DIR defaults to the "
+      "source tree's\n"
       "  python/sensorplan/data.\n";
   std::string data_dir = SENSORPLAN_DATA_DIR;
   std::vector<std::string> wanted;
@@ -477,6 +556,7 @@ int main(int argc, char** argv) {
   using Section = std::string (*)(const std::string&);
   const std::vector<std::pair<std::string, Section>> all = {
       {"kinematics", bench_kinematics},
+      {"closed_form_ik", bench_closed_form},
       {"uncertainty", [](const std::string&) { return bench_uncertainty(); }},
       {"nsga2", [](const std::string&) { return bench_nsga2(); }},
       {"scene", bench_scene},

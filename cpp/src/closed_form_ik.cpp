@@ -15,6 +15,7 @@ using detail::to_eigen;
 using Eigen::Isometry3d;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
+using Vector6 = ClosedFormIk::Vector6;
 
 constexpr double kFitTolerance = 1e-9;  // FK agreement (m, rad) for a family to be accepted
 constexpr double kTwoPi = 2.0 * M_PI;
@@ -231,9 +232,7 @@ unsigned ClosedFormIk::solve_pose(const Isometry3d& tip, const Eigen::VectorXd& 
   return found;
 }
 
-bool ClosedFormIk::to_limits(const Joints6& q, const Eigen::VectorXd& seed, const Limits& limits,
-                             Eigen::VectorXd& out) const {
-  out.resize(6);
+bool ClosedFormIk::to_limits(const Joints6& q, const Vector6& seed, const Limits& limits, Vector6& out) const {
   for (int i = 0; i < 6; ++i) {
     double v = q[i];
     if (!std::isfinite(v) || !wrap_near(v, limits.lower[i], limits.upper[i], seed[i])) return false;
@@ -242,99 +241,196 @@ bool ClosedFormIk::to_limits(const Joints6& q, const Eigen::VectorXd& seed, cons
   return true;
 }
 
-void ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed, const Limits& limits, bool free_roll,
-                         std::vector<Eigen::VectorXd>& candidates, bool& exhaustive) const {
-  candidates.clear();
+int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, const Limits& limits, bool free_roll,
+                        std::array<Vector6, 8>& candidates, bool& exhaustive) const {
   exhaustive = true;
+  const Vector6 seed = seed_in.head<6>();
   std::array<Joints6, 8> sol;
   std::array<std::pair<double, int>, 8> ranked;
-  std::array<Eigen::VectorXd, 8> wrapped;
-  auto rank = [&](unsigned found, bool roll_joint) {
+  std::array<Vector6, 8> wrapped;
+  if (!free_roll || roll_is_joint6_) {
+    // One pose solve; with the roll free on joint 6's axis, joint 6 keeps the seed's angle.
+    const unsigned found = solve_pose(goal, seed_in, sol);
     int n = 0;
     for (int b = 0; b < 8; ++b) {
       if (!(found & (1u << b))) continue;
-      if (roll_joint) sol[b][5] = std::clamp(seed[5], limits.lower[5], limits.upper[5]);
+      if (free_roll) sol[b][5] = std::clamp(seed[5], limits.lower[5], limits.upper[5]);
       if (!to_limits(sol[b], seed, limits, wrapped[b])) continue;
       ranked[n++] = {(wrapped[b] - seed).squaredNorm(), b};
     }
     for (int i = 1; i < n; ++i) {  // insertion sort of at most 8
       for (int j = i; j > 0 && ranked[j] < ranked[j - 1]; --j) std::swap(ranked[j], ranked[j - 1]);
     }
-    for (int i = 0; i < n; ++i) candidates.push_back(wrapped[ranked[i].second]);
-  };
-  if (!free_roll || roll_is_joint6_) {
-    rank(solve_pose(goal, seed, sol), free_roll);
-    return;
+    for (int i = 0; i < n; ++i) candidates[i] = wrapped[ranked[i].second];
+    return n;
   }
-  // Off-axis tip: the roll phi about the goal's z axis is searched. Samples around the circle from
-  // the seed's own roll (where the seed's camera x axis lies), 8 then, if none is valid, 64; then
-  // Newton steps (finite differences) on the nearest branch's distance to the seed.
+
+  // Off-axis tip: the roll phi about the goal's z axis is searched, from the seed's own roll (where
+  // the seed's camera x axis lies). Two pose solves (phi and phi + h) give every branch's joints and
+  // their derivative in phi, so the roll nearest the seed along each branch is predicted by least
+  // squares; the branch of least predicted distance is then refined by Gauss-Newton steps on the
+  // joint residual q(phi) - seed, each a solve of that branch alone.
   Joints6 seed6;
   for (int i = 0; i < 6; ++i) seed6[i] = seed[i];
   const Eigen::Vector3d seed_x = fk(seed6).linear().col(0);
   const double phi_seed = std::atan2(seed_x.dot(goal.linear().col(1)), seed_x.dot(goal.linear().col(0)));
-  const auto distance_at = [&](double phi, int branch, Eigen::VectorXd& q) {
+  const auto rolled = [&](double phi) {
     Isometry3d g = goal;
     g.linear() = goal.linear() * rot_z(phi);
-    const unsigned found = solve_pose(g, seed, sol, 1u << branch);
-    if (!(found & (1u << branch)) || !to_limits(sol[branch], seed, limits, q)) {
-      return std::numeric_limits<double>::infinity();
-    }
-    return (q - seed).squaredNorm();
+    return g;
   };
-  double best = std::numeric_limits<double>::infinity(), best_phi = 0.0;
-  int best_branch = -1;
-  bool reachable = false;
-  double margin = -INFINITY;  // the best over the samples
-  Eigen::VectorXd q;
-  for (int samples : {8, 64}) {
-    for (int k = 0; k < samples; ++k) {
-      if (samples == 64 && k % 8 == 0) continue;  // already tried
-      const double phi = phi_seed + kTwoPi * k / samples;
-      Isometry3d g = goal;
-      g.linear() = goal.linear() * rot_z(phi);
-      double m = -INFINITY;
-      const unsigned found = solve_pose(g, seed, sol, 0xffu, &m);
-      margin = std::max(margin, m);
-      reachable = reachable || found != 0;
-      for (int b = 0; b < 8; ++b) {
-        if (!(found & (1u << b)) || !to_limits(sol[b], seed, limits, q)) continue;
-        const double d = (q - seed).squaredNorm();
-        if (d < best) {
-          best = d;
-          best_phi = phi;
-          best_branch = b;
+  // Joints of `branch` at phi, wrapped near the seed; false if unreachable or outside the limits.
+  const auto branch_at = [&](double phi, int branch, Vector6& q) {
+    const unsigned found = solve_pose(rolled(phi), seed_in, sol, 1u << branch);
+    return (found & (1u << branch)) && to_limits(sol[branch], seed, limits, q);
+  };
+  constexpr double h = 1e-6;
+  // Gauss-Newton from phi along `branch` (q at phi given, within limits), with the derivative v of
+  // the joints in phi taken once (a fixed-slope iteration: the joints are nearly linear in the roll);
+  // returns the best distance^2. The roll needs no more than 1e-7 rad: the distance is then within
+  // ~1e-14 of its minimum, and every roll gives an exact solution anyway.
+  const auto refine = [&](double phi, int branch, Vector6 q, Vector6& best_q) {
+    double best = (q - seed).squaredNorm();
+    best_q = q;
+    Vector6 v, q_new;
+    if (!branch_at(phi + h, branch, q_new)) return best;
+    for (int i = 0; i < 6; ++i) v[i] = std::remainder(q_new[i] - q[i], kTwoPi) / h;
+    const double vv = v.squaredNorm();
+    if (!(vv > 0.0)) return best;
+    for (int it = 0; it < 8; ++it) {
+      double step = std::clamp(-(q - seed).dot(v) / vv, -0.5, 0.5);
+      if (std::abs(step) < 1e-7) break;
+      bool improved = false;
+      for (int halve = 0; halve < 6; ++halve, step *= 0.5) {
+        if (branch_at(phi + step, branch, q_new) && (q_new - seed).squaredNorm() < best) {
+          improved = true;
+          break;
         }
       }
+      if (!improved) break;
+      phi += step;
+      q = q_new;
+      best = (q - seed).squaredNorm();
+      best_q = q;
     }
-    if (best_branch >= 0 || !reachable) break;
+    return best;
+  };
+
+  double best = std::numeric_limits<double>::infinity();
+  Vector6 best_q = seed;
+  const unsigned found0 = solve_pose(rolled(phi_seed), seed_in, sol);
+  std::array<Joints6, 8> sol0 = sol;
+  const unsigned foundh = solve_pose(rolled(phi_seed + h), seed_in, sol);
+  // Each valid branch's predicted best distance; refine in that order while a prediction can win.
+  int n = 0;
+  std::array<double, 8> predicted_phi{};
+  for (int b = 0; b < 8; ++b) {
+    if (!(found0 & (1u << b)) || !to_limits(sol0[b], seed, limits, wrapped[b])) continue;
+    double d2 = (wrapped[b] - seed).squaredNorm(), t = 0.0;
+    if (foundh & (1u << b)) {
+      Vector6 v;
+      for (int i = 0; i < 6; ++i) v[i] = std::remainder(sol[b][i] - sol0[b][i], kTwoPi) / h;
+      const double vv = v.squaredNorm();
+      if (vv > 0.0) {
+        t = std::clamp(-(wrapped[b] - seed).dot(v) / vv, -M_PI, M_PI);
+        d2 = std::max(0.0, d2 - std::pow((wrapped[b] - seed).dot(v), 2) / vv);
+      }
+    }
+    predicted_phi[b] = phi_seed + t;
+    ranked[n++] = {d2, b};
+  }
+  for (int i = 1; i < n; ++i) {
+    for (int j = i; j > 0 && ranked[j] < ranked[j - 1]; --j) std::swap(ranked[j], ranked[j - 1]);
+  }
+  int count = 0;
+  for (int i = 0; i < n && ranked[i].first < best; ++i) {
+    const int b = ranked[i].second;
+    Vector6 q, refined;
+    double d = INFINITY;
+    if (branch_at(predicted_phi[b], b, q)) {
+      d = refine(predicted_phi[b], b, q, refined);
+    } else {
+      d = refine(phi_seed, b, wrapped[b], refined);  // the prediction left the limits: from the seed's roll
+    }
+    if (d < best) {
+      best = d;
+      best_q = refined;
+      candidates[count++ % 8] = refined;
+    }
+  }
+  if (count > 0) {
+    // The best first, then the others found on the way (a fallback should rounding fail the check).
+    std::swap(candidates[0], candidates[(count - 1) % 8]);
+    return std::min(count, 8);
+  }
+
+  // No branch valid at the seed's roll: samples around the circle, 8 then (unless clearly out of
+  // reach) 64; with nothing valid but a sample near the reachable set, the roll of greatest margin is
+  // searched (golden section) for the narrow window of a stretched arm.
+  bool reachable = found0 != 0;
+  double margin = -INFINITY, margin_phi = phi_seed;
+  int best_branch = -1;
+  double best_phi = 0.0;
+  const auto try_roll = [&](double phi) {
+    double m = -INFINITY;
+    const unsigned found = solve_pose(rolled(phi), seed_in, sol, 0xffu, &m);
+    if (m > margin) {
+      margin = m;
+      margin_phi = phi;
+    }
+    reachable = reachable || found != 0;
+    for (int b = 0; b < 8; ++b) {
+      Vector6 q;
+      if (!(found & (1u << b)) || !to_limits(sol[b], seed, limits, q)) continue;
+      const double d = (q - seed).squaredNorm();
+      if (d < best) {
+        best = d;
+        best_q = q;
+        best_phi = phi;
+        best_branch = b;
+      }
+    }
+    return m;
+  };
+  for (int k = 1; k < 8; ++k) try_roll(phi_seed + kTwoPi * k / 8);
+  if (best_branch < 0 && (reachable || margin > -0.5)) {
+    for (int k = 1; k < 64; ++k) {
+      if (k % 8 != 0) try_roll(phi_seed + kTwoPi * k / 64);
+    }
+  }
+  if (best_branch < 0 && !reachable && margin > -kGrazingMargin) {
+    double lo = margin_phi - kTwoPi / 64, hi = margin_phi + kTwoPi / 64;
+    constexpr double kGolden = 0.6180339887498949;
+    double a = hi - kGolden * (hi - lo), b = lo + kGolden * (hi - lo);
+    double fa = try_roll(a), fb = try_roll(b);
+    for (int it = 0; it < 40 && best_branch < 0 && !reachable; ++it) {
+      if (fa > fb) {
+        hi = b;
+        b = a;
+        fb = fa;
+        a = hi - kGolden * (hi - lo);
+        fa = try_roll(a);
+      } else {
+        lo = a;
+        a = b;
+        fa = fb;
+        b = lo + kGolden * (hi - lo);
+        fb = try_roll(b);
+      }
+    }
   }
   if (best_branch < 0) {
-    // Nothing valid: certain only when every sample is clearly out of reach. Near the boundary the
-    // reachable rolls may lie between samples (a window of a few degrees, the arm stretched).
+    // Nothing valid: certain when every roll tried is clearly out of reach. Otherwise (within the
+    // limits' reach only between samples, or the window narrower than the search) the caller tries
+    // the numeric solver.
     exhaustive = !reachable && margin < -kGrazingMargin;
-    return;
+    return 0;
   }
-  double phi = best_phi, f0 = best;
-  constexpr double h = 1e-4;
-  for (int it = 0; it < 12 && f0 > 0.0; ++it) {
-    const double fp = distance_at(phi + h, best_branch, q), fm = distance_at(phi - h, best_branch, q);
-    if (!std::isfinite(fp) || !std::isfinite(fm)) break;
-    const double d1 = (fp - fm) / (2.0 * h), d2 = (fp - 2.0 * f0 + fm) / (h * h);
-    double step = d2 > 0.0 ? -d1 / d2 : (d1 > 0.0 ? -0.1 : 0.1);
-    step = std::clamp(step, -0.4, 0.4);
-    double f1 = distance_at(phi + step, best_branch, q);
-    for (int halve = 0; halve < 8 && !(f1 < f0); ++halve) {
-      step *= 0.5;
-      f1 = distance_at(phi + step, best_branch, q);
-    }
-    if (!(f1 < f0)) break;
-    phi += step;
-    f0 = f1;
-    if (std::abs(step) < 1e-9) break;
-  }
-  if (std::isfinite(distance_at(phi, best_branch, q))) candidates.push_back(q);
-  if (phi != best_phi && std::isfinite(distance_at(best_phi, best_branch, q))) candidates.push_back(q);
+  Vector6 refined;
+  refine(best_phi, best_branch, best_q, refined);
+  candidates[0] = refined;
+  candidates[1] = best_q;
+  return 2;
 }
 
 }  // namespace sensorplan

@@ -70,7 +70,7 @@ struct KinematicsSolver::Impl {
   // The closed form, when the robot has one (owned by the Robot), and its scratch space.
   const ClosedFormIk* closed_form = nullptr;
   ClosedFormIk::Limits limits;
-  std::vector<Eigen::VectorXd> candidates;
+  std::array<ClosedFormIk::Vector6, 8> candidates;
 
   explicit Impl(const Robot& robot)
       : chain(robot.chain_),
@@ -147,7 +147,8 @@ struct KinematicsSolver::Impl {
   }
 
   // Tip pose (no Jacobian): the check of the closed form's solutions, on the chain's own segments.
-  Eigen::Isometry3d tip(const Eigen::VectorXd& q) const {
+  template <typename Vector>
+  Eigen::Isometry3d tip(const Vector& q) const {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     int k = 0;
     for (const IkLink& link : links) {
@@ -343,15 +344,16 @@ std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goa
     // own FK confirms is the answer. The numeric solver below only when the roll search of an
     // off-axis camera may have missed a solution, or (rounding) no branch passes the check.
     bool exhaustive = true;
-    impl_->closed_form->solve(target, seed, impl_->limits, free_roll, impl_->candidates, exhaustive);
+    const int n_candidates =
+        impl_->closed_form->solve(target, seed, impl_->limits, free_roll, impl_->candidates, exhaustive);
     last_attempts_ = 1;
-    for (const Eigen::VectorXd& c : impl_->candidates) {
-      if (accepts(impl_->tip(c), goal, free_roll)) {
+    for (int c = 0; c < n_candidates; ++c) {
+      if (accepts(impl_->tip(impl_->candidates[c]), goal, free_roll)) {
         last_closed_form_ = true;
-        return c;
+        return Eigen::VectorXd(impl_->candidates[c]);
       }
     }
-    if (exhaustive && impl_->candidates.empty()) return std::nullopt;
+    if (exhaustive && n_candidates == 0) return std::nullopt;
   }
   last_closed_form_ = false;
   impl_->rng.seed(options_.restart_seed);  // each call is a pure function of its arguments

@@ -84,10 +84,16 @@ unsigned opw_solve(const OpwGeometry& g, const Eigen::Isometry3d& flange, const 
           found |= 1u << slot;
           break;  // one solution: the flip is the same pose
         }
-        const double sign = flip == 0 ? 1.0 : -1.0;
-        q[3] = std::atan2(sign * M(1, 2), sign * M(0, 2));
-        q[4] = std::atan2(sign * s5, M(2, 2));
-        q[5] = std::atan2(sign * M(2, 1), -sign * M(2, 0));
+        if (flip == 0) {
+          q[3] = std::atan2(M(1, 2), M(0, 2));
+          q[4] = std::atan2(s5, M(2, 2));
+          q[5] = std::atan2(M(2, 1), -M(2, 0));
+        } else {  // the flipped wrist: Rz(t4 + pi) Ry(-t5) Rz(t6 + pi) is the same rotation
+          const Joints6& p = out[slot];
+          q[3] = p[3] > 0.0 ? p[3] - M_PI : p[3] + M_PI;
+          q[4] = -p[4];
+          q[5] = p[5] > 0.0 ? p[5] - M_PI : p[5] + M_PI;
+        }
         found |= 1u << (slot + flip);
       }
     }

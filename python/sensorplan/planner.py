@@ -61,6 +61,8 @@ class PlanningContext:
 def robot_of(scn: Scenario) -> Robot:
     """The scenario's robot: its chain, with the camera mount and body when the scenario gives them."""
     robot = _chain(scn)
+    if scn.robot.ik != "auto":
+        robot = robot.with_ik_solver(scn.robot.ik)
     mount, body = scn.camera.mount, scn.camera.body
     if mount is None and body is None:
         return robot

@@ -38,6 +38,7 @@ DEFAULT_SCENARIO = "paper"
 OMITTED_AT_DEFAULT: dict[tuple[str, str], Any] = {
     ("robot", "package_dirs"): [],
     ("robot", "srdf"): "",
+    ("robot", "ik"): "auto",
     ("constraints", "self_collision"): False,
     ("constraints", "path_collisions"): True,
     ("constraints", "path_resolution"): 0.005,
@@ -95,6 +96,7 @@ class RobotSection(_Section):
     home: list[Finite]
     package_dirs: list[str]
     srdf: str
+    ik: Literal["auto", "numeric"]
 
     @field_validator("model")
     @classmethod

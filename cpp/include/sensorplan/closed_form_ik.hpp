@@ -41,16 +41,19 @@ class ClosedFormIk {
   };
   // Solutions within the limits, nearest to the seed first (Euclidean joint distance, revolute joints
   // wrapped by 2 pi to their value nearest the seed): with free_roll, the roll about the tip's z axis
-  // is chosen too (joint 6 alone, or a 1-D search when the tip is off joint 6's axis). `exhaustive`
+  // is chosen too (joint 6 alone, or a 1-D search when the tip is off joint 6's axis: the nearest
+  // solution along the branches, found by a local search from the seed's roll). `exhaustive`
   // (out) is false when the roll search may have missed a solution (candidates empty although part
   // of the roll circle is reachable): the caller should then try the numeric solver.
-  void solve(const Eigen::Isometry3d& goal, const Eigen::VectorXd& seed, const Limits& limits, bool free_roll,
-             std::vector<Eigen::VectorXd>& candidates, bool& exhaustive) const;
+  // Returns the number of candidates written.
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  int solve(const Eigen::Isometry3d& goal, const Eigen::VectorXd& seed, const Limits& limits, bool free_roll,
+            std::array<Vector6, 8>& candidates, bool& exhaustive) const;
 
  private:
   ClosedFormIk() = default;
   // Wraps the solution in slot into the limits, nearest the seed; false if a joint cannot be.
-  bool to_limits(const Joints6& q, const Eigen::VectorXd& seed, const Limits& limits, Eigen::VectorXd& out) const;
+  bool to_limits(const Joints6& q, const Vector6& seed, const Limits& limits, Vector6& out) const;
 
   Family family_ = Family::Opw;
   OpwGeometry opw_;
