@@ -175,3 +175,14 @@ def test_closed_form_solves_what_the_numeric_solver_solves(name):
         assert np.linalg.norm(np.cross(reached[:3, 2], goal[:3, 2])) <= 1e-9
         # Seeded at the configuration that made the goal, the closed form gives it back.
         np.testing.assert_allclose(closed.ik(closed.fk(q_true), seed=q_true), q_true, atol=1e-6)
+
+
+def test_scenario_ik_key_picks_the_solver(tmp_path):
+    from sensorplan.planner import robot_of
+
+    f = tmp_path / "s.toml"
+    f.write_text('[robot]\nik = "numeric"\n')
+    assert robot_of(sp.Scenario.load(f)).ik_solver == "numeric"
+    assert robot_of(sp.Scenario.default()).ik_solver == "opw"
+    f.write_text('[robot]\nmodel = "ur5"\nik = "numeric"\n[camera]\nmount = { xyz = [0, 0, 0.1], rpy = [0, 0, 0] }\n')
+    assert robot_of(sp.Scenario.load(f)).ik_solver == "numeric"  # kept through the camera mount

@@ -66,6 +66,7 @@ BAD = [
     ("[sphere]\ncenter = [1, 2]\n", "sphere.center"),
     ("[robot]\nmodel = 'r2d2'\n", "robot.model: unknown bundled robot"),
     ("[robot]\nurdf = 'missing.urdf'\n", "robot.urdf: file not found"),
+    ("[robot]\nik = 'fast'\n", "robot.ik"),
     ("[object]\nmesh = 'missing.stl'\n", "object.mesh: file not found"),
     ("[object]\npose = { xyz = [0, 0] }\n", "object.pose.xyz"),
     ("[objectives]\nmotion = 'fast'\n", "objectives.motion"),
