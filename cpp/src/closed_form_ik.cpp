@@ -266,10 +266,10 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
   }
 
   // Off-axis tip: the roll phi about the goal's z axis is searched, from the seed's own roll (where
-  // the seed's camera x axis lies). Two pose solves (phi and phi + h) give every branch's joints and
-  // their derivative in phi, so the roll nearest the seed along each branch is predicted by least
-  // squares; the branch of least predicted distance is then refined by Gauss-Newton steps on the
-  // joint residual q(phi) - seed, each a solve of that branch alone.
+  // the seed's camera x axis lies): a pose solve there, then along the promising branches the roll
+  // nearest the seed, predicted by least squares from the joints' slope in phi and refined by
+  // fixed-slope Gauss-Newton steps on the joint residual q(phi) - seed, each a solve of that branch
+  // alone.
   Joints6 seed6;
   for (int i = 0; i < 6; ++i) seed6[i] = seed[i];
   const Eigen::Vector3d seed_x = fk(seed6).linear().col(0);
@@ -289,19 +289,23 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
   // the joints in phi taken once (a fixed-slope iteration: the joints are nearly linear in the roll);
   // returns the best distance^2. The roll needs no more than 1e-7 rad: the distance is then within
   // ~1e-14 of its minimum, and every roll gives an exact solution anyway.
-  const auto refine = [&](double phi, int branch, Vector6 q, Vector6& best_q) {
+  const auto refine = [&](double phi, int branch, Vector6 q, Vector6 v, Vector6& best_q) {
     double best = (q - seed).squaredNorm();
     best_q = q;
-    Vector6 v, q_new;
-    if (!branch_at(phi + h, branch, q_new)) return best;
-    for (int i = 0; i < 6; ++i) v[i] = std::remainder(q_new[i] - q[i], kTwoPi) / h;
+    Vector6 q_new;
+    if (!(v.squaredNorm() > 0.0)) {  // no slope given: measure it
+      if (!branch_at(phi + h, branch, q_new)) return best;
+      for (int i = 0; i < 6; ++i) v[i] = std::remainder(q_new[i] - q[i], kTwoPi) / h;
+    }
     const double vv = v.squaredNorm();
     if (!(vv > 0.0)) return best;
-    for (int it = 0; it < 8; ++it) {
-      double step = std::clamp(-(q - seed).dot(v) / vv, -0.5, 0.5);
-      if (std::abs(step) < 1e-7) break;
+    for (int it = 0; it < 3; ++it) {
+      const double slope_dot = (q - seed).dot(v);
+      // Stop when the linear model promises next to nothing (the distance^2 would drop by < 1e-14).
+      if (slope_dot * slope_dot / vv < 1e-14) break;
+      double step = std::clamp(-slope_dot / vv, -0.5, 0.5);
       bool improved = false;
-      for (int halve = 0; halve < 6; ++halve, step *= 0.5) {
+      for (int halve = 0; halve < 3; ++halve, step *= 0.5) {
         if (branch_at(phi + step, branch, q_new) && (q_new - seed).squaredNorm() < best) {
           improved = true;
           break;
@@ -319,25 +323,14 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
   double best = std::numeric_limits<double>::infinity();
   Vector6 best_q = seed;
   const unsigned found0 = solve_pose(rolled(phi_seed), seed_in, sol);
-  std::array<Joints6, 8> sol0 = sol;
-  const unsigned foundh = solve_pose(rolled(phi_seed + h), seed_in, sol);
-  // Each valid branch's predicted best distance; refine in that order while a prediction can win.
+  const std::array<Joints6, 8> sol0 = sol;
+  // Branches ranked by their distance over joints 1-5 at the seed's roll (the roll moves joint 6
+  // most); each is followed while that can still beat the best found: its slope in phi (one solve of
+  // the branch), the least-squares roll predicted from it, then the refinement.
   int n = 0;
-  std::array<double, 8> predicted_phi{};
   for (int b = 0; b < 8; ++b) {
     if (!(found0 & (1u << b)) || !to_limits(sol0[b], seed, limits, wrapped[b])) continue;
-    double d2 = (wrapped[b] - seed).squaredNorm(), t = 0.0;
-    if (foundh & (1u << b)) {
-      Vector6 v;
-      for (int i = 0; i < 6; ++i) v[i] = std::remainder(sol[b][i] - sol0[b][i], kTwoPi) / h;
-      const double vv = v.squaredNorm();
-      if (vv > 0.0) {
-        t = std::clamp(-(wrapped[b] - seed).dot(v) / vv, -M_PI, M_PI);
-        d2 = std::max(0.0, d2 - std::pow((wrapped[b] - seed).dot(v), 2) / vv);
-      }
-    }
-    predicted_phi[b] = phi_seed + t;
-    ranked[n++] = {d2, b};
+    ranked[n++] = {(wrapped[b] - seed).head<5>().squaredNorm(), b};
   }
   for (int i = 1; i < n; ++i) {
     for (int j = i; j > 0 && ranked[j] < ranked[j - 1]; --j) std::swap(ranked[j], ranked[j - 1]);
@@ -345,12 +338,17 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
   int count = 0;
   for (int i = 0; i < n && ranked[i].first < best; ++i) {
     const int b = ranked[i].second;
-    Vector6 q, refined;
-    double d = INFINITY;
-    if (branch_at(predicted_phi[b], b, q)) {
-      d = refine(predicted_phi[b], b, q, refined);
-    } else {
-      d = refine(phi_seed, b, wrapped[b], refined);  // the prediction left the limits: from the seed's roll
+    Vector6 v = Vector6::Zero(), q, refined;
+    if (branch_at(phi_seed + h, b, q)) {
+      for (int k = 0; k < 6; ++k) v[k] = std::remainder(q[k] - wrapped[b][k], kTwoPi) / h;
+    }
+    const double vv = v.squaredNorm();
+    const double t = vv > 0.0 ? std::clamp(-(wrapped[b] - seed).dot(v) / vv, -M_PI, M_PI) : 0.0;
+    double d;
+    if (t != 0.0 && branch_at(phi_seed + t, b, q)) {
+      d = refine(phi_seed + t, b, q, v, refined);
+    } else {  // the prediction left the limits: from the seed's roll
+      d = refine(phi_seed, b, wrapped[b], v, refined);
     }
     if (d < best) {
       best = d;
@@ -427,7 +425,7 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
     return 0;
   }
   Vector6 refined;
-  refine(best_phi, best_branch, best_q, refined);
+  refine(best_phi, best_branch, best_q, Vector6::Zero(), refined);
   candidates[0] = refined;
   candidates[1] = best_q;
   return 2;
