@@ -32,7 +32,10 @@ from sensorplan.sweep import (
 RUN_FILES = {"front.csv", "plans.json", "timings.json", "report.html"} | {
     f"{f}.{e}" for f in ("front", "networks", "convergence") for e in ("png", "svg")
 }
-SMALL_BASE = 'name = "small"\n\n[nsga2]\npopulation = 12\ngenerations = 4\n'
+# 20 generations: with the closed-form IK, 4 were too few for the 3-camera run of seed 2 to find a
+# plan that meets data sufficiency (its viewpoints are solved directly where the numeric IK's failed
+# and were repaired to surveyed ones).
+SMALL_BASE = 'name = "small"\n\n[nsga2]\npopulation = 12\ngenerations = 20\n'
 
 
 def _write(path: Path, text: str) -> Path:
