@@ -41,6 +41,7 @@ add_library(sensorplan_core STATIC
   cpp/src/scene.cpp
   cpp/src/robot_collision.cpp
   cpp/src/self_collision.cpp
+  cpp/src/pair_map.cpp
   cpp/src/path_collision.cpp
   cpp/src/package_path.cpp
   cpp/src/urdf.cpp

@@ -3,6 +3,7 @@
 // Each section is a function returning a JSON fragment; main() joins them.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <iostream>
 #include <numeric>
 #include <random>
@@ -315,6 +316,23 @@ namespace {
 //   [objectives] max_diagonal, joint, genome order; [constraints] dominance, repair_tries 100, repair survey
 //   [nsga2] N = 100, 100 generations, SBX 0.8 / 2, PM 0.012 / 2, seed 1
 // Runs the whole engine with 1 thread (profiled: the time per part) and with all threads.
+// Forwards to a problem and keeps every batch it evaluates (after the repair), to replay them.
+class RecordingProblem : public Problem {
+ public:
+  explicit RecordingProblem(Problem& inner)
+      : Problem(inner.n_obj(), inner.lower(), inner.upper(), inner.periodic()), inner_(inner) {}
+  void evaluate(const Eigen::Ref<const RowMatrixXd>& X, Eigen::Ref<RowMatrixXd> F,
+                Eigen::Ref<Eigen::VectorXd> violation, int threads) override {
+    batches.emplace_back(X);
+    inner_.evaluate(X, F, violation, threads);
+  }
+  void repair(Eigen::Ref<RowMatrixXd> X, int threads) override { inner_.repair(X, threads); }
+  std::vector<RowMatrixXd> batches;
+
+ private:
+  Problem& inner_;
+};
+
 std::string bench_planning(const std::string& data_dir) {
   const Eigen::Isometry3d object_pose = pose_xyz_yaw(Eigen::Vector3d(0.6, 0.0, 0.35), M_PI);
   Box table;
@@ -343,17 +361,26 @@ std::string bench_planning(const std::string& data_dir) {
   std::ostringstream out;
   out.precision(4);
   out << "\"planning\": {\"scenario\": \"paper\", \"runs\": [";
-  for (int threads : {1, 0}) {
+  // One thread without and with self-collision (at the views and along the legs; the path check on
+  // in both), profiled; then all threads with the defaults.
+  const std::pair<int, bool> runs[] = {{1, false}, {1, true}, {0, true}};
+  std::vector<RowMatrixXd> batches;  // every batch the one-thread run with self-collision evaluated
+  for (const auto& [threads, self] : runs) {
+    settings.self_collision = self;
     PlanningProblem problem(robot, scene, settings);  // fresh: no cache carried over
     problem.set_profiling(threads == 1);
+    RecordingProblem recorder(problem);
+    const std::clock_t cpu0 = std::clock();
     engine_settings.threads = threads;
     const auto t0 = Clock::now();
-    Nsga2 engine(problem, engine_settings);
+    Nsga2 engine(recorder, engine_settings);
     run_nsga2(engine, engine_settings, {});
     const double wall = seconds_since(t0);
+    const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
     const PlanningStatistics st = problem.statistics();
     const Nsga2Timings& t = engine.timings();
-    out << (threads == 1 ? "" : ", ") << "{\"threads\": " << resolve_threads(threads) << ", \"wall_s\": " << wall
+    out << (threads == 1 && !self ? "" : ", ") << "{\"threads\": " << resolve_threads(threads)
+        << ", \"self_collision\": " << (self ? "true" : "false") << ", \"wall_s\": " << wall << ", \"cpu_s\": " << cpu
         << ", \"evaluations\": " << engine.evaluations()
         << ", \"evaluations_per_s\": " << static_cast<double>(engine.evaluations()) / t.evaluation
         << ", \"viewpoint_decodes\": " << st.viewpoint_decodes << ", \"cache_hits\": " << st.cache_hits
@@ -361,11 +388,36 @@ std::string bench_planning(const std::string& data_dir) {
         << ", \"sorting\": " << t.sorting << ", \"crowding\": " << t.crowding << ", \"variation\": " << t.variation;
     if (threads == 1) {
       out << ", \"ik\": " << st.ik << ", \"collision\": " << st.collision << ", \"visibility\": " << st.visibility
-          << ", \"covariance\": " << st.covariance << ", \"motion\": " << st.motion;
+          << ", \"covariance\": " << st.covariance << ", \"motion\": " << st.motion << ", \"path\": " << st.path;
     }
     out << "}}";
+    if (threads == 1 && self) batches = std::move(recorder.batches);
   }
-  out << "]}";
+  // The same evaluations (the batches of the one-thread run with self-collision, in order) replayed
+  // on fresh problems without and with self-collision, one thread: what self-collision costs on the
+  // same plans (CPU seconds; the caches fill as in a run).
+  out << "], \"replay\": {\"plans\": " << [&] {
+    long n = 0;
+    for (const auto& b : batches) n += b.rows();
+    return n;
+  }();
+  for (const bool self : {false, true}) {
+    settings.self_collision = self;
+    PlanningProblem problem(robot, scene, settings);
+    problem.set_profiling(true);
+    const std::clock_t cpu0 = std::clock();
+    for (const auto& X : batches) {
+      RowMatrixXd F(X.rows(), 2);
+      Eigen::VectorXd violation(X.rows());
+      problem.evaluate(X, F, violation, 1);
+    }
+    const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+    const PlanningStatistics st = problem.statistics();
+    out << ", \"self_" << (self ? "on" : "off") << "\": {\"cpu_s\": " << cpu << ", \"collision_s\": " << st.collision
+        << ", \"path_s\": " << st.path << ", \"ik_s\": " << st.ik << ", \"visibility_s\": " << st.visibility
+        << ", \"infeasible\": " << st.infeasible << "}";
+  }
+  out << "}}";
   return out.str();
 }
 
@@ -408,13 +460,27 @@ std::string bench_collision(const std::string& data_dir) {
       microseconds_per_call(n, [&](long k) { sink += plain.in_collision(frames[static_cast<std::size_t>(k)]); });
   const double us_self =
       microseconds_per_call(n, [&](long k) { sink += with_self.in_collision(frames[static_cast<std::size_t>(k)]); });
-  const PathCollision path(robot, with_self);
+  const PathCollision plain_path(robot, plain);
   std::vector<Eigen::Isometry3d> scratch;
-  PathCheckCounts counts;
-  const double us_leg = microseconds_per_call(n - 1, [&](long k) {
-    sink += path.collides(free[static_cast<std::size_t>(k)], free[static_cast<std::size_t>(k + 1)], solver, scratch,
-                          &counts);
+  const double us_plain_leg = microseconds_per_call(n - 1, [&](long k) {
+    sink +=
+        plain_path.collides(free[static_cast<std::size_t>(k)], free[static_cast<std::size_t>(k + 1)], solver, scratch);
   });
+  PathCheckCounts plain_counts;  // (counted apart: microseconds_per_call may repeat the calls)
+  for (long k = 0; k + 1 < n; ++k) {
+    plain_path.collides(free[static_cast<std::size_t>(k)], free[static_cast<std::size_t>(k + 1)], solver, scratch,
+                        &plain_counts);
+  }
+  const auto t_maps = Clock::now();
+  const PathCollision path(robot, with_self);
+  const double maps_s = seconds_since(t_maps);
+  const double us_leg = microseconds_per_call(n - 1, [&](long k) {
+    sink += path.collides(free[static_cast<std::size_t>(k)], free[static_cast<std::size_t>(k + 1)], solver, scratch);
+  });
+  PathCheckCounts counts;
+  for (long k = 0; k + 1 < n; ++k) {
+    path.collides(free[static_cast<std::size_t>(k)], free[static_cast<std::size_t>(k + 1)], solver, scratch, &counts);
+  }
   PlanningSettings settings;
   settings.home.resize(6);
   settings.home << 0.0, M_PI / 4, -M_PI, 0.0, M_PI / 4, 0.0;
@@ -430,9 +496,21 @@ std::string bench_collision(const std::string& data_dir) {
   std::ostringstream out;
   out.precision(4);
   out << "\"collision\": {\"robot\": \"puma560\", \"self_pairs\": " << matrix.checked.size()
-      << ", \"check_us\": " << us_plain << ", \"check_with_self_us\": " << us_self << ", \"path_leg_us\": " << us_leg
+      << ", \"check_us\": " << us_plain << ", \"check_with_self_us\": " << us_self
+      << ", \"path_leg_without_self_us\": " << us_plain_leg << ", \"path_samples_per_leg_without_self\": "
+      << static_cast<double>(plain_counts.samples) / static_cast<double>(n - 1) << ", \"pair_maps\": " <<
+      [&] {
+        int m = 0;
+        for (const auto& p : path.pair_maps()) m += p != nullptr;
+        return m;
+      }()
+      << ", \"pair_maps_build_s\": " << maps_s << ", \"path_leg_us\": " << us_leg
+      << ", \"path_strides_per_leg\": " << static_cast<double>(counts.strides) / static_cast<double>(n - 1)
       << ", \"path_samples_per_leg\": " << static_cast<double>(counts.samples) / static_cast<double>(n - 1)
+      << ", \"path_distance_queries_per_leg\": "
+      << static_cast<double>(counts.distance_queries) / static_cast<double>(n - 1)
       << ", \"path_exact_checks_per_leg\": " << static_cast<double>(counts.exact_checks) / static_cast<double>(n - 1)
+      << ", \"path_map_crossings_per_leg\": " << static_cast<double>(counts.map_crossings) / static_cast<double>(n - 1)
       << ", \"plan_evaluation_us\": {";
   const std::pair<bool, bool> modes[] = {{false, false}, {true, false}, {false, true}, {true, true}};
   for (const auto& [self, legs] : modes) {

@@ -191,6 +191,7 @@ void register_planning(py::module_& m) {
             d["checked"] = checked;
             d["adjacent"] = m.adjacent;
             d["never"] = m.never;
+            d["unproved"] = m.unproved;
             d["always"] = m.always;
             d["disabled"] = m.disabled;
             d["samples"] = m.samples;

@@ -71,8 +71,12 @@ void register_robot_collision(py::module_& m) {
             std::vector<std::pair<std::string, std::string>> checked;
             for (const auto& [a, b] : mx.checked)
               checked.emplace_back(c.robot->link_names()[a], c.robot->link_names()[b]);
-            return py::dict("checked"_a = checked, "adjacent"_a = mx.adjacent, "never"_a = mx.never,
-                            "always"_a = mx.always, "disabled"_a = mx.disabled, "samples"_a = mx.samples);
+            std::vector<std::pair<std::string, std::string>> always;
+            for (const auto& [a, b] : mx.always_pairs)
+              always.emplace_back(c.robot->link_names()[a], c.robot->link_names()[b]);
+            return py::dict("checked"_a = checked, "always_pairs"_a = always, "adjacent"_a = mx.adjacent,
+                            "never"_a = mx.never, "unproved"_a = mx.unproved, "always"_a = mx.always,
+                            "disabled"_a = mx.disabled, "samples"_a = mx.samples);
           },
           "samples"_a = 2000, "disabled"_a = std::vector<std::pair<std::string, std::string>>{}, "sample"_a = true)
       .def(
@@ -84,7 +88,7 @@ void register_robot_collision(py::module_& m) {
             std::vector<Eigen::Isometry3d> frames;
             PathCheckCounts counts;
             const bool hit = path.collides(qa, qb, c.solver, frames, &counts);
-            return py::make_tuple(hit, counts.samples, counts.exact_checks);
+            return py::make_tuple(hit, counts.samples, counts.exact_checks, counts.strides, counts.distance_queries);
           },
           "qa"_a, "qb"_a, "resolution"_a = 0.005)
       .def(

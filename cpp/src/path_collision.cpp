@@ -10,9 +10,10 @@
 namespace sensorplan {
 
 namespace {
-// Where the cheap bounds (spheres, capsules) prove less than this many exact-check strides free, the
-// dearer FCL distance between convex proxies is asked for a longer stretch.
+// Where the cheap bounds (spheres, capsules) prove less than this many grid strides free, the dearer
+// FCL distance between convex proxies is asked for a longer stretch.
 constexpr double kRefine = 4.0;
+constexpr double kMargin = kClearanceMargin;
 }  // namespace
 
 PathCollision::PathCollision(const Robot& robot, const RobotCollision& collision, const PathCheckOptions& options)
@@ -94,6 +95,21 @@ PathCollision::PathCollision(const Robot& robot, const RobotCollision& collision
       pair_bounds_(static_cast<Eigen::Index>(p), joint) = motion_bounds_(b, joint);
     }
   }
+  maps_.assign(pairs.size(), nullptr);
+  for (std::size_t p = 0; p < pairs.size() && options_.pair_maps; ++p) {
+    int a = pairs[p].first, b = pairs[p].second;
+    if (collision.shape_link(a) > collision.shape_link(b)) std::swap(a, b);
+    std::vector<int> joints;  // those that move b relative to a (the symmetric first one left out)
+    for (int jj = 0; jj < robot.dof(); ++jj) {
+      if (pair_bounds_(static_cast<Eigen::Index>(p), jj) > 0.0) joints.push_back(jj);
+    }
+    bool bounded = !joints.empty() && joints.size() <= 2;
+    for (int jj : joints)
+      bounded = bounded && std::isfinite(robot.upper()[jj] - robot.lower()[jj]) &&
+                robot.upper()[jj] - robot.lower()[jj] < 1e3;
+    if (bounded)
+      maps_[p] = std::make_shared<const PairFreeMap>(robot, collision, a, b, joints, joints.size() == 1 ? 12 : 9);
+  }
 }
 
 bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, KinematicsSolver& solver,
@@ -103,39 +119,84 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
   const double fastest = travel.size() ? travel.maxCoeff() : 0.0;
   const auto& pairs = collision_->self_pairs();
   const Eigen::VectorXd pair_travel = pair_bounds_ * dq.cwiseAbs();
-  thread_local std::vector<double> shape_clearance, pair_clearance;
-  const double min_step = fastest > 0.0 ? options_.resolution / fastest : 1.0;
-  double t = 0.0;
-  while (true) {
-    const Eigen::VectorXd q = qa + t * dq;
-    solver.link_frames(q, frames);
-    collision_->clearance_bounds(frames, shape_clearance, pair_clearance);
-    double step = std::numeric_limits<double>::infinity();
-    // The bounding spheres first; where they allow less than min_step, the convex proxies' distance.
-    for (Eigen::Index s = 0; s < travel.size() && step >= min_step; ++s) {
-      double c = shape_clearance[static_cast<std::size_t>(s)];
-      if (travel[s] > 0.0 ? c < kRefine * min_step * travel[s] : c <= 0.0) {
-        c = std::max(c, collision_->shape_clearance(static_cast<int>(s), frames));
-      }
-      step = std::min(step, travel[s] > 0.0 ? c / travel[s] : (c <= 0.0 ? 0.0 : step));
-    }
-    for (std::size_t p = 0; p < pairs.size() && step >= min_step; ++p) {
-      const double moving = pair_travel[static_cast<Eigen::Index>(p)];
-      double c = pair_clearance[p];
-      if (moving > 0.0 ? c < kRefine * min_step * moving : c <= 0.0) {
-        c = std::max(c, collision_->pair_clearance(pairs[p].first, pairs[p].second, frames));
-      }
-      step = std::min(step, moving > 0.0 ? c / moving : (c <= 0.0 ? 0.0 : step));
-    }
+  // The grid t_k = k / n: no point of the arm moves more than `resolution` from one to the next.
+  const double strides = std::ceil(fastest / options_.resolution);
+  if (!(strides < 1e9)) SENSORPLAN_THROW(InvalidArgument, "path check: a leg of ", fastest, " m is too long");
+  const long n = std::max(1L, static_cast<long>(strides));
+  if (counts) counts->strides += n;
+  const std::size_t n_shapes = static_cast<std::size_t>(travel.size());
+  // Per item (each shape against the object and the environment, then each self pair): the first grid
+  // point not yet proved free. An item is visited only there.
+  thread_local std::vector<long> next;
+  next.assign(n_shapes + pairs.size(), 0);
+  long k = 0;
+  while (k <= n) {
+    const double t = static_cast<double>(k) / static_cast<double>(n);
+    solver.link_frames(qa + t * dq, frames);
     if (counts) ++counts->samples;
-    if (step < min_step) {
-      if (counts) ++counts->exact_checks;
-      if (collision_->in_collision(frames)) return true;
-      step = min_step;
+    long after = n + 1;  // the next grid point where some item is due
+    // An item proved free up to `due` is looked at again there, or a little earlier (in the second
+    // half of its free stretch) at a grid point where another item is due anyway: fewer grid points
+    // visited, each one forward kinematics.
+    const auto snapped = [&](std::size_t item, long due) {
+      long best = due;
+      if (due <= k + 2) return due;
+      long latest = -1;
+      for (std::size_t o = 0; o < next.size(); ++o) {
+        if (o != item && next[o] > k && next[o] < due) latest = std::max(latest, next[o]);
+      }
+      if (latest >= k + (due - k + 1) / 2) best = latest;
+      return best;
+    };
+    for (std::size_t item = 0; item < next.size(); ++item) {
+      if (next[item] != k) {
+        after = std::min(after, next[item]);
+        continue;
+      }
+      const bool is_shape = item < n_shapes;
+      const std::size_t p = item - n_shapes;
+      if (!is_shape && maps_[p]) {
+        const double until = maps_[p]->free_until(qa, dq, t);
+        if (until > t) {  // free on [t, until]: every grid point before until * n
+          next[item] =
+              until >= 1.0 ? n + 1 : std::max(k + 1, static_cast<long>(std::floor(until * static_cast<double>(n))));
+          next[item] = snapped(item, next[item]);
+          after = std::min(after, next[item]);
+          if (counts) ++counts->map_crossings;
+          continue;
+        }
+      }
+      const double moving =
+          is_shape ? travel[static_cast<Eigen::Index>(item)] : pair_travel[static_cast<Eigen::Index>(p)];
+      // Strides proved free by a clearance c: no point moves c in fewer than c n / moving strides.
+      const auto strides_free = [&](double c) {
+        if (c <= kMargin) return 0.0;
+        return moving > 0.0 ? (c - kMargin) * static_cast<double>(n) / moving : std::numeric_limits<double>::infinity();
+      };
+      double free = strides_free(is_shape ? collision_->shape_bound(static_cast<int>(item), frames)
+                                          : collision_->pair_bound(pairs[p].first, pairs[p].second, frames));
+      if (free < kRefine) {  // the convex proxies' distance (FCL), dearer and tighter
+        if (counts) ++counts->distance_queries;
+        free = std::max(free,
+                        strides_free(is_shape ? collision_->shape_clearance(static_cast<int>(item), frames)
+                                              : collision_->pair_clearance(pairs[p].first, pairs[p].second, frames)));
+      }
+      if (free <= 0.0) {  // the bounds cannot tell: the exact test, at this grid point
+        if (counts) ++counts->exact_checks;
+        const bool hit = is_shape ? collision_->shape_collides(static_cast<int>(item), frames)
+                                  : collision_->shapes_touch(pairs[p].first, pairs[p].second, frames);
+        if (hit) return true;
+        if (moving == 0.0) free = std::numeric_limits<double>::infinity();  // it stays where it is, free
+      }
+      // Free on [t_k, t_k + free / n): every grid point before k + free is proved free.
+      const double step = std::ceil(free * (1.0 - 1e-12));
+      next[item] = step > static_cast<double>(n + 1 - k) ? n + 1 : k + std::max(1L, static_cast<long>(step));
+      next[item] = snapped(item, next[item]);
+      after = std::min(after, next[item]);
     }
-    if (t >= 1.0) return false;
-    t = std::min(1.0, t + step);
+    k = after;
   }
+  return false;
 }
 
 }  // namespace sensorplan

@@ -117,6 +117,7 @@ RobotCollision::RobotCollision(const std::vector<CollisionShape>& shapes, int nu
   std::map<std::string, GeometryPtr> mesh_cache;
   std::map<std::string, Eigen::AlignedBox3d> bounds_cache;
   const Eigen::AlignedBox3d object_bounds = object_.bounds();
+  object_box_bounds_ = object_bounds;
   object_box_ = make_shape(fcl::Boxd(object_bounds.sizes().cwiseMax(1e-9)));
   object_box_pose_ = Eigen::Isometry3d(Eigen::Translation3d(object_bounds.center()));
   for (const auto& s : shapes) {
@@ -202,6 +203,9 @@ std::optional<RobotContact> RobotCollision::first_contact(const std::vector<Eige
     }
   }
   for (const auto& [a, b] : self_pairs_) {
+    // The bounding spheres and capsules first: apart by more than the margin they cannot touch (FCL
+    // only where they might).
+    if (pair_bound(a, b, link_frames) > kClearanceMargin) continue;
     if (shapes_touch(a, b, link_frames)) {
       return RobotContact{a, shapes_[static_cast<std::size_t>(a)].link_name,
                           "link " + shapes_[static_cast<std::size_t>(b)].link_name};
@@ -234,59 +238,70 @@ bool RobotCollision::shapes_touch(int a, int b, const std::vector<Eigen::Isometr
                  link_frames.at(static_cast<std::size_t>(sb.link)) * sb.origin);
 }
 
+bool RobotCollision::shape_collides(int shape, const std::vector<Eigen::Isometry3d>& link_frames) const {
+  const Shape& s = shapes_.at(static_cast<std::size_t>(shape));
+  const Eigen::Isometry3d& frame = link_frames.at(static_cast<std::size_t>(s.link));
+  const Eigen::Isometry3d pose = base_pose_ * frame * s.origin;
+  if (collide(*s.geometry, pose, *object_.collision_geometry(), Eigen::Isometry3d::Identity())) return true;
+  for (const auto& solid : environment_.solids()) {
+    if (solid.is_table && s.may_touch_table) continue;
+    if (collide(*s.geometry, pose, *solid.geometry, solid.pose)) return true;
+  }
+  return object_.contains(base_pose_ * frame * s.origin.translation());
+}
+
 void RobotCollision::clearance_bounds(const std::vector<Eigen::Isometry3d>& link_frames,
                                       std::vector<double>& shape_clearance, std::vector<double>& pair_clearance) const {
   if (static_cast<int>(link_frames.size()) != num_links_) {
     SENSORPLAN_THROW(InvalidArgument, "robot collision: expected ", num_links_, " link frames, got ",
                      link_frames.size());
   }
-  const Eigen::AlignedBox3d object_box = object_.bounds();
-  thread_local std::vector<Eigen::Vector3d> centres;
-  centres.resize(shapes_.size());
   shape_clearance.resize(shapes_.size());
-  for (std::size_t k = 0; k < shapes_.size(); ++k) {
-    const Shape& s = shapes_[k];
-    const Eigen::Isometry3d& frame = link_frames[static_cast<std::size_t>(s.link)];
-    const Eigen::Vector3d local = frame * s.sphere_center;
-    centres[k] = local;
-    const Eigen::Vector3d c = base_pose_ * local;
-    const Eigen::Vector3d pa = base_pose_ * (frame * s.capsule_a), pb = base_pose_ * (frame * s.capsule_b);
-    // To a box: the better of the bounding sphere's distance and the capsule's gap along the box's axes.
-    const auto to_box = [&](const Eigen::Vector3d& centre, const Eigen::Vector3d& size, const Eigen::Matrix3d& R) {
-      const Eigen::Vector3d a = R.transpose() * (pa - centre), b = R.transpose() * (pb - centre);
-      const Eigen::Vector3d h = 0.5 * size;
-      const Eigen::Vector3d gap = (a.cwiseMin(b) - h).cwiseMax(-h - a.cwiseMax(b));
-      const Eigen::Vector3d local_c = R.transpose() * (c - centre);
-      const double sphere = (local_c.cwiseAbs() - h).cwiseMax(0.0).norm() - s.sphere_radius;
-      return std::max(sphere, gap.maxCoeff() - s.capsule_radius);
-    };
-    double d = to_box(object_box.center(), object_box.sizes(), Eigen::Matrix3d::Identity());
-    if (!s.may_touch_table) {
-      if (environment_.table_height()) {
-        d = std::min(d, std::min(pa.z(), pb.z()) - s.capsule_radius - *environment_.table_height());
-      }
-      if (environment_.table_box()) {
-        const Box& t = *environment_.table_box();
-        d = std::min(d, to_box(t.center, t.size, t.rotation));
-      }
-    }
-    for (const Box& b : environment_.obstacles()) d = std::min(d, to_box(b.center, b.size, b.rotation));
-    shape_clearance[k] = d;
-  }
+  for (std::size_t k = 0; k < shapes_.size(); ++k) shape_clearance[k] = shape_bound(static_cast<int>(k), link_frames);
   pair_clearance.resize(self_pairs_.size());
   for (std::size_t p = 0; p < self_pairs_.size(); ++p) {
-    const auto [a, b] = self_pairs_[p];
-    const Shape& sa = shapes_[static_cast<std::size_t>(a)];
-    const Shape& sb = shapes_[static_cast<std::size_t>(b)];
-    const double spheres = (centres[static_cast<std::size_t>(a)] - centres[static_cast<std::size_t>(b)]).norm() -
-                           sa.sphere_radius - sb.sphere_radius;
-    const Eigen::Isometry3d& fa = link_frames[static_cast<std::size_t>(sa.link)];
-    const Eigen::Isometry3d& fb = link_frames[static_cast<std::size_t>(sb.link)];
-    const double capsules =
-        segment_distance(fa * sa.capsule_a, fa * sa.capsule_b, fb * sb.capsule_a, fb * sb.capsule_b) -
-        sa.capsule_radius - sb.capsule_radius;
-    pair_clearance[p] = std::max(spheres, capsules);  // both are lower bounds
+    pair_clearance[p] = pair_bound(self_pairs_[p].first, self_pairs_[p].second, link_frames);
   }
+}
+
+double RobotCollision::shape_bound(int shape, const std::vector<Eigen::Isometry3d>& link_frames) const {
+  const Shape& s = shapes_.at(static_cast<std::size_t>(shape));
+  const Eigen::AlignedBox3d& object_box = object_box_bounds_;
+  const Eigen::Isometry3d& frame = link_frames.at(static_cast<std::size_t>(s.link));
+  const Eigen::Vector3d c = base_pose_ * (frame * s.sphere_center);
+  const Eigen::Vector3d pa = base_pose_ * (frame * s.capsule_a), pb = base_pose_ * (frame * s.capsule_b);
+  // To a box: the better of the bounding sphere's distance and the capsule's gap along the box's axes.
+  const auto to_box = [&](const Eigen::Vector3d& centre, const Eigen::Vector3d& size, const Eigen::Matrix3d& R) {
+    const Eigen::Vector3d a = R.transpose() * (pa - centre), b = R.transpose() * (pb - centre);
+    const Eigen::Vector3d h = 0.5 * size;
+    const Eigen::Vector3d gap = (a.cwiseMin(b) - h).cwiseMax(-h - a.cwiseMax(b));
+    const Eigen::Vector3d local_c = R.transpose() * (c - centre);
+    const double sphere = (local_c.cwiseAbs() - h).cwiseMax(0.0).norm() - s.sphere_radius;
+    return std::max(sphere, gap.maxCoeff() - s.capsule_radius);
+  };
+  double d = to_box(object_box.center(), object_box.sizes(), Eigen::Matrix3d::Identity());
+  if (!s.may_touch_table) {
+    if (environment_.table_height()) {
+      d = std::min(d, std::min(pa.z(), pb.z()) - s.capsule_radius - *environment_.table_height());
+    }
+    if (environment_.table_box()) {
+      const Box& t = *environment_.table_box();
+      d = std::min(d, to_box(t.center, t.size, t.rotation));
+    }
+  }
+  for (const Box& b : environment_.obstacles()) d = std::min(d, to_box(b.center, b.size, b.rotation));
+  return d;
+}
+
+double RobotCollision::pair_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const {
+  const Shape& sa = shapes_.at(static_cast<std::size_t>(a));
+  const Shape& sb = shapes_.at(static_cast<std::size_t>(b));
+  const Eigen::Isometry3d& fa = link_frames.at(static_cast<std::size_t>(sa.link));
+  const Eigen::Isometry3d& fb = link_frames.at(static_cast<std::size_t>(sb.link));
+  const double spheres = (fa * sa.sphere_center - fb * sb.sphere_center).norm() - sa.sphere_radius - sb.sphere_radius;
+  const double capsules = segment_distance(fa * sa.capsule_a, fa * sa.capsule_b, fb * sb.capsule_a, fb * sb.capsule_b) -
+                          sa.capsule_radius - sb.capsule_radius;
+  return std::max(spheres, capsules);  // both are lower bounds
 }
 
 double RobotCollision::shape_clearance(int shape, const std::vector<Eigen::Isometry3d>& link_frames) const {

@@ -1,5 +1,6 @@
 #include "sensorplan/self_collision.hpp"
 
+#include <cmath>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -17,7 +18,7 @@ std::string fingerprint(const Robot& robot, const SelfCollisionOptions& o) {
   std::ostringstream key;
   key.precision(17);
   key << robot.urdf_path() << '|' << robot.base_link() << '|' << robot.tip_link() << '|' << o.sample << '|' << o.samples
-      << '|' << o.seed;
+      << '|' << o.seed << '|' << o.never_budget;
   for (const auto& n : robot.link_names()) key << '|' << n;
   for (const auto& seg : robot.chain().segments) {
     const KDL::Frame f = seg.pose(0.0);
@@ -32,6 +33,101 @@ std::string fingerprint(const Robot& robot, const SelfCollisionOptions& o) {
   }
   for (const auto& d : o.disabled) key << "|d:" << d.first << ',' << d.second;
   return key.str();
+}
+
+// Whether links a < b can never touch within the joint limits, proved by branch and bound over the
+// movable joints between them (the others do not move b relative to a). Over a box of those joints
+// (centre c, half-widths h), take any q of the box from c one joint at a time, the last first: turning
+// joint m by at most h_m moves a point by at most h_m times its distance from m's axis, which is at
+// most r_m(c) (the distance at c of b's bounding sphere from the axis, plus its radius; the axis has
+// not moved yet) plus what the later joints moved it already: D_m = D_{m+1} + h_m (r_m(c) + D_{m+1})
+// (h_m itself for a prismatic joint). So a clearance lower bound at c above D proves the box free;
+// boxes that cannot be proved free are halved along the joint that moves b most, up to `budget`
+// boxes. False when the budget runs out or a box's centre touches: the pair is then checked.
+bool never_touch(const Robot& robot, const RobotCollision& geometry, int link_b, const std::vector<int>& shapes_a,
+                 const std::vector<int>& shapes_b, const std::vector<int>& segments, const std::vector<int>& joints,
+                 KinematicsSolver& solver, long budget) {
+  constexpr double kMargin = kClearanceMargin;
+  const std::size_t nj = joints.size();
+  struct Cell {
+    Eigen::VectorXd centre, half;
+  };
+  std::vector<Cell> stack;
+  Cell whole{Eigen::VectorXd(nj), Eigen::VectorXd(nj)};
+  std::vector<bool> prismatic(nj);
+  for (std::size_t i = 0; i < nj; ++i) {
+    const int j = joints[i];
+    prismatic[i] = robot.joint_types()[static_cast<std::size_t>(j)] == JointType::Prismatic;
+    double lo = robot.lower()[j], hi = robot.upper()[j];
+    if (!prismatic[i]) hi = std::min(hi, lo + 2.0 * M_PI);
+    if (!(std::isfinite(lo) && std::isfinite(hi))) return false;
+    whole.centre[static_cast<Eigen::Index>(i)] = 0.5 * (lo + hi);
+    whole.half[static_cast<Eigen::Index>(i)] = 0.5 * (hi - lo);
+  }
+  stack.push_back(whole);
+  Eigen::VectorXd q = 0.5 * (robot.lower() + robot.upper());
+  for (int j = 0; j < robot.dof(); ++j) {
+    if (!std::isfinite(q[j])) q[j] = 0.0;
+  }
+  std::vector<Eigen::Isometry3d> frames;
+  std::vector<double> reach(nj);  // per joint, the farthest of b's spheres from its axis at c
+  long boxes = 0;
+  while (!stack.empty()) {
+    if (++boxes > budget) return false;
+    const Cell cell = std::move(stack.back());
+    stack.pop_back();
+    for (std::size_t i = 0; i < nj; ++i) q[joints[i]] = cell.centre[static_cast<Eigen::Index>(i)];
+    solver.link_frames(q, frames);
+    std::fill(reach.begin(), reach.end(), 0.0);
+    bool proved = true;
+    for (int sb : shapes_b) {
+      const Eigen::Vector3d centre = frames[static_cast<std::size_t>(link_b)] * geometry.shape_sphere_center(sb);
+      double moves = 0.0;
+      for (std::size_t i = nj; i-- > 0;) {
+        const double h = cell.half[static_cast<Eigen::Index>(i)];
+        if (prismatic[i]) {
+          moves += h;
+          continue;
+        }
+        const KDL::Joint& jt = robot.chain().getSegment(static_cast<unsigned>(segments[i])).getJoint();
+        const Eigen::Isometry3d& parent = frames[static_cast<std::size_t>(segments[i])];
+        const KDL::Vector ko = jt.JointOrigin(), ka = jt.JointAxis();
+        const Eigen::Vector3d o = parent * Eigen::Vector3d(ko.x(), ko.y(), ko.z());
+        const Eigen::Vector3d axis = (parent.linear() * Eigen::Vector3d(ka.x(), ka.y(), ka.z())).normalized();
+        const double r = (centre - o).cross(axis).norm() + geometry.shape_sphere_radius(sb);
+        reach[i] = std::max(reach[i], r);
+        moves += h * (r + moves);
+      }
+      if (!proved) continue;  // (the reaches of every shape are still wanted for the split)
+      for (int sa : shapes_a) {
+        if (geometry.pair_bound(sa, sb, frames) - moves > kMargin) continue;
+        const double d = geometry.pair_clearance(sa, sb, frames);
+        if (d - moves > kMargin) continue;
+        if (d <= kMargin && geometry.shapes_touch(sa, sb, frames)) return false;  // they do touch
+        proved = false;
+        break;
+      }
+    }
+    if (proved) continue;
+    // Halve along the joint that moves b's shapes most over the box.
+    std::size_t widest = 0;
+    double most = -1.0;
+    for (std::size_t i = 0; i < nj; ++i) {
+      const double m = cell.half[static_cast<Eigen::Index>(i)] * (prismatic[i] ? 1.0 : reach[i]);
+      if (m > most) {
+        most = m;
+        widest = i;
+      }
+    }
+    const auto w = static_cast<Eigen::Index>(widest);
+    for (const double side : {-0.5, 0.5}) {
+      Cell half = cell;
+      half.half[w] *= 0.5;
+      half.centre[w] += side * cell.half[w];
+      stack.push_back(std::move(half));
+    }
+  }
+  return true;
 }
 
 SelfCollisionMatrix compute(const Robot& robot, const RobotCollision& geometry, const SelfCollisionOptions& o) {
@@ -92,11 +188,31 @@ SelfCollisionMatrix compute(const Robot& robot, const RobotCollision& geometry, 
     }
   }
   m.samples = o.samples;
+  // Not touching in any sample is no proof: a pair is skipped as "never" only when branch and bound
+  // proves it (never_touch), else it is checked.
+  std::vector<int> joint_of_segment;
+  for (unsigned i = 0, j = 0; i < robot.chain().getNrOfSegments(); ++i) {
+    const bool moves = robot.chain().getSegment(i).getJoint().getType() != KDL::Joint::None;
+    joint_of_segment.push_back(moves ? static_cast<int>(j++) : -1);
+  }
   for (std::size_t c = 0; c < candidates.size(); ++c) {
-    if (contacts[c] == 0) {
+    const auto [a, b] = candidates[c];
+    std::vector<int> segments, joints;  // segment i moves link i + 1: the movable ones of a .. b - 1
+    for (int i = a; i < b; ++i) {
+      const int j = joint_of_segment[static_cast<std::size_t>(i)];
+      if (j < 0) continue;
+      segments.push_back(i);
+      joints.push_back(j);
+    }
+    if (contacts[c] == 0 &&
+        !never_touch(robot, geometry, b, shapes_of[a], shapes_of[b], segments, joints, solver, o.never_budget)) {
+      ++m.unproved;
+      m.checked.push_back(candidates[c]);
+    } else if (contacts[c] == 0) {
       ++m.never;
     } else if (contacts[c] == o.samples) {
       ++m.always;
+      m.always_pairs.push_back(candidates[c]);
     } else {
       m.checked.push_back(candidates[c]);
     }

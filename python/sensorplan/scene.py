@@ -93,7 +93,7 @@ class RobotCollision:
     def path_collides(self, qa: ArrayLike, qb: ArrayLike, resolution: float = 0.005) -> bool:
         """Whether the straight joint path from ``qa`` to ``qb`` collides, checked so that no point of
         the arm moves more than ``resolution`` metres between two checks (or proved free in between)."""
-        hit, _, _ = self._core.path_collides(np.asarray(qa, dtype=float), np.asarray(qb, dtype=float), resolution)
+        hit = self._core.path_collides(np.asarray(qa, dtype=float), np.asarray(qb, dtype=float), resolution)[0]
         return bool(hit)
 
     @property

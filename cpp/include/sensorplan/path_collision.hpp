@@ -1,14 +1,18 @@
 // Motion between views: whether the straight joint path between two configurations collides with
-// the object, the environment or the arm itself, checked densely enough to be trusted. No point of
-// the arm moves more than `resolution` (5 mm) between two exact checks, by a bound derived from the
-// link geometry; where a lower bound on the clearance proves a stretch free, it is crossed at once.
+// the object, the environment or the arm itself, checked densely enough to be trusted. The path is
+// cut into a grid fine enough that no point of the arm moves more than `resolution` (5 mm) from one
+// grid point to the next (a bound derived from the link geometry), and the answer is exactly that of
+// the exact check (RobotCollision::in_collision) at every grid point; but each shape and each self
+// pair is tested only where a lower bound on its clearance has not already proved it free.
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <memory>
 #include <vector>
 
 #include "sensorplan/ik.hpp"
+#include "sensorplan/pair_map.hpp"
 #include "sensorplan/robot.hpp"
 #include "sensorplan/robot_collision.hpp"
 
@@ -16,12 +20,16 @@ namespace sensorplan {
 
 struct PathCheckOptions {
   double resolution = 0.005;  // m: the most any point of the arm moves between two exact checks
+  bool pair_maps = true;      // free maps (pair_map.hpp) for the self pairs that depend on <= 2 joints
 };
 
 // Counts of one path check, for benchmarks and reports.
 struct PathCheckCounts {
-  long samples = 0;       // configurations visited along the path
-  long exact_checks = 0;  // of which checked with FCL (the others proved free by the clearance bound)
+  long strides = 0;           // n: the grid is t_k = k / n, k = 0 .. n (summed over calls)
+  long samples = 0;           // grid points visited (forward kinematics once each)
+  long distance_queries = 0;  // FCL distances between convex proxies (a shape or a self pair)
+  long map_crossings = 0;     // self pairs proved free along the path by their free map
+  long exact_checks = 0;      // exact FCL tests of one shape or one self pair at a grid point
 };
 
 class PathCollision {
@@ -34,12 +42,20 @@ class PathCollision {
   // from a revolute axis, bounded along the chain by the triangle inequality.
   const Eigen::MatrixXd& motion_bounds() const { return motion_bounds_; }
   const PathCheckOptions& options() const { return options_; }
+  // Per self pair (self_pairs order): its free map, or null when its distance depends on more than
+  // two joints (or a joint of unbounded range).
+  const std::vector<std::shared_ptr<const PairFreeMap>>& pair_maps() const { return maps_; }
 
-  // Whether the path q(t) = qa + t (qb - qa), t in [0, 1], touches anything RobotCollision checks.
-  // Every visited configuration is either checked exactly or proved free: the clearance lower bound
-  // (RobotCollision::clearance_bounds) divided by how far the shapes can move per unit of t gives a
-  // free stretch; where that is under `resolution`, the configuration is checked with FCL and the
-  // step is `resolution` of the fastest-moving point. Both ends are visited.
+  // Whether the path q(t) = qa + t (qb - qa), t in [0, 1], touches anything RobotCollision checks,
+  // judged at the grid t_k = k / n, n = ceil(max_s D_s / resolution), D_s the most shape s can move
+  // over the path (motion_bounds times |qb - qa|). The answer is that of in_collision at every t_k
+  // (the OR, per grid point, of shape_collides over the shapes and shapes_touch over the self pairs),
+  // each item tested exactly only where its clearance lower bound c (RobotCollision::clearance_bounds,
+  // then shape_clearance or pair_clearance) is <= 1e-5 m: a bound c at t_k proves the item free on
+  // [t_k, t_k + (c - 1e-5) / D), D how far it can move (relative to the other shape of a pair) over
+  // the path, so it is next looked at on the first grid point past that. A self pair with a free
+  // map is first looked up there: from a proved-free cell, the line through the map proves the pair
+  // free up to the first cell that is not.
   bool collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, KinematicsSolver& solver,
                 std::vector<Eigen::Isometry3d>& frames, PathCheckCounts* counts = nullptr) const;
 
@@ -50,6 +66,7 @@ class PathCollision {
   // Per self pair: how far the farther shape can move relative to the nearer one's link per unit of
   // each joint (only the joints between their links move them apart).
   Eigen::MatrixXd pair_bounds_;
+  std::vector<std::shared_ptr<const PairFreeMap>> maps_;
 };
 
 }  // namespace sensorplan

@@ -22,6 +22,11 @@ class CollisionGeometry;
 
 namespace sensorplan {
 
+// A clearance lower bound proves two shapes apart only beyond this (m): room for the rounding of the
+// bounds and of FCL's distances (the self-collision and path checks, and the viewpoint check's
+// cheap bounds of the self pairs).
+inline constexpr double kClearanceMargin = 1e-5;
+
 struct RobotCollisionOptions {
   // Links allowed to touch the table: the base stands on it. Their contacts with the table are not
   // collisions; their contacts with the object and obstacles still are.
@@ -64,6 +69,10 @@ class RobotCollision {
   int shape_link(int shape) const { return shapes_.at(static_cast<std::size_t>(shape)).link; }
   // Whether shapes a and b touch at these link frames (FCL, surfaces).
   bool shapes_touch(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
+  // Whether one shape touches the object (its surface, or its origin inside it) or a solid of the
+  // environment (the table skipped where the shape may touch it): in_collision's test for that shape
+  // alone, so in_collision is the OR of this over the shapes and of shapes_touch over the self pairs.
+  bool shape_collides(int shape, const std::vector<Eigen::Isometry3d>& link_frames) const;
 
   // A sphere holding the shape, in its link's frame (centre) and radius, m.
   const Eigen::Vector3d& shape_sphere_center(int shape) const { return shapes_.at(shape).sphere_center; }
@@ -78,6 +87,11 @@ class RobotCollision {
   // environment's boxes (the table plane by the bounding sphere); and between two shapes' proxies.
   double shape_clearance(int shape, const std::vector<Eigen::Isometry3d>& link_frames) const;
   double pair_clearance(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
+  // The cheap lower bounds of clearance_bounds one at a time: of one shape against the object's box
+  // and the environment; and for any two shapes: the better of their bounding
+  // spheres' and their capsules' distances.
+  double shape_bound(int shape, const std::vector<Eigen::Isometry3d>& link_frames) const;
+  double pair_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
 
  private:
   struct Shape {
@@ -96,6 +110,7 @@ class RobotCollision {
   };
   std::shared_ptr<const fcl::CollisionGeometry<double>> object_box_;
   Eigen::Isometry3d object_box_pose_ = Eigen::Isometry3d::Identity();
+  Eigen::AlignedBox3d object_box_bounds_;
   std::vector<Shape> shapes_;
   std::vector<std::pair<int, int>> self_pairs_;
   int num_links_;

@@ -1,0 +1,190 @@
+#include "sensorplan/pair_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "sensorplan/errors.hpp"
+#include "sensorplan/ik.hpp"
+
+namespace sensorplan {
+
+PairFreeMap::PairFreeMap(const Robot& robot, const RobotCollision& geometry, int a, int b, std::vector<int> joints,
+                         int depth, long budget)
+    : a_(a), b_(b), joints_(std::move(joints)) {
+  const int nd = static_cast<int>(joints_.size());
+  if (nd < 1 || nd > 2) SENSORPLAN_THROW(InvalidArgument, "pair map: 1 or 2 joints, got ", nd);
+  if (depth < 1 || depth > 12) SENSORPLAN_THROW(InvalidArgument, "pair map: depth must be in [1, 12], got ", depth);
+  if (geometry.shape_link(a) >= geometry.shape_link(b)) {
+    SENSORPLAN_THROW(InvalidArgument, "pair map: shape ", a, "'s link must come before shape ", b, "'s");
+  }
+  // The segment of each joint (segment i moves link i + 1), for its axis.
+  std::vector<int> segment_of;
+  const auto& segments = robot.chain().segments;
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    if (segments[i].getJoint().getType() != KDL::Joint::None) segment_of.push_back(static_cast<int>(i));
+  }
+  std::array<bool, 2> prismatic{false, false};
+  std::array<int, 2> seg{0, 0};
+  for (int d = 0; d < nd; ++d) {
+    const int j = joints_[static_cast<std::size_t>(d)];
+    if (j < 0 || j >= robot.dof()) SENSORPLAN_THROW(InvalidArgument, "pair map: no joint ", j);
+    const double lo = robot.lower()[j], hi = robot.upper()[j];
+    if (!(std::isfinite(lo) && std::isfinite(hi) && hi - lo < 1e3)) {
+      SENSORPLAN_THROW(InvalidArgument, "pair map: joint ", j, " needs a finite range");
+    }
+    lower_[static_cast<std::size_t>(d)] = lo;
+    cells_[static_cast<std::size_t>(d)] = 1L << depth;
+    width_[static_cast<std::size_t>(d)] = (hi - lo) / static_cast<double>(1L << depth);
+    prismatic[static_cast<std::size_t>(d)] = robot.joint_types()[static_cast<std::size_t>(j)] == JointType::Prismatic;
+    seg[static_cast<std::size_t>(d)] = segment_of[static_cast<std::size_t>(j)];
+  }
+  free_.assign(static_cast<std::size_t>(cells_[0] * cells_[1]), 0);
+
+  KinematicsSolver solver(robot);
+  std::vector<Eigen::Isometry3d> frames;
+  Eigen::VectorXd q = 0.5 * (robot.lower() + robot.upper());
+  for (int j = 0; j < robot.dof(); ++j) {
+    if (!std::isfinite(q[j])) q[j] = 0.0;
+  }
+  const int link_b = geometry.shape_link(b);
+  struct Cells {
+    std::array<long, 2> first, size;  // cells
+  };
+  std::vector<Cells> stack{{{0, 0}, {cells_[0], cells_[1]}}};
+  long boxes = 0;
+  while (!stack.empty() && boxes < budget) {
+    const Cells box = stack.back();
+    stack.pop_back();
+    ++boxes;
+    std::array<double, 2> half{0.0, 0.0};
+    for (int d = 0; d < nd; ++d) {
+      const auto u = static_cast<std::size_t>(d);
+      half[u] = 0.5 * static_cast<double>(box.size[u]) * width_[u];
+      q[joints_[u]] = lower_[u] + static_cast<double>(box.first[u]) * width_[u] + half[u];
+    }
+    solver.link_frames(q, frames);
+    const Eigen::Vector3d centre = frames[static_cast<std::size_t>(link_b)] * geometry.shape_sphere_center(b);
+    double moves = 0.0;
+    for (int d = nd - 1; d >= 0; --d) {  // the last joint first
+      const auto u = static_cast<std::size_t>(d);
+      if (prismatic[u]) {
+        moves += half[u];
+        continue;
+      }
+      const KDL::Joint& jt = segments[static_cast<std::size_t>(seg[u])].getJoint();
+      const Eigen::Isometry3d& parent = frames[static_cast<std::size_t>(seg[u])];
+      const KDL::Vector ko = jt.JointOrigin(), ka = jt.JointAxis();
+      const Eigen::Vector3d o = parent * Eigen::Vector3d(ko.x(), ko.y(), ko.z());
+      const Eigen::Vector3d axis = (parent.linear() * Eigen::Vector3d(ka.x(), ka.y(), ka.z())).normalized();
+      const double r = (centre - o).cross(axis).norm() + geometry.shape_sphere_radius(b);
+      moves += half[u] * (r + moves);
+    }
+    bool proved = geometry.pair_bound(a, b, frames) - moves > kClearanceMargin;
+    if (!proved) proved = geometry.pair_clearance(a, b, frames) - moves > kClearanceMargin;
+    if (proved) {
+      // Each cell keeps the side of the proved box it belongs to (as 1 + log2 of its cells).
+      std::uint8_t level = 1;
+      while ((1L << (level - 1)) < box.size[0]) ++level;
+      for (long i = box.first[0]; i < box.first[0] + box.size[0]; ++i) {
+        for (long j = box.first[1]; j < box.first[1] + box.size[1]; ++j) {
+          free_[static_cast<std::size_t>(i * cells_[1] + j)] = level;
+        }
+      }
+      continue;
+    }
+    if (box.size[0] == 1 && box.size[1] == 1) continue;
+    // Quarter (halve along each dimension wider than a cell).
+    std::array<long, 2> parts{box.size[0] > 1 ? 2L : 1L, box.size[1] > 1 ? 2L : 1L};
+    for (long i = 0; i < parts[0]; ++i) {
+      for (long j = 0; j < parts[1]; ++j) {
+        Cells child = box;
+        child.size = {box.size[0] / parts[0], box.size[1] / parts[1]};
+        child.first = {box.first[0] + i * child.size[0], box.first[1] + j * child.size[1]};
+        stack.push_back(child);
+      }
+    }
+  }
+}
+
+double PairFreeMap::free_fraction() const {
+  long n = 0;
+  for (const auto f : free_) n += f != 0;
+  return static_cast<double>(n) / static_cast<double>(free_.size());
+}
+
+long PairFreeMap::cell_of(int d, double v) const {
+  const auto u = static_cast<std::size_t>(d);
+  const double x = (v - lower_[u]) / width_[u];
+  if (!(x >= 0.0) || x > static_cast<double>(cells_[u])) return -1;
+  return std::min(cells_[u] - 1, static_cast<long>(x));
+}
+
+bool PairFreeMap::free_at(const Eigen::VectorXd& q) const {
+  const long i = cell_of(0, q[joints_[0]]);
+  const long j = joints_.size() > 1 ? cell_of(1, q[joints_[1]]) : 0;
+  return i >= 0 && j >= 0 && marked(i, j);
+}
+
+double PairFreeMap::free_until(const Eigen::VectorXd& qa, const Eigen::VectorXd& dq, double t0) const {
+  const int nd = static_cast<int>(joints_.size());
+  std::array<long, 2> cell{0, 0};
+  for (int d = 0; d < nd; ++d) {
+    const int j = joints_[static_cast<std::size_t>(d)];
+    cell[static_cast<std::size_t>(d)] = cell_of(d, qa[j] + t0 * dq[j]);
+    if (cell[static_cast<std::size_t>(d)] < 0) return t0;
+  }
+  // Proved box to proved box along the line: each is left through its far side in the direction of
+  // travel, at the least crossing time over the joints; the line is inside the closed box until then.
+  constexpr double kSlack = 1e-9;  // in t: stop a little early, for the rounding of the crossings
+  double t = t0;
+  while (true) {
+    const std::uint8_t level = free_[static_cast<std::size_t>(cell[0] * cells_[1] + cell[1])];
+    if (level == 0) return t == t0 ? t0 : std::max(t0, t - kSlack);
+    const long side = 1L << (level - 1);
+    std::array<long, 2> first{0, 0}, size{1, 1};
+    double exit = std::numeric_limits<double>::infinity();
+    for (int d = 0; d < nd; ++d) {
+      const auto u = static_cast<std::size_t>(d);
+      size[u] = std::min(side, cells_[u]);
+      first[u] = cell[u] - cell[u] % size[u];
+      const int j = joints_[u];
+      if (dq[j] == 0.0) continue;
+      const double far = lower_[u] + static_cast<double>(first[u] + (dq[j] > 0.0 ? size[u] : 0)) * width_[u];
+      exit = std::min(exit, (far - qa[j]) / dq[j]);
+    }
+    if (exit >= 1.0) return 1.0;
+    // The next cells: past the box along the joints that leave it at `exit` (within kSlack: a corner,
+    // and then the cells beside it must be free too), where the line is along the others.
+    std::array<bool, 2> leaves{false, false};
+    for (int d = 0; d < nd; ++d) {
+      const auto u = static_cast<std::size_t>(d);
+      const int j = joints_[u];
+      if (dq[j] == 0.0) continue;
+      const double far = lower_[u] + static_cast<double>(first[u] + (dq[j] > 0.0 ? size[u] : 0)) * width_[u];
+      leaves[u] = (far - qa[j]) / dq[j] <= exit + kSlack;
+    }
+    std::array<long, 2> next = cell;
+    for (int d = 0; d < nd; ++d) {
+      const auto u = static_cast<std::size_t>(d);
+      const int j = joints_[u];
+      if (leaves[u]) {
+        next[u] = dq[j] > 0.0 ? first[u] + size[u] : first[u] - 1;
+        if (next[u] < 0 || next[u] >= cells_[u]) return std::max(t0, exit - kSlack);
+      } else {
+        const long c = cell_of(d, qa[j] + exit * dq[j]);
+        next[u] = std::clamp(c < 0 ? cell[u] : c, first[u], first[u] + size[u] - 1);
+      }
+    }
+    if (nd == 2 && leaves[0] && leaves[1]) {
+      if (free_[static_cast<std::size_t>(next[0] * cells_[1] + cell[1])] == 0 ||
+          free_[static_cast<std::size_t>(cell[0] * cells_[1] + next[1])] == 0) {
+        return std::max(t0, exit - kSlack);
+      }
+    }
+    cell = next;
+    t = exit;
+  }
+}
+
+}  // namespace sensorplan
