@@ -104,7 +104,7 @@ if(SENSORPLAN_BUILD_TESTS)
   enable_testing()
   set(SENSORPLAN_TEST_AREAS urdf robot ik motion camera uncertainty
       problem random sorting operators nsga2 checkpoint problems
-      mesh features environment scene robot_collision planning package_path self_collision path_collision)
+      mesh features environment scene robot_collision planning package_path self_collision pair_map path_collision)
   include(GoogleTest)
   foreach(area ${SENSORPLAN_TEST_AREAS})
     add_executable(test_${area} tests/cpp/test_${area}.cpp)

@@ -38,7 +38,7 @@ DEFAULT_SCENARIO = "paper"
 OMITTED_AT_DEFAULT: dict[tuple[str, str], Any] = {
     ("robot", "package_dirs"): [],
     ("robot", "srdf"): "",
-    ("constraints", "self_collision"): False,
+    ("constraints", "self_collision"): True,
     ("constraints", "path_collisions"): True,
     ("constraints", "path_resolution"): 0.005,
     ("camera", "mount"): None,

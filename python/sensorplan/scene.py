@@ -93,8 +93,23 @@ class RobotCollision:
     def path_collides(self, qa: ArrayLike, qb: ArrayLike, resolution: float = 0.005) -> bool:
         """Whether the straight joint path from ``qa`` to ``qb`` collides, checked so that no point of
         the arm moves more than ``resolution`` metres between two checks (or proved free in between)."""
-        hit = self._core.path_collides(np.asarray(qa, dtype=float), np.asarray(qb, dtype=float), resolution)[0]
-        return bool(hit)
+        return bool(self.path_check(qa, qb, resolution)["collides"])
+
+    def path_check(self, qa: ArrayLike, qb: ArrayLike, resolution: float = 0.005) -> dict[str, Any]:
+        """The path check of :meth:`path_collides` with its counts: ``collides``; ``strides`` n (the
+        path is judged at t = k / n, k = 0 .. n, exactly as the exact check would judge those
+        configurations); ``samples`` (grid points visited), ``exact_checks`` (exact FCL tests of one
+        shape or self pair) and ``distance_queries`` (FCL distances between convex proxies)."""
+        hit, samples, exact, strides, distances = self._core.path_collides(
+            np.asarray(qa, dtype=float), np.asarray(qb, dtype=float), resolution
+        )
+        return {
+            "collides": bool(hit),
+            "strides": int(strides),
+            "samples": int(samples),
+            "exact_checks": int(exact),
+            "distance_queries": int(distances),
+        }
 
     @property
     def num_shapes(self) -> int:

@@ -88,7 +88,7 @@ def test_path_check_agrees_with_dense_sampling_of_every_pair(name: str) -> None:
         return lo + (hi - lo) * rng.random(robot.dof)
 
     def self_only(q: np.ndarray) -> bool:
-        c = reference._core.first_contact(q)
+        c = reference.first_contact(q)
         return c is not None and str(c["obstacle"]).startswith("link ")
 
     legs: list[tuple[str, np.ndarray, np.ndarray]] = []
@@ -124,7 +124,8 @@ def test_path_check_agrees_with_dense_sampling_of_every_pair(name: str) -> None:
 
     tally = {"colliding": 0, "free": 0, "grazes": 0}
     for kind, qa, qb in legs:
-        hit, _, _, strides, _ = fast._core.path_collides(qa, qb, 0.005)
+        check = fast.path_check(qa, qb, 0.005)
+        hit, strides = check["collides"], check["strides"]
         flags, per = _dense(reference, qa, qb, strides)
         on_grid = bool(flags[::per].any())
         assert hit == on_grid, f"{name} {kind} leg {qa} -> {qb}: path check {hit}, reference on its grid {on_grid}"
