@@ -34,6 +34,16 @@ struct PyRobotCollision {
   std::shared_ptr<Robot> robot;
   RobotCollision collision;
   KinematicsSolver solver;
+  // The path check, built on first use (its free maps take a while) and again when the resolution
+  // or the self pairs change.
+  std::unique_ptr<PathCollision> path;
+
+  const PathCollision& path_check(double resolution) {
+    if (!path || path->options().resolution != resolution) {
+      path = std::make_unique<PathCollision>(*robot, collision, PathCheckOptions{resolution});
+    }
+    return *path;
+  }
 
   std::optional<RobotContact> first_contact(const Eigen::VectorXd& q) {
     std::vector<Eigen::Isometry3d> frames;
@@ -68,6 +78,7 @@ void register_robot_collision(py::module_& m) {
             o.sample = sample;
             const SelfCollisionMatrix mx = self_collision_matrix(*c.robot, c.collision, o);
             c.collision.set_self_pairs(self_collision_shape_pairs(c.collision, mx));
+            c.path.reset();
             std::vector<std::pair<std::string, std::string>> checked;
             for (const auto& [a, b] : mx.checked)
               checked.emplace_back(c.robot->link_names()[a], c.robot->link_names()[b]);
@@ -84,7 +95,7 @@ void register_robot_collision(py::module_& m) {
           [](PyRobotCollision& c, const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, double resolution) {
             c.robot->check_configuration(qa);
             c.robot->check_configuration(qb);
-            const PathCollision path(*c.robot, c.collision, PathCheckOptions{resolution});
+            const PathCollision& path = c.path_check(resolution);
             std::vector<Eigen::Isometry3d> frames;
             PathCheckCounts counts;
             const bool hit = path.collides(qa, qb, c.solver, frames, &counts);

@@ -37,9 +37,8 @@ std::string joint(const std::string& name, const std::string& parent, const std:
 
 sp::Robot arm() {
   const std::string urdf = "<robot name='s'>" + link("l0", 0.1, "0 0 0") + link("l1", 0.05, "0.25 0 0.3") +
-                           link("l2", 0.1, "0.5 0 0") + link("l3", 0.05, "0.3 0 0") +
-                           joint("j1", "l0", "l1", "0 0 0") + joint("j2", "l1", "l2", "0.5 0 0") +
-                           joint("j3", "l2", "l3", "0.5 0 0") + "</robot>";
+                           link("l2", 0.1, "0.5 0 0") + link("l3", 0.05, "0.3 0 0") + joint("j1", "l0", "l1", "0 0 0") +
+                           joint("j2", "l1", "l2", "0.5 0 0") + joint("j3", "l2", "l3", "0.5 0 0") + "</robot>";
   return sp::Robot::from_urdf_string(urdf, "l0", "l3");
 }
 

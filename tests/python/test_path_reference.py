@@ -12,9 +12,10 @@ the path check's answer must be exactly "some grid point collides" by the refere
 reference finds a collision that lasts at least one stride, the path check must say so. Only a
 contact shorter than a stride (a graze) may be missed; those are counted.
 
-On random short paths, paths through self-colliding configurations, and near misses (paths through
-the border between a free and a self-colliding configuration) of the PUMA 560 and the bundled UR5 in
-the default cell, and the real UR5 and Panda (example-robot-data) beside it."""
+On random short paths, short paths from free configurations, paths through self-colliding ones, and
+near misses (paths through the border between a free and a self-colliding configuration) of the
+PUMA 560 and the bundled UR5 in the default cell, and the real UR5 and Panda (example-robot-data)
+beside it."""
 
 from __future__ import annotations
 
@@ -111,6 +112,7 @@ def test_path_check_agrees_with_dense_sampling_of_every_pair(name: str) -> None:
         d = rng.normal(size=robot.dof)
         d *= 0.2 / np.abs(d).sum()
         legs.append(("through", np.clip(qc - d, lo, hi), np.clip(qc + d, lo, hi)))
+        legs.append(("from free", qf, np.clip(qf + 0.5 * d, lo, hi)))
         # The border between qf and qc, to 1e-6 of the way, then paths across and along it.
         a, b = 0.0, 1.0
         while b - a > 1e-6:
