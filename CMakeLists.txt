@@ -42,6 +42,7 @@ add_library(sensorplan_core STATIC
   cpp/src/scene.cpp
   cpp/src/robot_collision.cpp
   cpp/src/self_collision.cpp
+  cpp/src/pair_map.cpp
   cpp/src/path_collision.cpp
   cpp/src/package_path.cpp
   cpp/src/urdf.cpp
@@ -107,7 +108,8 @@ if(SENSORPLAN_BUILD_TESTS)
   enable_testing()
   set(SENSORPLAN_TEST_AREAS urdf robot ik motion camera uncertainty
       closed_form_ik problem random sorting operators nsga2 checkpoint problems
-      child_process mesh features environment scene robot_collision planning package_path self_collision path_collision)
+      child_process mesh features environment scene robot_collision planning package_path self_collision pair_map
+      path_collision)
   include(GoogleTest)
   foreach(area ${SENSORPLAN_TEST_AREAS})
     add_executable(test_${area} tests/cpp/test_${area}.cpp)
