@@ -140,11 +140,9 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def _timings(statistics: dict[str, Any], threads: int) -> dict[str, Any]:
-    return {
-        "seconds": statistics.get("seconds"),
-        "engine_seconds": statistics.get("engine_seconds"),
-        "threads": threads,
-    }
+    from .run_data import VOLATILE_STATISTICS
+
+    return {**{k: statistics.get(k) for k in VOLATILE_STATISTICS}, "threads": threads}
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:

@@ -46,7 +46,9 @@ LABELS = "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
 #: Unit of f2 for each motion metric (Eq. 5's Psi).
 MOTION_UNITS = {"joint": "rad", "weighted": "weighted rad", "time": "s", "cartesian": "m"}
 #: Statistics that depend on the run's circumstances rather than its inputs: they go to timings.json.
-VOLATILE_STATISTICS = ("seconds", "engine_seconds", "threads")
+#: The cache counters are among them: two threads may both miss the cache on one viewpoint and both
+#: decode it, so their counts vary with scheduling while every result stays the same.
+VOLATILE_STATISTICS = ("seconds", "engine_seconds", "threads", "viewpoint_decodes", "cache_hits")
 
 
 @dataclass
