@@ -95,6 +95,8 @@ void PlanningSettings::validate(const Robot& robot) const {
   }
   if (!(std::isfinite(penalty) && penalty > 0)) SENSORPLAN_THROW(InvalidArgument, "planning: penalty must be > 0");
   if (repair_tries < 0) SENSORPLAN_THROW(InvalidArgument, "planning: repair_tries must be >= 0");
+  if (repair_refinements < 0 || repair_refinements > 30)
+    SENSORPLAN_THROW(InvalidArgument, "planning: repair_refinements must be in [0, 30], got ", repair_refinements);
   if (!(std::isfinite(repair_grid) && repair_grid > 0))
     SENSORPLAN_THROW(InvalidArgument, "planning: repair_grid must be > 0 degrees, got ", repair_grid);
   if (home.size() != 0) {
@@ -429,7 +431,7 @@ bool PlanningProblem::repair_from_survey(double alpha, double beta, const Eigen:
     // azimuth the short way round when it is periodic, then wrapped into its bounds).
     const bool periodic = settings_.azimuth_upper - settings_.azimuth_lower >= 360.0;
     double va = g[0], vb = g[1], ia = alpha, ib = beta;
-    for (int r = 0; r < kSurveyRefinements; ++r) {
+    for (int r = 0; r < settings_.repair_refinements; ++r) {
       const double ma =
           bound_azimuth(periodic ? va + 0.5 * std::remainder(ia - va, 360.0) : 0.5 * (va + ia), settings_);
       const double mb = 0.5 * (vb + ib);
@@ -579,10 +581,25 @@ PlanEvaluation PlanningProblem::evaluate_genes(const double* x, ThreadState& st,
   PlanEvaluation e;
   decode_plan(x, st, e);
 
+  // Data sufficiency counts viewpoints, not cameras: cameras at one position (a repair may send two
+  // to the same grid viewpoint; any alpha at the pole) see a feature along one ray and cannot
+  // triangulate it, so a feature seen from one position counts one view however many cameras stand there.
   e.view_counts.assign(m, 0);
-  for (const Viewpoint& v : e.viewpoints) {
+  std::vector<int> earlier;  // valid cameras before i at i's position
+  for (int i = 0; i < n; ++i) {
+    const Viewpoint& v = e.viewpoints[i];
     if (!v.valid) continue;
-    for (int j = 0; j < m; ++j) e.view_counts[j] += v.visible[j];
+    earlier.clear();
+    for (int k = 0; k < i; ++k) {
+      const Viewpoint& w = e.viewpoints[k];
+      if (w.valid && (w.camera_pose.translation() - v.camera_pose.translation()).norm() <= kCoincidentCameras)
+        earlier.push_back(k);
+    }
+    for (int j = 0; j < m; ++j) {
+      bool counted = false;
+      for (int k : earlier) counted = counted || e.viewpoints[k].visible[j];
+      e.view_counts[j] += v.visible[j] && !counted;
+    }
   }
   double missing = 0.0;
   for (int c : e.view_counts) missing += std::max(0, settings_.min_views - c);

@@ -14,13 +14,14 @@
 // the plan infeasible). RepairScheme::Survey draws nothing: a grid of the sphere decoded from home
 // when the problem is built knows which viewpoints are valid; an invalid viewpoint tries the valid
 // grid viewpoints nearest it on the sphere, nearest first (up to repair_tries), and the first that
-// is valid from its own IK seed is moved back toward it by bisection (kSurveyRefinements halvings),
+// is valid from its own IK seed is moved back toward it by bisection (repair_refinements halvings),
 // so the repair lands in the valid region next to the viewpoint the genes asked for. Either way the
 // same invalid viewpoint (and the same IK seed) always gets the same repair. With write_back the
 // engine's genome takes the repaired values (Problem::repair, before each batch is evaluated).
 //
 // Data sufficiency (global restriction): every feature must be seen by at least min_views valid
-// cameras. Its violation is the total number of missing views, plus one per lost viewpoint.
+// cameras at distinct positions (kCoincidentCameras). Its violation is the total number of missing
+// views, plus one per lost viewpoint.
 //   Dominance: the engine gets that violation (Deb's constrained domination).
 //   Penalty (the paper): a violating plan gets f1 = f2 = penalty and is reported feasible to the
 //   engine, so it still takes part in the evolution (§4.2: "f2(x) = 2.0").
@@ -61,8 +62,11 @@ enum class RepairScheme { Paper, Survey };
 RepairScheme parse_repair_scheme(const std::string& name);  // "paper", "survey"
 std::string repair_scheme_name(RepairScheme scheme);
 
-// Bisection steps of the survey repair from a valid grid viewpoint toward the invalid one.
-constexpr int kSurveyRefinements = 3;
+
+// Camera centres closer than this (m) are one viewpoint for data sufficiency: a feature seen from
+// there counts one view however many cameras stand there (two coincident cameras cannot triangulate).
+// Far above the IK's position tolerance (1e-7 m), far below any useful baseline.
+constexpr double kCoincidentCameras = 1e-6;
 
 struct PlanningSettings {
   int cameras = 4;
@@ -82,6 +86,7 @@ struct PlanningSettings {
   int repair_tries = 100;
   RepairScheme repair = RepairScheme::Survey;  // the default of paper.toml (why: docs/benchmarks.md)
   double repair_grid = 5.0;                    // deg, the survey repair's grid step (the pre-flight survey's)
+  int repair_refinements = 3;  // bisection steps of the survey repair from the grid toward the invalid viewpoint
   bool write_back = false;                     // the genome takes the repaired (alpha, beta) (Lamarckian repair)
   Eigen::VectorXd home;                        // first IK seed; empty: zeros
   Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  // robot base in the world
@@ -126,7 +131,7 @@ struct Viewpoint {
 struct PlanEvaluation {
   std::vector<Viewpoint> viewpoints;         // in genome order
   std::vector<int> order;                    // visiting order (indices of valid viewpoints)
-  std::vector<int> view_counts;              // per feature
+  std::vector<int> view_counts;              // per feature: distinct camera positions that see it
   std::vector<Eigen::Matrix3d> covariances;  // per feature; NaN where views < max(2, min_views)
   double f1 = 0.0, f2 = 0.0;                 // as given to the engine
   double violation = 0.0;                    // missing views + lost viewpoints
