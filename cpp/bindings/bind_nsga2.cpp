@@ -77,7 +77,7 @@ void register_nsga2(py::module_& m) {
       [](Problem& problem, int pop_size, int generations, std::uint64_t seed, double crossover_prob,
          double crossover_eta, double mutation_prob, double mutation_eta, int threads, bool record_history,
          std::string checkpoint_path, int checkpoint_every, bool resume, std::string checkpoint_tag,
-         py::object callback, double time_limit, std::optional<RowMatrixXd> initial) {
+         py::object callback, double time_limit, std::optional<RowMatrixXd> initial, bool eliminate_duplicates) {
         Nsga2Settings s;
         s.pop_size = pop_size;
         s.generations = generations;
@@ -94,12 +94,14 @@ void register_nsga2(py::module_& m) {
         s.checkpoint_tag = std::move(checkpoint_tag);
         s.time_limit = time_limit;
         if (initial) s.initial = std::move(*initial);
+        s.eliminate_duplicates = eliminate_duplicates;
         return run(problem, s, callback);
       },
       py::arg("problem"), py::arg("pop_size"), py::arg("generations"), py::arg("seed"), py::arg("crossover_prob"),
       py::arg("crossover_eta"), py::arg("mutation_prob"), py::arg("mutation_eta"), py::arg("threads"),
       py::arg("record_history"), py::arg("checkpoint_path"), py::arg("checkpoint_every"), py::arg("resume"),
-      py::arg("checkpoint_tag"), py::arg("callback"), py::arg("time_limit") = 0.0, py::arg("initial") = py::none());
+      py::arg("checkpoint_tag"), py::arg("callback"), py::arg("time_limit") = 0.0, py::arg("initial") = py::none(),
+      py::arg("eliminate_duplicates") = false);
 }
 
 }  // namespace sensorplan::bindings

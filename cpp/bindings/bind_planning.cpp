@@ -96,6 +96,7 @@ void register_planning(py::module_& m) {
           "repair", [](const PlanningSettings& s) { return repair_scheme_name(s.repair); },
           [](PlanningSettings& s, const std::string& v) { s.repair = parse_repair_scheme(v); })
       .def_readwrite("repair_grid", &PlanningSettings::repair_grid)
+      .def_readwrite("repair_refinements", &PlanningSettings::repair_refinements)
       .def_readwrite("write_back", &PlanningSettings::write_back)
       .def_readwrite("home", &PlanningSettings::home)
       .def_property(

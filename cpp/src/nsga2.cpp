@@ -5,7 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <numeric>
+#include <unordered_map>
 
 #include "sensorplan/checkpoint.hpp"
 #include "sensorplan/errors.hpp"
@@ -153,6 +155,27 @@ void Nsga2::make_offspring() {
   }
 }
 
+namespace {
+
+// Per pool row: whether its genes equal (bit for bit) those of an earlier row.
+std::vector<char> duplicate_rows(const RowMatrixXd& X) {
+  std::vector<char> dup(static_cast<size_t>(X.rows()), 0);
+  std::unordered_map<std::uint64_t, std::vector<int>> by_hash;
+  const size_t bytes = sizeof(double) * static_cast<size_t>(X.cols());
+  for (Eigen::Index r = 0; r < X.rows(); ++r) {
+    std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a over the row's bytes
+    const auto* p = reinterpret_cast<const unsigned char*>(X.row(r).data());
+    for (size_t b = 0; b < bytes; ++b) h = (h ^ p[b]) * 0x100000001b3ULL;
+    auto& same = by_hash[h];
+    for (int q : same)
+      if (std::memcmp(X.row(q).data(), X.row(r).data(), bytes) == 0) dup[r] = 1;
+    if (!dup[r]) same.push_back(static_cast<int>(r));
+  }
+  return dup;
+}
+
+}  // namespace
+
 void Nsga2::survive() {
   const int n = settings_.pop_size;
   auto t = Clock::now();
@@ -163,8 +186,12 @@ void Nsga2::survive() {
   std::vector<double> chosen_crowding;
   chosen.reserve(static_cast<size_t>(n));
   chosen_crowding.reserve(static_cast<size_t>(n));
+  const std::vector<char> dup = settings_.eliminate_duplicates ? duplicate_rows(pool_X_) : std::vector<char>();
   for (int k = 0; k < fronts_.count() && static_cast<int>(chosen.size()) < n; ++k) {
     selected_.assign(fronts_.members.begin() + fronts_.start[k], fronts_.members.begin() + fronts_.start[k + 1]);
+    if (!dup.empty())
+      selected_.erase(std::remove_if(selected_.begin(), selected_.end(), [&](int s) { return dup[s] != 0; }),
+                      selected_.end());
     crowding_distance(pool_F_, selected_, front_crowding_);
     std::vector<int> order(selected_.size());
     std::iota(order.begin(), order.end(), 0);
@@ -179,6 +206,15 @@ void Nsga2::survive() {
     for (int j : order) {
       chosen.push_back(selected_[j]);
       chosen_crowding.push_back(front_crowding_[j]);
+    }
+  }
+  // Copies fill what the distinct individuals leave, best front first, with no crowding.
+  for (int k = 0; !dup.empty() && k < fronts_.count() && static_cast<int>(chosen.size()) < n; ++k) {
+    for (int j = fronts_.start[k]; j < fronts_.start[k + 1] && static_cast<int>(chosen.size()) < n; ++j) {
+      const int s = fronts_.members[j];
+      if (!dup[s]) continue;
+      chosen.push_back(s);
+      chosen_crowding.push_back(0.0);
     }
   }
   for (int i = 0; i < n; ++i) {

@@ -139,6 +139,7 @@ def nsga2(
     callback: Callable[..., Any] | None,
     time_limit: float = 0.0,
     initial: NDArray[np.float64] | None = None,
+    eliminate_duplicates: bool = False,
 ) -> dict[str, Any]: ...
 def non_dominated_sort(F: NDArray[np.float64], violation: NDArray[np.float64]) -> NDArray[np.int32]: ...
 def crowding_distance(F: NDArray[np.float64]) -> NDArray[np.float64]: ...
@@ -366,6 +367,7 @@ class PlanningSettings:
     repair_tries: int
     repair: str
     repair_grid: float
+    repair_refinements: int
     write_back: bool
     home: npt.NDArray[np.float64]
     base_pose: npt.NDArray[np.float64]

@@ -158,6 +158,7 @@ def nsga2(
     checkpoint_tag: str = "",
     time_limit: float = 0.0,
     initial: ArrayLike | None = None,
+    eliminate_duplicates: bool = False,
 ) -> Nsga2Result:
     """Minimise a multi-objective problem with NSGA-II (Deb et al. 2002).
 
@@ -212,6 +213,9 @@ def nsga2(
     initial
         Up to ``pop_size`` decision vectors ``(k, n_var)`` within the bounds placed first in the
         initial population; the rest are random as always. Default: none (all random).
+    eliminate_duplicates
+        Survival takes an individual whose genes equal (bit for bit) an earlier one's only when the
+        distinct ones do not fill the population. Default: off (the paper's survival).
     """
     if not isinstance(problem, _core.Problem):
         raise TypeError(
@@ -246,6 +250,7 @@ def nsga2(
         callback,
         float(time_limit),
         None if initial is None else np.ascontiguousarray(np.atleast_2d(np.asarray(initial, dtype=float))),
+        bool(eliminate_duplicates),
     )
     return Nsga2Result(
         X=out["X"],

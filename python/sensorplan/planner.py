@@ -166,6 +166,7 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
     s.repair_tries = scn.constraints.repair_tries
     s.repair = scn.constraints.repair
     s.repair_grid = PREFLIGHT_STEP
+    s.repair_refinements = scn.constraints.repair_refinements
     s.write_back = scn.constraints.write_back
     s.home = home
     s.base_pose = base_pose
@@ -375,6 +376,7 @@ def plan(
         # What is left of the limit after building and surveying (the engine's own clock starts now);
         # a limit already spent still runs the initial population.
         initial=problem.survey_seeds(g.survey_seeds, g.seed) if g.survey_seeds else None,
+        eliminate_duplicates=g.eliminate_duplicates,
         time_limit=max(g.time_limit - (time.perf_counter() - started), 1e-9) if g.time_limit > 0 else 0.0,
     )
     seconds = time.perf_counter() - started

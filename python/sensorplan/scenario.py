@@ -233,6 +233,7 @@ class ConstraintsSection(_Section):
     penalty: PositiveFloat
     repair_tries: Annotated[int, Field(ge=0)]
     repair: Literal["paper", "survey"]
+    repair_refinements: Annotated[int, Field(ge=0, le=30)]
     write_back: bool
     self_collision: bool
     path_collisions: bool
@@ -249,6 +250,7 @@ class Nsga2Section(_Section):
     seed: Annotated[int, Field(ge=0, lt=2**63)]
     time_limit: Annotated[float, Field(ge=0, allow_inf_nan=False)]
     survey_seeds: Annotated[int, Field(ge=0)]
+    eliminate_duplicates: bool
 
     @model_validator(mode="after")
     def _seeds(self) -> Nsga2Section:

@@ -45,6 +45,11 @@ struct Nsga2Settings {
   // rest are drawn at random as always (the draws are made for every row either way, so a run with
   // no initial plans is the paper's).
   RowMatrixXd initial;
+  // Survival takes an individual whose genes equal, bit for bit, those of one earlier in the pool
+  // (the parents, then the offspring in order) only when the distinct ones do not fill the
+  // population: copies (a child neither crossed nor mutated, genes written back by a repair) would
+  // otherwise crowd the front. Off: the paper's (mu + lambda) survival.
+  bool eliminate_duplicates = false;
 };
 
 struct Population {
