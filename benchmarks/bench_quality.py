@@ -2,10 +2,12 @@
 
 For each scenario (the paper's experiment; the UR5; six cameras with a pole between the robot and the
 object) a reference front is the non-dominated union of long runs (population 200, 1000
-generations, four seeds), stored in benchmarks/reference/<scenario>.csv with the key of the scenario
-it belongs to (the SHA-256 of the resolved problem: robot, camera, object, cell, sphere, network and
-objectives, files by their contents; not the search settings, see SEARCH_ONLY): a reference whose key
-differs from the scenario's is stale and is remade, as with --remake.
+generations, four seeds, three of them with write-back and survey seeds: REFERENCE_RUNS), stored in
+benchmarks/reference/<scenario>.csv with the key of the scenario it belongs to (the SHA-256 of the
+resolved problem: robot, camera, object, cell, sphere, network, objectives, the self- and
+path-collision settings, files by their contents, the IK the robot uses and the evaluation's
+version; not the search settings, see SEARCH_ONLY): a reference whose key differs from the
+scenario's is stale and is remade, as with --remake.
 
 Then seeds 1-10 at the scenario's own budget, with sensorplan and with pymoo's NSGA-II driving the
 same C++ evaluation (the baseline a user would otherwise reach for), each reporting per seed:
@@ -44,11 +46,20 @@ from numpy.typing import NDArray
 
 import sensorplan as sp
 from sensorplan.kinematics import data_path
-from sensorplan.planner import build_problem, check_reachable
+from sensorplan.planner import build_problem, check_reachable, robot_of
 from sensorplan.scenario import is_file_path
 
 REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
-REFERENCE_RUNS = {"population": 200, "generations": 1000, "seeds": (101, 102, 103, 104)}
+#: The strongest settings measured (docs/benchmarks.md#front-quality): Lamarckian write-back and a fifth
+#: of the initial population seeded from the survey.
+STRONG: dict[str, dict[str, Any]] = {"constraints": {"write_back": True}, "nsga2": {"survey_seeds": 40}}
+#: The long runs whose non-dominated union is a reference front: (seed, settings laid over the scenario).
+#: Three with the strongest settings, one with the scenario's own (a different search, for diversity).
+REFERENCE_RUNS: dict[str, Any] = {
+    "population": 200,
+    "generations": 1000,
+    "runs": ((101, STRONG), (102, STRONG), (103, STRONG), (104, {})),
+}
 
 
 def scenarios() -> dict[str, sp.Scenario]:
@@ -70,13 +81,24 @@ def _override(scn: sp.Scenario, name: str, **sections: dict[str, Any]) -> sp.Sce
 
 
 #: Keys that only change how the search goes, not the problem: the reference front is the best known
-#: front of the problem, so changing them must not make it stale. Everything else (robot, camera,
-#: object, cell, sphere, network, objectives, and any key added later) is part of the key: a key not
-#: listed here errs on the side of remaking. [constraints] holds no key that changes which plans are
-#: feasible: a repair maps an invalid viewpoint to a valid one and leaves valid ones alone, so every
-#: repair scheme (and repair_tries, write_back, the constraint handling and its penalty) can reach
-#: the same plans of valid viewpoints, and the reported front is the feasible one whatever the handling.
-SEARCH_ONLY = {"name": None, "nsga2": None, "constraints": None}
+#: front of the problem, so changing them must not make it stale. A section mapped to None is left
+#: out whole; one mapped to a set loses those keys only. Everything else (robot, camera, object, cell,
+#: sphere, network, objectives, the self-collision and path-collision settings of [constraints], and
+#: any key added later) is part of the key: a key not listed here errs on the side of remaking. The
+#: repair keys are search only: a repair maps an invalid viewpoint to a valid one and leaves valid
+#: ones alone, so every repair scheme (and repair_tries, repair_refinements, write_back, the
+#: constraint handling and its penalty) can reach the same plans of valid viewpoints, and the
+#: reported front is the feasible one whatever the handling.
+SEARCH_ONLY: dict[str, set[str] | None] = {
+    "name": None,
+    "nsga2": None,
+    "constraints": {"handling", "penalty", "repair_tries", "repair", "repair_refinements", "write_back"},
+}
+
+#: The version of the evaluation's semantics: raise it when the C++ evaluation changes which plans
+#: are feasible or what they score for the same scenario (then every reference is stale). 2: data
+#: sufficiency counts coincident cameras once.
+EVALUATION = 2
 
 
 def _file_digest(path: Path) -> str:
@@ -88,8 +110,15 @@ def scenario_key(scn: sp.Scenario) -> str:
     and object included), not by their paths, so the key is the same on every machine and changes
     when a robot description or a mesh changes; the seed enters only when it samples the features."""
     d = scn.to_dict()
-    for section in SEARCH_ONLY:
-        d.pop(section, None)
+    for section, keys in SEARCH_ONLY.items():
+        if keys is None:
+            d.pop(section, None)
+        else:
+            for k in keys:
+                d.get(section, {}).pop(k, None)
+    d["evaluation"] = EVALUATION
+    # The IK a chain uses decides which viewpoints are reachable and in which configuration.
+    d["ik_solver"] = getattr(robot_of(scn), "ik_solver", "numeric")
     robot_file = Path(scn.robot.urdf) if scn.robot.urdf else data_path("robots", f"{scn.robot.model}.urdf")
     d["robot"]["urdf"] = _file_digest(robot_file)
     obj = scn.object
@@ -101,6 +130,8 @@ def scenario_key(scn: sp.Scenario) -> str:
             d["object"]["features"] = _file_digest(data_path("objects", f"{obj.mesh}_features.csv"))
     if obj.features:
         d["object"]["features"] = _file_digest(Path(obj.features))
+    if scn.robot.srdf:
+        d["robot"]["srdf"] = _file_digest(Path(scn.robot.srdf))
     if obj.sample_features > 0:
         d["object"]["sample_seed"] = scn.nsga2.seed
     return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
@@ -126,12 +157,19 @@ def read_reference(path: Path, key: str) -> NDArray[np.float64] | None:
 
 def make_reference(name: str, scn: sp.Scenario, key: str, path: Path) -> NDArray[np.float64]:
     fronts = []
-    for seed in REFERENCE_RUNS["seeds"]:
+    for seed, settings in REFERENCE_RUNS["runs"]:
         t = time.perf_counter()
         result = sp.plan(
-            scn, seed=seed, population=REFERENCE_RUNS["population"], generations=REFERENCE_RUNS["generations"]
+            scn.with_overrides(**settings) if settings else scn,
+            seed=seed,
+            population=REFERENCE_RUNS["population"],
+            generations=REFERENCE_RUNS["generations"],
         )
-        print(f"  reference {name} seed {seed}: {len(result)} plans, {time.perf_counter() - t:.1f} s", flush=True)
+        print(
+            f"  reference {name} seed {seed} ({settings or 'the scenario settings'}): {len(result)} plans, "
+            f"{time.perf_counter() - t:.1f} s",
+            flush=True,
+        )
         fronts.append(result.F)
     front = non_dominated(np.vstack(fronts))
     front = front[np.argsort(front[:, 0], kind="stable")]
