@@ -249,14 +249,28 @@ class Nsga2Section(_Section):
     mutation_eta: Annotated[float, Field(ge=0, allow_inf_nan=False)]
     seed: Annotated[int, Field(ge=0, lt=2**63)]
     time_limit: Annotated[float, Field(ge=0, allow_inf_nan=False)]
-    survey_seeds: Annotated[int, Field(ge=0)]
+    survey_seeds: Annotated[int, Field(ge=0)] | Literal["auto"]
     eliminate_duplicates: bool
+
+    @field_validator("survey_seeds", mode="before")
+    @classmethod
+    def _seeds_value(cls, v: Any) -> Any:
+        ok = v == "auto" or (isinstance(v, int) and not isinstance(v, bool) and v >= 0)
+        if not ok:
+            raise ValueError('must be an integer >= 0 or "auto"')
+        return v
 
     @model_validator(mode="after")
     def _seeds(self) -> Nsga2Section:
-        if self.survey_seeds > self.population:
+        if self.survey_seeds != "auto" and self.survey_seeds > self.population:
             raise ValueError(f"survey_seeds ({self.survey_seeds}) cannot exceed population ({self.population})")
         return self
+
+    @property
+    def survey_seed_count(self) -> int:
+        """The plans of the initial population made from the survey: ``survey_seeds``, or a fifth of
+        the population for ``"auto"``."""
+        return self.population // 5 if self.survey_seeds == "auto" else self.survey_seeds
 
 
 class Scenario(_Section):
