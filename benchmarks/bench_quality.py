@@ -2,7 +2,7 @@
 
 For each scenario (the paper's experiment; the UR5; six cameras with a pole between the robot and the
 object) a reference front is the non-dominated union of long runs (population 200, 1000
-generations, four seeds, three of them with write-back and survey seeds: REFERENCE_RUNS), stored in
+generations, four seeds: three with write-back and survey seeds, one with neither: REFERENCE_RUNS), stored in
 benchmarks/reference/<scenario>.csv with the key of the scenario it belongs to (the SHA-256 of the
 resolved problem: robot, camera, object, cell, sphere, network, objectives, the self- and
 path-collision settings, files by their contents, the IK the robot uses and the evaluation's
@@ -19,7 +19,7 @@ same C++ evaluation (the baseline a user would otherwise reach for), each report
 The table gives the median, the worst and the spread (max - min) over the seeds.
 
     .venv/bin/python benchmarks/bench_quality.py [--scenarios paper,ur5,obstacle] [--seeds 10]
-                                                  [--remake] [--references-only] [--no-pymoo]
+                                                  [--remake] [--references-only] [--no-pymoo] [--jobs J]
                                                   [--set SECTION.KEY=VALUE ...] [--json OUT.json]
 
 --set changes the measured runs only (the references are the problem's, whatever the search), e.g.
@@ -29,6 +29,7 @@ The table gives the median, the worst and the spread (max - min) over the seeds.
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import csv
 import hashlib
 import json
@@ -50,15 +51,16 @@ from sensorplan.planner import build_problem, check_reachable, robot_of
 from sensorplan.scenario import is_file_path
 
 REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
-#: The strongest settings measured (docs/benchmarks.md#front-quality): Lamarckian write-back and a fifth
-#: of the initial population seeded from the survey.
-STRONG: dict[str, dict[str, Any]] = {"constraints": {"write_back": True}, "nsga2": {"survey_seeds": 40}}
+#: The strongest settings measured (docs/benchmarks.md#front-quality), the defaults since: Lamarckian
+#: write-back and a fifth of the initial population seeded from the survey.
+STRONG: dict[str, dict[str, Any]] = {"constraints": {"write_back": True}, "nsga2": {"survey_seeds": "auto"}}
+#: The paper's search (no write-back, a random initial population): another search, for diversity.
+PAPER_SEARCH: dict[str, dict[str, Any]] = {"constraints": {"write_back": False}, "nsga2": {"survey_seeds": 0}}
 #: The long runs whose non-dominated union is a reference front: (seed, settings laid over the scenario).
-#: Three with the strongest settings, one with the scenario's own (a different search, for diversity).
 REFERENCE_RUNS: dict[str, Any] = {
     "population": 200,
     "generations": 1000,
-    "runs": ((101, STRONG), (102, STRONG), (103, STRONG), (104, {})),
+    "runs": ((101, STRONG), (102, STRONG), (103, STRONG), (104, PAPER_SEARCH)),
 }
 
 
@@ -155,22 +157,33 @@ def read_reference(path: Path, key: str) -> NDArray[np.float64] | None:
     return np.array(rows).reshape(-1, 2)
 
 
-def make_reference(name: str, scn: sp.Scenario, key: str, path: Path) -> NDArray[np.float64]:
-    fronts = []
-    for seed, settings in REFERENCE_RUNS["runs"]:
-        t = time.perf_counter()
-        result = sp.plan(
-            scn.with_overrides(**settings) if settings else scn,
-            seed=seed,
-            population=REFERENCE_RUNS["population"],
-            generations=REFERENCE_RUNS["generations"],
-        )
-        print(
-            f"  reference {name} seed {seed} ({settings or 'the scenario settings'}): {len(result)} plans, "
-            f"{time.perf_counter() - t:.1f} s",
-            flush=True,
-        )
-        fronts.append(result.F)
+def _reference_run(scn: sp.Scenario, seed: int, settings: dict[str, Any], threads: int) -> NDArray[np.float64]:
+    t = time.perf_counter()
+    result = sp.plan(
+        scn.with_overrides(**settings) if settings else scn,
+        seed=seed,
+        population=REFERENCE_RUNS["population"],
+        generations=REFERENCE_RUNS["generations"],
+        threads=threads,
+    )
+    print(
+        f"  reference {scn.name} seed {seed} ({settings}): {len(result)} plans, {time.perf_counter() - t:.1f} s",
+        flush=True,
+    )
+    return np.asarray(result.F)
+
+
+def make_reference(name: str, scn: sp.Scenario, key: str, path: Path, jobs: int = 1) -> NDArray[np.float64]:
+    """The reference front of a scenario, written to ``path``; ``jobs`` > 1 runs the long runs in that
+    many processes of one thread each (the fronts are the same for any thread count)."""
+    runs = REFERENCE_RUNS["runs"]
+    if jobs > 1:
+        with concurrent.futures.ProcessPoolExecutor(min(jobs, len(runs))) as pool:
+            fronts = list(
+                pool.map(_reference_run, *zip(*[(scn, seed, settings, 1) for seed, settings in runs], strict=True))
+            )
+    else:
+        fronts = [_reference_run(scn, seed, settings, 0) for seed, settings in runs]
     front = non_dominated(np.vstack(fronts))
     front = front[np.argsort(front[:, 0], kind="stable")]
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -305,6 +318,7 @@ def main() -> None:
         "--references-only", action="store_true", help="make missing or stale references, run nothing else"
     )
     parser.add_argument("--no-pymoo", action="store_true")
+    parser.add_argument("--jobs", type=int, default=1, help="processes for the reference runs (one thread each)")
     parser.add_argument("--json", type=Path, help="also write every per-seed figure here")
     parser.add_argument(
         "--set",
@@ -339,7 +353,7 @@ def main() -> None:
         reference = None if args.remake else read_reference(path, key)
         if reference is None:
             print(f"{name}: making the reference front ({path.name} missing, stale or --remake)", flush=True)
-            reference = make_reference(name, scn, key, path)
+            reference = make_reference(name, scn, key, path, jobs=args.jobs)
         if args.references_only:
             continue
         quality = Quality(reference)
