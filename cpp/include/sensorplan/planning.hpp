@@ -62,7 +62,6 @@ enum class RepairScheme { Paper, Survey };
 RepairScheme parse_repair_scheme(const std::string& name);  // "paper", "survey"
 std::string repair_scheme_name(RepairScheme scheme);
 
-
 // Camera centres closer than this (m) are one viewpoint for data sufficiency: a feature seen from
 // there counts one view however many cameras stand there (two coincident cameras cannot triangulate).
 // Far above the IK's position tolerance (1e-7 m), far below any useful baseline.
@@ -87,8 +86,8 @@ struct PlanningSettings {
   RepairScheme repair = RepairScheme::Survey;  // the default of paper.toml (why: docs/benchmarks.md)
   double repair_grid = 5.0;                    // deg, the survey repair's grid step (the pre-flight survey's)
   int repair_refinements = 3;  // bisection steps of the survey repair from the grid toward the invalid viewpoint
-  bool write_back = false;                     // the genome takes the repaired (alpha, beta) (Lamarckian repair)
-  Eigen::VectorXd home;                        // first IK seed; empty: zeros
+  bool write_back = false;     // the genome takes the repaired (alpha, beta) (Lamarckian repair)
+  Eigen::VectorXd home;        // first IK seed; empty: zeros
   Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  // robot base in the world
   std::size_t cache_entries = 1 << 16;                          // viewpoint cache bound (0: no cache)
   // IK budget per viewpoint: 40 iterations from the seed and one restart. Less than a one-off solve
