@@ -11,12 +11,9 @@ import pytest
 
 import sensorplan as sp
 
-#: The paper's experiment, shortened: 12 plans for 5 generations (seed 1), with the paper's search (no
-#: write-back, no survey seeds: a front of spread-out cameras, whose legs the path tests can block).
-SMALL_SCENARIO = (
-    'name = "small"\n\n[constraints]\nwrite_back = false\n\n'
-    "[nsga2]\npopulation = 12\ngenerations = 5\nsurvey_seeds = 0\n"
-)
+#: The paper's experiment, shortened: 12 plans for 5 generations (seed 1), with a random initial
+#: population (no survey seeds: a front of spread-out cameras, whose legs the path tests can block).
+SMALL_SCENARIO = 'name = "small"\n\n[nsga2]\npopulation = 12\ngenerations = 5\nsurvey_seeds = 0\n'
 
 
 @pytest.fixture(scope="session")
