@@ -2,10 +2,12 @@
 
 For each scenario (the paper's experiment; the UR5; six cameras with a pole between the robot and the
 object) a reference front is the non-dominated union of long runs (population 200, 1000
-generations, four seeds), stored in benchmarks/reference/<scenario>.csv with the key of the scenario
-it belongs to (the SHA-256 of the resolved problem: robot, camera, object, cell, sphere, network and
-objectives, files by their contents; not the search settings, see SEARCH_ONLY): a reference whose key
-differs from the scenario's is stale and is remade, as with --remake.
+generations, four seeds: three with write-back and survey seeds, one with neither: REFERENCE_RUNS), stored in
+benchmarks/reference/<scenario>.csv with the key of the scenario it belongs to (the SHA-256 of the
+resolved problem: robot, camera, object, cell, sphere, network, objectives, the self- and
+path-collision settings, files by their contents, the IK the robot uses and the evaluation's
+version; not the search settings, see SEARCH_ONLY): a reference whose key differs from the
+scenario's is stale and is remade, as with --remake.
 
 Then seeds 1-10 at the scenario's own budget, with sensorplan and with pymoo's NSGA-II driving the
 same C++ evaluation (the baseline a user would otherwise reach for), each reporting per seed:
@@ -17,7 +19,7 @@ same C++ evaluation (the baseline a user would otherwise reach for), each report
 The table gives the median, the worst and the spread (max - min) over the seeds.
 
     .venv/bin/python benchmarks/bench_quality.py [--scenarios paper,ur5,obstacle] [--seeds 10]
-                                                  [--remake] [--references-only] [--no-pymoo]
+                                                  [--remake] [--references-only] [--no-pymoo] [--jobs J]
                                                   [--set SECTION.KEY=VALUE ...] [--json OUT.json]
 
 --set changes the measured runs only (the references are the problem's, whatever the search), e.g.
@@ -27,6 +29,7 @@ The table gives the median, the worst and the spread (max - min) over the seeds.
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import csv
 import hashlib
 import json
@@ -44,11 +47,21 @@ from numpy.typing import NDArray
 
 import sensorplan as sp
 from sensorplan.kinematics import data_path
-from sensorplan.planner import build_problem, check_reachable
+from sensorplan.planner import build_problem, check_reachable, robot_of
 from sensorplan.scenario import is_file_path
 
 REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
-REFERENCE_RUNS = {"population": 200, "generations": 1000, "seeds": (101, 102, 103, 104)}
+#: The strongest settings measured (docs/benchmarks.md#front-quality), the defaults since: Lamarckian
+#: write-back and a fifth of the initial population seeded from the survey.
+STRONG: dict[str, dict[str, Any]] = {"constraints": {"write_back": True}, "nsga2": {"survey_seeds": "auto"}}
+#: The paper's search (no write-back, a random initial population): another search, for diversity.
+PAPER_SEARCH: dict[str, dict[str, Any]] = {"constraints": {"write_back": False}, "nsga2": {"survey_seeds": 0}}
+#: The long runs whose non-dominated union is a reference front: (seed, settings laid over the scenario).
+REFERENCE_RUNS: dict[str, Any] = {
+    "population": 200,
+    "generations": 1000,
+    "runs": ((101, STRONG), (102, STRONG), (103, STRONG), (104, PAPER_SEARCH)),
+}
 
 
 def scenarios() -> dict[str, sp.Scenario]:
@@ -70,13 +83,24 @@ def _override(scn: sp.Scenario, name: str, **sections: dict[str, Any]) -> sp.Sce
 
 
 #: Keys that only change how the search goes, not the problem: the reference front is the best known
-#: front of the problem, so changing them must not make it stale. Everything else (robot, camera,
-#: object, cell, sphere, network, objectives, and any key added later) is part of the key: a key not
-#: listed here errs on the side of remaking. [constraints] holds no key that changes which plans are
-#: feasible: a repair maps an invalid viewpoint to a valid one and leaves valid ones alone, so every
-#: repair scheme (and repair_tries, write_back, the constraint handling and its penalty) can reach
-#: the same plans of valid viewpoints, and the reported front is the feasible one whatever the handling.
-SEARCH_ONLY = {"name": None, "nsga2": None, "constraints": None}
+#: front of the problem, so changing them must not make it stale. A section mapped to None is left
+#: out whole; one mapped to a set loses those keys only. Everything else (robot, camera, object, cell,
+#: sphere, network, objectives, the self-collision and path-collision settings of [constraints], and
+#: any key added later) is part of the key: a key not listed here errs on the side of remaking. The
+#: repair keys are search only: a repair maps an invalid viewpoint to a valid one and leaves valid
+#: ones alone, so every repair scheme (and repair_tries, repair_refinements, write_back, the
+#: constraint handling and its penalty) can reach the same plans of valid viewpoints, and the
+#: reported front is the feasible one whatever the handling.
+SEARCH_ONLY: dict[str, set[str] | None] = {
+    "name": None,
+    "nsga2": None,
+    "constraints": {"handling", "penalty", "repair_tries", "repair", "repair_refinements", "write_back"},
+}
+
+#: The version of the evaluation's semantics: raise it when the C++ evaluation changes which plans
+#: are feasible or what they score for the same scenario (then every reference is stale). 2: data
+#: sufficiency counts coincident cameras once.
+EVALUATION = 2
 
 
 def _file_digest(path: Path) -> str:
@@ -88,8 +112,15 @@ def scenario_key(scn: sp.Scenario) -> str:
     and object included), not by their paths, so the key is the same on every machine and changes
     when a robot description or a mesh changes; the seed enters only when it samples the features."""
     d = scn.to_dict()
-    for section in SEARCH_ONLY:
-        d.pop(section, None)
+    for section, keys in SEARCH_ONLY.items():
+        if keys is None:
+            d.pop(section, None)
+        else:
+            for k in keys:
+                d.get(section, {}).pop(k, None)
+    d["evaluation"] = EVALUATION
+    # The IK a chain uses decides which viewpoints are reachable and in which configuration.
+    d["ik_solver"] = getattr(robot_of(scn), "ik_solver", "numeric")
     robot_file = Path(scn.robot.urdf) if scn.robot.urdf else data_path("robots", f"{scn.robot.model}.urdf")
     d["robot"]["urdf"] = _file_digest(robot_file)
     obj = scn.object
@@ -101,6 +132,8 @@ def scenario_key(scn: sp.Scenario) -> str:
             d["object"]["features"] = _file_digest(data_path("objects", f"{obj.mesh}_features.csv"))
     if obj.features:
         d["object"]["features"] = _file_digest(Path(obj.features))
+    if scn.robot.srdf:
+        d["robot"]["srdf"] = _file_digest(Path(scn.robot.srdf))
     if obj.sample_features > 0:
         d["object"]["sample_seed"] = scn.nsga2.seed
     return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
@@ -124,15 +157,33 @@ def read_reference(path: Path, key: str) -> NDArray[np.float64] | None:
     return np.array(rows).reshape(-1, 2)
 
 
-def make_reference(name: str, scn: sp.Scenario, key: str, path: Path) -> NDArray[np.float64]:
-    fronts = []
-    for seed in REFERENCE_RUNS["seeds"]:
-        t = time.perf_counter()
-        result = sp.plan(
-            scn, seed=seed, population=REFERENCE_RUNS["population"], generations=REFERENCE_RUNS["generations"]
-        )
-        print(f"  reference {name} seed {seed}: {len(result)} plans, {time.perf_counter() - t:.1f} s", flush=True)
-        fronts.append(result.F)
+def _reference_run(scn: sp.Scenario, seed: int, settings: dict[str, Any], threads: int) -> NDArray[np.float64]:
+    t = time.perf_counter()
+    result = sp.plan(
+        scn.with_overrides(**settings) if settings else scn,
+        seed=seed,
+        population=REFERENCE_RUNS["population"],
+        generations=REFERENCE_RUNS["generations"],
+        threads=threads,
+    )
+    print(
+        f"  reference {scn.name} seed {seed} ({settings}): {len(result)} plans, {time.perf_counter() - t:.1f} s",
+        flush=True,
+    )
+    return np.asarray(result.F)
+
+
+def make_reference(name: str, scn: sp.Scenario, key: str, path: Path, jobs: int = 1) -> NDArray[np.float64]:
+    """The reference front of a scenario, written to ``path``; ``jobs`` > 1 runs the long runs in that
+    many processes of one thread each (the fronts are the same for any thread count)."""
+    runs = REFERENCE_RUNS["runs"]
+    if jobs > 1:
+        with concurrent.futures.ProcessPoolExecutor(min(jobs, len(runs))) as pool:
+            fronts = list(
+                pool.map(_reference_run, *zip(*[(scn, seed, settings, 1) for seed, settings in runs], strict=True))
+            )
+    else:
+        fronts = [_reference_run(scn, seed, settings, 0) for seed, settings in runs]
     front = non_dominated(np.vstack(fronts))
     front = front[np.argsort(front[:, 0], kind="stable")]
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -267,6 +318,7 @@ def main() -> None:
         "--references-only", action="store_true", help="make missing or stale references, run nothing else"
     )
     parser.add_argument("--no-pymoo", action="store_true")
+    parser.add_argument("--jobs", type=int, default=1, help="processes for the reference runs (one thread each)")
     parser.add_argument("--json", type=Path, help="also write every per-seed figure here")
     parser.add_argument(
         "--set",
@@ -301,7 +353,7 @@ def main() -> None:
         reference = None if args.remake else read_reference(path, key)
         if reference is None:
             print(f"{name}: making the reference front ({path.name} missing, stale or --remake)", flush=True)
-            reference = make_reference(name, scn, key, path)
+            reference = make_reference(name, scn, key, path, jobs=args.jobs)
         if args.references_only:
             continue
         quality = Quality(reference)

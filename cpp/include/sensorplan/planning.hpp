@@ -14,16 +14,17 @@
 // the plan infeasible). RepairScheme::Survey draws nothing: a grid of the sphere decoded from home
 // when the problem is built knows which viewpoints are valid; an invalid viewpoint tries the valid
 // grid viewpoints nearest it on the sphere, nearest first (up to repair_tries), and the first that
-// is valid from its own IK seed is moved back toward it by bisection (kSurveyRefinements halvings),
+// is valid from its own IK seed is moved back toward it by bisection (repair_refinements halvings),
 // so the repair lands in the valid region next to the viewpoint the genes asked for. Either way the
 // same invalid viewpoint (and the same IK seed) always gets the same repair. With write_back the
 // engine's genome takes the repaired values (Problem::repair, before each batch is evaluated).
 //
 // Data sufficiency (global restriction): every feature must be seen by at least min_views valid
-// cameras. Its violation is the total number of missing views, plus one per lost viewpoint.
-// Coverage (beyond the paper): a feature is covered when at least min_views valid cameras see it,
-// and a plan's coverage is the fraction of features covered. With min_coverage < 1, data
-// sufficiency asks for k = max(1, ceil(min_coverage m)) covered features of the m: the violation
+// cameras at distinct positions (kCoincidentCameras). Its violation is the total number of missing
+// views, plus one per lost viewpoint.
+// Coverage (beyond the paper): a feature is covered when at least min_views valid cameras at distinct
+// positions see it, and a plan's coverage is the fraction of features covered. With min_coverage < 1,
+// data sufficiency asks for k = max(1, ceil(min_coverage m)) covered features of the m: the violation
 // counts the missing views of the k features nearest to being covered (the fewest missing views
 // first), so with min_coverage = 1 it is the paper's sum over all features. f1 (Eq. 3) is the worst
 // metric over the covered features only. With coverage_objective the engine gets a third
@@ -68,8 +69,10 @@ enum class RepairScheme { Paper, Survey };
 RepairScheme parse_repair_scheme(const std::string& name);  // "paper", "survey"
 std::string repair_scheme_name(RepairScheme scheme);
 
-// Bisection steps of the survey repair from a valid grid viewpoint toward the invalid one.
-constexpr int kSurveyRefinements = 3;
+// Camera centres closer than this (m) are one viewpoint for data sufficiency: a feature seen from
+// there counts one view however many cameras stand there (two coincident cameras cannot triangulate).
+// Far above the IK's position tolerance (1e-7 m), far below any useful baseline.
+constexpr double kCoincidentCameras = 1e-6;
 
 struct PlanningSettings {
   int cameras = 4;
@@ -91,8 +94,9 @@ struct PlanningSettings {
   int repair_tries = 100;
   RepairScheme repair = RepairScheme::Survey;  // the default of paper.toml (why: docs/benchmarks.md)
   double repair_grid = 5.0;                    // deg, the survey repair's grid step (the pre-flight survey's)
-  bool write_back = false;                     // the genome takes the repaired (alpha, beta) (Lamarckian repair)
-  Eigen::VectorXd home;                        // first IK seed; empty: zeros
+  int repair_refinements = 3;  // bisection steps of the survey repair from the grid toward the invalid viewpoint
+  bool write_back = false;     // the genome takes the repaired (alpha, beta) (Lamarckian repair)
+  Eigen::VectorXd home;        // first IK seed; empty: zeros
   Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  // robot base in the world
   std::size_t cache_entries = 1 << 16;                          // viewpoint cache bound (0: no cache)
   // IK budget per viewpoint: 40 iterations from the seed and one restart. Less than a one-off solve
@@ -135,7 +139,7 @@ struct Viewpoint {
 struct PlanEvaluation {
   std::vector<Viewpoint> viewpoints;         // in genome order
   std::vector<int> order;                    // visiting order (indices of valid viewpoints)
-  std::vector<int> view_counts;              // per feature
+  std::vector<int> view_counts;              // per feature: distinct camera positions that see it
   std::vector<Eigen::Matrix3d> covariances;  // per feature; NaN where views < max(2, min_views)
   double f1 = 0.0, f2 = 0.0;                 // as given to the engine
   double f3 = 1.0;                           // 1 - coverage as given to the engine (coverage_objective)
