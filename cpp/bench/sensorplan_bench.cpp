@@ -798,9 +798,8 @@ int main(int argc, char** argv) {
   const char* usage =
       "usage: sensorplan_bench [--section NAME]... [DATA_DIR]\n"
       "  Prints one JSON object with the figures of each section (default: all of them).\n"
-      "  NAME: kinematics, closed_form_ik, uncertainty, nsga2, scene, planning, collision, scale. DATA_DIR defaults to the "
-      "source tree's\n"
-      "  python/sensorplan/data.\n";
+      "  NAME: kinematics, closed_form_ik, uncertainty, nsga2, scene, planning, collision, scale.\n"
+      "  DATA_DIR defaults to the source tree's python/sensorplan/data.\n";
   std::string data_dir = SENSORPLAN_DATA_DIR;
   std::vector<std::string> wanted;
   for (int i = 1; i < argc; ++i) {
