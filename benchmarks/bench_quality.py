@@ -33,6 +33,7 @@ import concurrent.futures
 import csv
 import hashlib
 import json
+import math
 import os
 import platform
 import statistics
@@ -64,12 +65,16 @@ REFERENCE_RUNS: dict[str, Any] = {
 }
 
 
+UR5_HOME = [0.0, -math.pi / 2, math.pi / 2, -math.pi / 2, -math.pi / 2, 0.0]
+
+
 def scenarios() -> dict[str, sp.Scenario]:
     paper = sp.Scenario.default()
     pole = {"center": [0.3, 0.25, 0.6], "size": [0.04, 0.04, 0.5], "rpy": [0.0, 0.0, 0.0]}
     return {
         "paper": paper,
-        "ur5": _override(paper, "ur5", robot={"model": "ur5"}),
+        # The PUMA's home folds a UR5 into its own base (self-collision): the UR's upright pose instead.
+        "ur5": _override(paper, "ur5", robot={"model": "ur5", "home": UR5_HOME}),
         "obstacle": _override(paper, "obstacle", network={"cameras": 6}, environment={"obstacles": [pole]}),
     }
 

@@ -24,7 +24,7 @@ from .evolution import non_dominated_sort, nsga2
 from .kinematics import BUNDLED_BASE_LINK, BUNDLED_TIP_LINK, Robot
 from .quality import normalised_hypervolume
 from .scenario import InfeasibleScenario, Scenario, ScenarioError, is_file_path
-from .scene import Box, Environment, Features, Mesh, Scene, bundled_object
+from .scene import Box, Environment, Features, Mesh, RobotCollision, Scene, bundled_object
 from .transforms import pose_matrix, rpy_rotation
 
 __all__ = [
@@ -263,6 +263,25 @@ def check_reachable(
     return dict(survey)
 
 
+def _home_hint(ctx: PlanningContext) -> str:
+    """Why no plan may be feasible although the survey found valid viewpoints: every plan's first leg
+    starts at home, so with the path check on, an arm in collision at home fails every plan (a home
+    meant for another robot, say). Looked at only once a run has failed."""
+    s = ctx.settings
+    if not s.path_collision:
+        return ""
+    pairs = [(str(a), str(b)) for a, b in s.disabled_collisions]
+    self_collision: bool | list[tuple[str, str]] = (pairs or True) if s.self_collision else False
+    check = RobotCollision(ctx.robot, ctx.scene, ctx.base_pose, self_collision=self_collision)
+    contact = check.first_contact(np.asarray(s.home))
+    if contact is None:
+        return ""
+    return (
+        f"; the arm at robot.home collides ({contact['link']} with {contact['obstacle']}), so every path "
+        "from home does: set robot.home to a collision-free configuration of this robot"
+    )
+
+
 @dataclass
 class PlanResult:
     """The feasible non-dominated sensing plans of a run, sorted by f1 (most accurate first).
@@ -467,7 +486,7 @@ def plan(
         raise InfeasibleScenario(
             f"{scn.source}: no plan meets data sufficiency ({share} seen by network.min_views = "
             f"{scn.network.min_views} cameras) after {g.generations} generations; check the viewing sphere, "
-            "the obstacles and the features (or lower network.min_coverage)"
+            f"the obstacles and the features (or lower network.min_coverage){_home_hint(ctx)}"
         )
     chosen = [details[i] for i in front]
 

@@ -111,3 +111,18 @@ def test_shortest_order_avoids_the_colliding_leg(small_plan: sp.PlanResult) -> N
             assert e["f2"] >= before["f2"] - 1e-12  # the old order was the shortest
             return
     pytest.fail("no leg of the small front could be avoided by another order")
+
+
+def test_a_home_in_collision_is_named_when_no_plan_is_feasible() -> None:
+    # The PUMA 560's home (elbow at -pi) folds a UR5's forearm into its base: every leg from home
+    # collides, so no plan can be feasible, and the error says why instead of only "no plan".
+    puma_home = sp.Scenario.default().robot.home
+    ur5 = sp.Robot.bundled("ur5")
+    x, y, z = ur5.link_frames(puma_home)[ur5.link_names.index("link_4"), :3, 3]
+    assert np.hypot(x, y) < 0.075  # the wrist inside the pedestal (ur5.json), by FK alone
+    assert z < 0.08
+    scn = sp.Scenario.default().with_overrides(robot={"model": "ur5"}, nsga2={"generations": 2, "population": 8})
+    with pytest.raises(sp.InfeasibleScenario, match=r"robot\.home collides \(base_link with link link_3\)"):
+        sp.plan(scn)
+    up = [0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0]
+    assert len(sp.plan(scn.with_overrides(robot={"home": up}, nsga2={"generations": 10, "population": 20})).F) > 0
