@@ -103,7 +103,8 @@ def test_cameras_at_the_pole_are_one_position_whatever_their_azimuth(paper_probl
 def test_ur5_fronts_have_no_plan_of_coincident_cameras():
     # The survey repair can send every camera of a plan to one grid viewpoint (f2 = 0): such a plan
     # is not data-sufficient and never on the front.
-    scn = sp.Scenario.default().with_overrides(robot={"model": "ur5"})
+    up = [0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0]  # the PUMA's home folds a UR5 into its base
+    scn = sp.Scenario.default().with_overrides(robot={"model": "ur5", "home": up})
     res = sp.plan(scn, seed=3, generations=20, population=40, threads=2)
     assert len(res) >= 1
     for k in range(len(res)):
