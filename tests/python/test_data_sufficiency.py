@@ -91,8 +91,7 @@ def test_cameras_at_the_pole_are_one_position_whatever_their_azimuth(paper_probl
     # At beta = 90 every alpha is the same point of the sphere: distinct genes, one position.
     problem, ctx, _, min_views = paper_problem
     poles = [a for a in range(-180, 180, 15) if problem.decode_viewpoint(a, 90.0)["valid"]]
-    if len(poles) < 2:
-        pytest.skip("the pole is not a valid viewpoint of this scenario")
+    assert len(poles) >= 2, "the paper scenario reaches the pole from at least two azimuths"
     x = np.array([[poles[k % len(poles)], 90.0] for k in range(4)]).ravel()
     e = problem.evaluate_plan(x)
     assert e["view_counts"].max() <= 1
