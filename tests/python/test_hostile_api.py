@@ -224,7 +224,11 @@ def test_hostile_values_end_in_an_exception_or_a_result(tmp_path: Path) -> None:
     hangs: list[str] = []
     while start < total:
         proc = subprocess.Popen(
-            [sys.executable, __file__, str(start)], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, env=env
+            [sys.executable, __file__, str(start)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            env=env,
+            cwd=tmp_path,  # calls given a path such as "x" write there, not into the caller's directory
         )
         assert proc.stdout is not None
         current, buf = None, b""
