@@ -5,7 +5,11 @@ that no test passes vacuously on an empty one."""
 
 from __future__ import annotations
 
+import os
+import shutil
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -31,3 +35,23 @@ def small_plan(small_scenario: Path) -> sp.PlanResult:
     assert len(result) > 1, f"the small plan's front is too thin to test: {result!r}"
     assert len(result.pick()) > 1, f"the small plan's front is too thin to test: {result!r}"
     return result
+
+
+@pytest.fixture(scope="session")
+def browser() -> Iterator[Any]:
+    """Debian's chromium, headless, driven by Playwright (its own browser download cannot work here).
+    Without playwright or chromium the test is skipped; in CI (``CI`` set) it fails, never skips."""
+    chromium = shutil.which("chromium")
+    try:
+        import playwright.sync_api as sync_api
+    except ImportError:
+        sync_api = None
+    if sync_api is None or chromium is None:
+        message = f"no {'playwright' if sync_api is None else 'chromium'} (scripts/setup.sh --dev installs it)"
+        if os.environ.get("CI"):
+            pytest.fail(f"{message}: the browser tests must run in CI")
+        pytest.skip(message)
+    with sync_api.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=chromium, args=["--no-sandbox", "--enable-unsafe-swiftshader"])
+        yield b
+        b.close()

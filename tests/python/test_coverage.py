@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -344,19 +345,7 @@ def test_a_coverage_sweep_compares_runs_in_three_objectives(tmp_path: Path) -> N
 
 
 # -- the report of a run with coverage and dropped features, in a real browser ---------------------------
-def test_the_report_colours_the_front_by_coverage_and_draws_the_dropped_features(tmp_path: Path) -> None:
-    import os
-    import shutil
-
-    chromium = shutil.which("chromium")
-    try:
-        import playwright.sync_api as sync_api
-    except ImportError:  # pragma: no cover - CI has both
-        sync_api = None
-    if sync_api is None or chromium is None:
-        if os.environ.get("CI"):
-            pytest.fail("no playwright or chromium: the browser tests must run in CI")
-        pytest.skip("no playwright or chromium (scripts/setup.sh --dev installs them)")
+def test_the_report_colours_the_front_by_coverage_and_draws_the_dropped_features(tmp_path: Path, browser: Any) -> None:
     path = tmp_path / "drop.toml"
     path.write_text(
         'name = "drop"\n[object]\nsample_features = 200\nfeature_spacing = 0.012\n'
@@ -366,9 +355,9 @@ def test_the_report_colours_the_front_by_coverage_and_draws_the_dropped_features
     r = sp.plan(Scenario.load(path))
     write_results(r, tmp_path / "out")
     errors: list[str] = []
-    with sync_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=chromium, args=["--no-sandbox", "--enable-unsafe-swiftshader"])
-        page = browser.new_page(viewport={"width": 1500, "height": 1200})
+    context = browser.new_context(viewport={"width": 1500, "height": 1200})
+    try:
+        page = context.new_page()
         page.on("pageerror", lambda e: errors.append(str(e)))
         page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
         page.goto((tmp_path / "out" / "report.html").as_uri())
@@ -381,7 +370,8 @@ def test_the_report_colours_the_front_by_coverage_and_draws_the_dropped_features
         arm = page.evaluate(
             "document.getElementById('cell').data[document.getElementById('cell').data.length - 1].name"
         )
-        browser.close()
+    finally:
+        context.close()
     assert errors == []
     np.testing.assert_allclose(front["marker"]["color"], 100 * r.coverage)
     assert dropped == [len(r.context.dropped)]

@@ -1,16 +1,14 @@
 """The interactive report: its numbers against independent computations, and the page in a real browser.
 
 The browser tests drive Debian's chromium through Playwright (pointed at the system browser: no
-download); they are skipped where chromium or playwright is not installed (scripts/setup.sh --dev
-installs both)."""
+download; the ``browser`` fixture of conftest.py). Where chromium or playwright is not installed they
+are skipped, and fail when ``CI`` is set (scripts/setup.sh --dev installs both)."""
 
 from __future__ import annotations
 
 import base64
 import json
-import os
 import re
-import shutil
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -169,22 +167,6 @@ def test_the_figures_are_the_same_drawn_concurrently_or_not(run_dir: Path, tmp_p
 
 
 # -- the page in a real browser -------------------------------------------------------------------
-def _browser() -> Any:
-    """Playwright and Debian's chromium; in CI (``CI`` set) their absence fails, never skips."""
-    chromium = shutil.which("chromium")
-    try:
-        import playwright.sync_api as sync_api
-    except ImportError:
-        sync_api = None
-    if sync_api is None or chromium is None:
-        missing = "playwright" if sync_api is None else "chromium"
-        message = f"no {missing} (scripts/setup.sh --dev installs it)"
-        if os.environ.get("CI"):
-            pytest.fail(f"{message}: the browser tests must run in CI")
-        pytest.skip(message)
-    return sync_api, chromium
-
-
 class Page:
     """A report opened in headless chromium; every request but file:// is aborted and recorded."""
 
@@ -210,15 +192,6 @@ class Page:
 
     def js(self, script: str, arg: Any = None) -> Any:
         return self.page.evaluate(script, arg)
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Any]:
-    sync_api, chromium = _browser()
-    with sync_api.sync_playwright() as p:
-        b = p.chromium.launch(executable_path=chromium, args=["--no-sandbox", "--enable-unsafe-swiftshader"])
-        yield b
-        b.close()
 
 
 @pytest.fixture
