@@ -15,6 +15,10 @@ same C++ evaluation (the baseline a user would otherwise reach for), each report
   the reference front's range, reference point (1.1, 1.1), divided by the reference's own;
 - the gaps of the two extremes: the run's best f1 over the reference's best f1, and the same for f2
   (1.0 = the reference's extreme reached);
+- the least motion at a usable accuracy: the run's least f2 among its plans with f1 <= USABLE_F1 over
+  the reference's (the front is asymptotic in f2, as the paper says: its best-f2 end creeps on toward
+  f2 = 0 the longer a search runs, through plans whose f1 is metres squared, so the plain best-f2 gap
+  measures how long the reference ran as much as the run);
 - the wall time (building the problem and the pre-flight survey included).
 The table gives the median, the worst and the spread (max - min) over the seeds.
 
@@ -202,6 +206,17 @@ def make_reference(name: str, scn: sp.Scenario, key: str, path: Path, jobs: int 
     return front
 
 
+#: m^2: the f1 of a usable reconstruction for the least-motion comparison: a 1 cm standard deviation
+#: of the worst feature (the bracket is about 10 cm across).
+USABLE_F1 = 1e-4
+
+
+def least_motion(F: NDArray[np.float64], f1_max: float) -> float:
+    """The least f2 among the plans of F with f1 <= f1_max (inf if none)."""
+    usable = F[F[:, 0] <= f1_max, 1]
+    return float(usable.min()) if len(usable) else float("inf")
+
+
 class Quality:
     """The hypervolume space of one scenario, fixed by its reference front."""
 
@@ -224,11 +239,19 @@ class Quality:
 
     def measure(self, F: NDArray[np.float64], wall: float) -> dict[str, float]:
         if len(F) == 0:
-            return {"hv_ratio": 0.0, "f1_gap": float("inf"), "f2_gap": float("inf"), "wall": wall, "plans": 0}
+            return {
+                "hv_ratio": 0.0,
+                "f1_gap": float("inf"),
+                "f2_gap": float("inf"),
+                "f2_usable_gap": float("inf"),
+                "wall": wall,
+                "plans": 0,
+            }
         return {
             "hv_ratio": self.hypervolume(F) / self.reference_hv,
             "f1_gap": float(F[:, 0].min() / self.reference[:, 0].min()),
             "f2_gap": float(F[:, 1].min() / self.reference[:, 1].min()),
+            "f2_usable_gap": least_motion(F, USABLE_F1) / least_motion(self.reference, USABLE_F1),
             "wall": wall,
             "plans": len(F),
         }
@@ -308,7 +331,7 @@ def run_pymoo(scn: sp.Scenario, seed: int) -> tuple[NDArray[np.float64], float]:
 
 def summarise(rows: list[dict[str, float]]) -> dict[str, dict[str, float]]:
     out: dict[str, dict[str, float]] = {}
-    for metric, worst in (("hv_ratio", min), ("f1_gap", max), ("f2_gap", max), ("wall", max)):
+    for metric, worst in (("hv_ratio", min), ("f1_gap", max), ("f2_gap", max), ("f2_usable_gap", max), ("wall", max)):
         values = [r[metric] for r in rows]
         out[metric] = {"median": statistics.median(values), "worst": worst(values), "spread": max(values) - min(values)}
     return out
@@ -390,16 +413,17 @@ def main() -> None:
     print()
     print(
         "| scenario | planner | HV ratio median | worst | spread | best f1 / ref median | worst "
-        "| best f2 / ref median | worst | wall [s] median | worst |"
+        f"| best f2 / ref median | worst | f2 at f1 <= {USABLE_F1:g} / ref median | worst | wall [s] median | worst |"
     )
-    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name, entry in report["scenarios"].items():
         for label, p in entry["planners"].items():
             s = p["summary"]
             print(
                 f"| {name} | {label} | {s['hv_ratio']['median']:.3f} | {s['hv_ratio']['worst']:.3f} "
                 f"| {s['hv_ratio']['spread']:.3f} | {s['f1_gap']['median']:.2f} | {s['f1_gap']['worst']:.2f} "
-                f"| {s['f2_gap']['median']:.2f} | {s['f2_gap']['worst']:.2f} | {s['wall']['median']:.2f} "
+                f"| {s['f2_gap']['median']:.2f} | {s['f2_gap']['worst']:.2f} "
+                f"| {s['f2_usable_gap']['median']:.2f} | {s['f2_usable_gap']['worst']:.2f} | {s['wall']['median']:.2f} "
                 f"| {s['wall']['worst']:.2f} |"
             )
     for name, entry in report["scenarios"].items():
