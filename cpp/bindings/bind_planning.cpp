@@ -4,6 +4,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <limits>
+
 #include "bindings.hpp"
 #include "sensorplan/errors.hpp"
 #include "sensorplan/planning.hpp"
@@ -18,6 +20,7 @@ py::dict viewpoint_dict(const Viewpoint& v, int dof) {
   py::dict d;
   d["alpha"] = v.alpha;
   d["beta"] = v.beta;
+  d["distance"] = v.distance;
   d["valid"] = v.valid;
   d["repaired"] = v.repaired;
   d["repair_draws"] = v.repair_draws;
@@ -64,6 +67,11 @@ void register_planning(py::module_& m) {
       .def_readwrite("intrinsics", &PlanningSettings::intrinsics)
       .def_readwrite("sphere_center", &PlanningSettings::sphere_center)
       .def_readwrite("sphere_radius", &PlanningSettings::sphere_radius)
+      .def_readwrite("radius_min", &PlanningSettings::radius_min)
+      .def_readwrite("radius_max", &PlanningSettings::radius_max)
+      .def_readwrite("radius_levels", &PlanningSettings::radius_levels)
+      .def_property_readonly("free_distance", &PlanningSettings::free_distance)
+      .def_property_readonly("genes_per_camera", &PlanningSettings::genes_per_camera)
       .def_readwrite("azimuth_lower", &PlanningSettings::azimuth_lower)
       .def_readwrite("azimuth_upper", &PlanningSettings::azimuth_upper)
       .def_readwrite("elevation_lower", &PlanningSettings::elevation_lower)
@@ -149,18 +157,22 @@ void register_planning(py::module_& m) {
             }
             return evaluation_dict(e, p.robot().dof());
           },
-          py::arg("x"), "Everything about one plan (2n genes): viewpoints, joints, view counts, covariances.")
+          py::arg("x"),
+          "Everything about one plan (2n genes, 3n with a free distance): viewpoints, joints, view counts, "
+          "covariances.")
       .def(
           "decode_viewpoint",
-          [](PlanningProblem& p, double alpha, double beta, const Eigen::VectorXd& seed) {
+          [](PlanningProblem& p, double alpha, double beta, const Eigen::VectorXd& seed, double distance) {
             Viewpoint v;
             {
               py::gil_scoped_release release;
-              v = p.decode_viewpoint(alpha, beta, seed);
+              v = p.decode_viewpoint(alpha, beta, seed, distance);
             }
             return viewpoint_dict(v, p.robot().dof());
           },
-          py::arg("alpha"), py::arg("beta"), py::arg("seed") = Eigen::VectorXd())
+          py::arg("alpha"), py::arg("beta"), py::arg("seed") = Eigen::VectorXd(),
+          py::arg("distance") = std::numeric_limits<double>::quiet_NaN(),
+          "One viewpoint with its repair; distance (m from the centre) defaults to the fixed sphere's radius.")
       .def(
           "survey_seeds",
           [](PlanningProblem& p, int count, std::uint64_t seed) {
@@ -178,14 +190,16 @@ void register_planning(py::module_& m) {
             }
             py::dict d;
             d["step"] = s.step;
+            d["distances"] = s.distances;
             d["viewpoints"] = s.viewpoints;
             d["valid"] = s.valid;
             d["seen_from"] = py::array_t<int>(static_cast<py::ssize_t>(s.seen_from.size()), s.seen_from.data());
             return d;
           },
           py::arg("step") = 5.0, py::arg("threads") = 0,
-          "Decodes a grid of the viewing sphere (step in degrees) from home without repair: how many grid "
-          "viewpoints are valid and, per feature, how many valid ones see it.")
+          "Decodes a grid of the viewing sphere (step in degrees; at each survey distance with a free "
+          "distance) from home without repair: how many grid viewpoints are valid and, per feature, how many "
+          "valid ones see it.")
       .def(
           "self_collision",
           [](const PlanningProblem& p) {

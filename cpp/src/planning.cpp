@@ -25,8 +25,12 @@ std::uint64_t bits_of(double v) {
 }
 
 // §4.2 step 1: the repair generator's seed is a fixed linear combination of the invalid viewpoint's
-// alpha and beta (its bits, so nearby viewpoints get unrelated repairs).
+// alpha and beta (its bits, so nearby viewpoints get unrelated repairs); with a free distance, of its
+// distance too (in m: 1e6 r keeps the three apart for any r of a few metres).
 std::uint64_t repair_seed(double alpha, double beta) { return bits_of(alpha + 1000.0 * beta) ^ 0x9e3779b97f4a7c15ULL; }
+std::uint64_t repair_seed(double alpha, double beta, double distance) {
+  return bits_of(alpha + 1000.0 * beta + 1e6 * distance) ^ 0x9e3779b97f4a7c15ULL;
+}
 
 // A stopwatch that only reads the clock when profiling.
 class Lap {
@@ -89,6 +93,13 @@ void PlanningSettings::validate(const Robot& robot) const {
   if (!(std::isfinite(sphere_radius) && sphere_radius > 0)) {
     SENSORPLAN_THROW(InvalidArgument, "planning: sphere radius must be > 0, got ", sphere_radius);
   }
+  if ((radius_min != 0.0 || radius_max != 0.0) &&
+      !(std::isfinite(radius_min) && std::isfinite(radius_max) && 0.0 < radius_min && radius_min < radius_max)) {
+    SENSORPLAN_THROW(InvalidArgument, "planning: radius range must satisfy 0 < radius_min < radius_max (finite), got [",
+                     radius_min, ", ", radius_max, "]");
+  }
+  if (free_distance() && (radius_levels < 2 || radius_levels > 100))
+    SENSORPLAN_THROW(InvalidArgument, "planning: radius_levels must be in [2, 100], got ", radius_levels);
   if (!(azimuth_lower < azimuth_upper && azimuth_upper - azimuth_lower <= 360.0)) {
     SENSORPLAN_THROW(InvalidArgument, "planning: azimuth bounds must satisfy low < high <= low + 360");
   }
@@ -107,6 +118,14 @@ void PlanningSettings::validate(const Robot& robot) const {
       SENSORPLAN_THROW(InvalidArgument, "planning: the home configuration is outside the joint limits");
   }
   if (!base_pose.matrix().allFinite()) SENSORPLAN_THROW(InvalidArgument, "planning: robot base pose must be finite");
+}
+
+std::vector<double> PlanningSettings::survey_distances() const {
+  if (!free_distance()) return {sphere_radius};
+  std::vector<double> d(static_cast<std::size_t>(radius_levels));
+  for (int l = 0; l < radius_levels; ++l) d[l] = radius_min + (radius_max - radius_min) * l / (radius_levels - 1);
+  d.back() = radius_max;
+  return d;
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -187,9 +206,10 @@ double view_cone_cosine(const Intrinsics& k) {
 
 struct PlanningProblem::Cache {
   explicit Cache(std::size_t entries) : viewpoints(entries), sights(entries), legs(entries) {}
-  // Key of a viewpoint decode: (alpha, beta) and the IK seed; of a sight: the position's (alpha, beta).
-  ShardedCache<2 + kMaxCachedDof, Viewpoint> viewpoints;
-  ShardedCache<2, Sight> sights;
+  // Key of a viewpoint decode: (alpha, beta, distance) and the IK seed; of a sight: the position's
+  // (alpha, beta, distance).
+  ShardedCache<3 + kMaxCachedDof, Viewpoint> viewpoints;
+  ShardedCache<3, Sight> sights;
   ShardedCache<2 * kMaxCachedDof, char> legs;  // path checks: whether the leg between two configurations collides
 
   // Key of a leg: both ends, the lesser first (a leg collides both ways or neither).
@@ -205,11 +225,13 @@ struct PlanningProblem::Cache {
     return k;
   }
 
-  static CacheKey<2 + kMaxCachedDof> viewpoint_key(double alpha, double beta, const Eigen::VectorXd& seed) {
-    CacheKey<2 + kMaxCachedDof> k{};
+  static CacheKey<3 + kMaxCachedDof> viewpoint_key(double alpha, double beta, double distance,
+                                                   const Eigen::VectorXd& seed) {
+    CacheKey<3 + kMaxCachedDof> k{};
     k[0] = bits_of(alpha);
     k[1] = bits_of(beta);
-    for (Eigen::Index j = 0; j < seed.size(); ++j) k[2 + j] = bits_of(seed[j]);
+    k[2] = bits_of(distance);
+    for (Eigen::Index j = 0; j < seed.size(); ++j) k[3 + j] = bits_of(seed[j]);
     return k;
   }
 };
@@ -236,20 +258,24 @@ const PlanningSettings& validated(const PlanningSettings& settings, const Robot&
   return settings;
 }
 
-// Eq. 6: x = (alpha_1, beta_1, ..., alpha_n, beta_n); `upper` picks the upper bounds.
+// Eq. 6: x = (alpha_1, beta_1, ..., alpha_n, beta_n), or (alpha_1, beta_1, r_1, ...) with a free
+// distance; `upper` picks the upper bounds.
 Eigen::VectorXd gene_bounds(const PlanningSettings& s, bool upper) {
-  Eigen::VectorXd b(2 * s.cameras);
+  const int g = s.genes_per_camera();
+  Eigen::VectorXd b(g * s.cameras);
   for (int i = 0; i < s.cameras; ++i) {
-    b[2 * i] = upper ? s.azimuth_upper : s.azimuth_lower;
-    b[2 * i + 1] = upper ? s.elevation_upper : s.elevation_lower;
+    b[g * i] = upper ? s.azimuth_upper : s.azimuth_lower;
+    b[g * i + 1] = upper ? s.elevation_upper : s.elevation_lower;
+    if (s.free_distance()) b[g * i + 2] = upper ? s.radius_max : s.radius_min;
   }
   return b;
 }
 
 std::vector<bool> periodic_genes(const PlanningSettings& s) {
-  std::vector<bool> periodic(2 * s.cameras, false);
+  const int g = s.genes_per_camera();
+  std::vector<bool> periodic(g * s.cameras, false);
   // The azimuth wraps only when its bounds span the full circle.
-  for (int i = 0; i < s.cameras; ++i) periodic[2 * i] = s.azimuth_upper - s.azimuth_lower >= 360.0;
+  for (int i = 0; i < s.cameras; ++i) periodic[g * i] = s.azimuth_upper - s.azimuth_lower >= 360.0;
   return periodic;
 }
 
@@ -282,6 +308,7 @@ PlanningProblem::PlanningProblem(const Robot& robot, const Scene& scene, const P
     for (const Viewpoint& v : grid) {
       if (!v.valid) continue;
       repair_genes_.push_back({v.alpha, v.beta});
+      repair_distances_.push_back(v.distance);
       repair_directions_.push_back(direction(v.alpha, v.beta));
     }
     grid_survey_ = summarise_grid(grid, settings_.repair_grid);  // the pre-flight survey's, when its step
@@ -324,9 +351,18 @@ PlanEvaluation PlanningProblem::evaluate_plan(const Eigen::VectorXd& x) {
   return e;
 }
 
-Viewpoint PlanningProblem::decode_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed) {
+Viewpoint PlanningProblem::decode_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed, double distance) {
+  if (std::isnan(distance) && settings_.free_distance())
+    SENSORPLAN_THROW(InvalidArgument, "decode_viewpoint: a free camera distance needs the distance");
+  if (std::isnan(distance)) distance = settings_.sphere_radius;
+  if (settings_.free_distance() && !(settings_.radius_min <= distance && distance <= settings_.radius_max)) {
+    SENSORPLAN_THROW(InvalidArgument, "decode_viewpoint: distance must be in [", settings_.radius_min, ", ",
+                     settings_.radius_max, "], got ", distance);
+  }
+  if (!(std::isfinite(distance) && distance > 0))
+    SENSORPLAN_THROW(InvalidArgument, "decode_viewpoint: distance must be > 0, got ", distance);
   Viewpoint v;
-  decode(alpha, beta, seed.size() ? seed : settings_.home, state(0), v);
+  decode(alpha, beta, distance, seed.size() ? seed : settings_.home, state(0), v);
   complete_incidence(v);
   return v;
 }
@@ -334,7 +370,7 @@ Viewpoint PlanningProblem::decode_viewpoint(double alpha, double beta, const Eig
 void PlanningProblem::complete_incidence(Viewpoint& v) const {
   if (!v.valid) return;
   // The position try_viewpoint took the sight lines from (look_at_pose's), so the same numbers.
-  const Eigen::Vector3d eye = viewing_sphere_point(v.alpha, v.beta, settings_.sphere_center, settings_.sphere_radius);
+  const Eigen::Vector3d eye = viewing_sphere_point(v.alpha, v.beta, settings_.sphere_center, v.distance);
   v.incidence.resize(static_cast<std::size_t>(scene_.features().size()));
   scene_.incidences(eye, v.incidence.data());
 }
@@ -361,12 +397,13 @@ PlanningStatistics PlanningProblem::statistics() const {
 // ---------------------------------------------------------------------------------------------------
 // Viewpoints
 
-bool PlanningProblem::try_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st,
-                                    Viewpoint& out) {
+bool PlanningProblem::try_viewpoint(double alpha, double beta, double distance, const Eigen::VectorXd& seed,
+                                    ThreadState& st, Viewpoint& out) {
   out.alpha = alpha;
   out.beta = beta;
+  out.distance = distance;
   out.valid = false;
-  const Eigen::Isometry3d look = look_at_pose(alpha, beta, settings_.sphere_center, settings_.sphere_radius);
+  const Eigen::Isometry3d look = look_at_pose(alpha, beta, settings_.sphere_center, distance);
   if (scene_.position_blocked(look.translation())) return false;  // inside the object, below the table
   Lap lap(profiling_);
   const auto q = st.solver.ik(base_inverse_ * look, seed);
@@ -380,7 +417,7 @@ bool PlanningProblem::try_viewpoint(double alpha, double beta, const Eigen::Vect
   const int m = scene_.features().size();
   // The position's sight lines (the costly part) are shared by every roll the IK may give it.
   Sight sight;
-  const CacheKey<2> sight_key{bits_of(alpha), bits_of(beta)};
+  const CacheKey<3> sight_key{bits_of(alpha), bits_of(beta), bits_of(distance)};
   if (!cache_ || !cache_->sights.find(sight_key, sight)) {
     scene_.clear_features(look.translation(), sight.clear, sight.incidence, look.linear().col(2), cos_view_cone_);
     for (double& x : sight.incidence) x = Scene::incidence_from_cosine(x);
@@ -405,19 +442,20 @@ bool PlanningProblem::try_viewpoint(double alpha, double beta, const Eigen::Vect
   return true;
 }
 
-void PlanningProblem::decode(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out) {
-  CacheKey<2 + kMaxCachedDof> key{};
+void PlanningProblem::decode(double alpha, double beta, double distance, const Eigen::VectorXd& seed, ThreadState& st,
+                             Viewpoint& out) {
+  CacheKey<3 + kMaxCachedDof> key{};
   if (cache_) {
-    key = Cache::viewpoint_key(alpha, beta, seed);
+    key = Cache::viewpoint_key(alpha, beta, distance, seed);
     if (cache_->viewpoints.find(key, out)) return;
   }
   ++st.stats.viewpoint_decodes;
   out = Viewpoint();
-  if (!try_viewpoint(alpha, beta, seed, st, out)) {
+  if (!try_viewpoint(alpha, beta, distance, seed, st, out)) {
     int draws = 0;
     const bool repaired = settings_.repair == RepairScheme::Paper
-                              ? repair_by_draws(alpha, beta, seed, st, out, draws)
-                              : repair_from_survey(alpha, beta, seed, st, out, draws);
+                              ? repair_by_draws(alpha, beta, distance, seed, st, out, draws)
+                              : repair_from_survey(alpha, beta, distance, seed, st, out, draws);
     out.repaired = repaired;
     out.repair_draws = draws;
     if (repaired && cache_ && settings_.write_back) {
@@ -426,40 +464,50 @@ void PlanningProblem::decode(double alpha, double beta, const Eigen::VectorXd& s
       Viewpoint direct = out;
       direct.repaired = false;
       direct.repair_draws = 0;
-      cache_->viewpoints.insert(Cache::viewpoint_key(out.alpha, out.beta, seed), direct);
+      cache_->viewpoints.insert(Cache::viewpoint_key(out.alpha, out.beta, out.distance, seed), direct);
     }
     if (!repaired) {  // lost: keep the genes' values for the record
       out = Viewpoint();
       out.alpha = alpha;
       out.beta = beta;
+      out.distance = distance;
       out.repair_draws = draws;
     }
   }
   if (cache_) cache_->viewpoints.insert(key, out);
 }
 
-bool PlanningProblem::repair_by_draws(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st,
-                                      Viewpoint& out, int& draws) {
-  Random random(repair_seed(alpha, beta));  // §4.2 steps 1-2
-  const double da = settings_.azimuth_upper - settings_.azimuth_lower;
-  const double db = settings_.elevation_upper - settings_.elevation_lower;
-  while (draws < settings_.repair_tries) {
+bool PlanningProblem::repair_by_draws(double alpha, double beta, double distance, const Eigen::VectorXd& seed,
+                                      ThreadState& st, Viewpoint& out, int& draws) {
+  const PlanningSettings& s = settings_;
+  Random random(s.free_distance() ? repair_seed(alpha, beta, distance) : repair_seed(alpha, beta));  // §4.2 steps 1-2
+  const double da = s.azimuth_upper - s.azimuth_lower;
+  const double db = s.elevation_upper - s.elevation_lower;
+  while (draws < s.repair_tries) {
     ++draws;
-    const double a = settings_.azimuth_lower + da * random.uniform();
-    const double b = settings_.elevation_lower + db * random.uniform();
-    if (try_viewpoint(a, b, seed, st, out)) return true;
+    const double a = s.azimuth_lower + da * random.uniform();
+    const double b = s.elevation_lower + db * random.uniform();
+    // A free distance is drawn too, after the angles (so a fixed sphere draws what it always drew).
+    const double r = s.free_distance() ? s.radius_min + (s.radius_max - s.radius_min) * random.uniform() : distance;
+    if (try_viewpoint(a, b, r, seed, st, out)) return true;
   }
   return false;
 }
 
-bool PlanningProblem::repair_from_survey(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st,
-                                         Viewpoint& out, int& draws) {
+bool PlanningProblem::repair_from_survey(double alpha, double beta, double distance, const Eigen::VectorXd& seed,
+                                         ThreadState& st, Viewpoint& out, int& draws) {
   // The valid grid viewpoints by angle from the invalid one (-cos, monotone in the angle; ties by
-  // index), sorted lazily: most repairs take the first candidate.
+  // index), or with a free distance by the distance between the camera positions, sorted lazily:
+  // most repairs take the first candidate.
   const Eigen::Vector3d u = direction(alpha, beta);
   auto& order = st.nearest;
   order.resize(repair_directions_.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = {-u.dot(repair_directions_[k]), static_cast<int>(k)};
+  if (settings_.free_distance()) {
+    for (std::size_t k = 0; k < order.size(); ++k)
+      order[k] = {(distance * u - repair_distances_[k] * repair_directions_[k]).squaredNorm(), static_cast<int>(k)};
+  } else {
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = {-u.dot(repair_directions_[k]), static_cast<int>(k)};
+  }
   const std::size_t tries = std::min(order.size(), static_cast<std::size_t>(settings_.repair_tries));
   std::size_t sorted = 0;
   for (std::size_t t = 0; t < tries; ++t) {
@@ -470,23 +518,27 @@ bool PlanningProblem::repair_from_survey(double alpha, double beta, const Eigen:
     }
     ++draws;
     const auto& g = repair_genes_[order[t].second];
-    if (!try_viewpoint(g[0], g[1], seed, st, out)) continue;
-    // Bisect between the valid viewpoint (va, vb) and the invalid one (ia, ib), in genes (the
+    const double gr = repair_distances_[order[t].second];
+    if (!try_viewpoint(g[0], g[1], gr, seed, st, out)) continue;
+    // Bisect between the valid viewpoint (va, vb, vr) and the invalid one (ia, ib, ir), in genes (the
     // azimuth the short way round when it is periodic, then wrapped into its bounds).
     const bool periodic = settings_.azimuth_upper - settings_.azimuth_lower >= 360.0;
-    double va = g[0], vb = g[1], ia = alpha, ib = beta;
+    double va = g[0], vb = g[1], vr = gr, ia = alpha, ib = beta, ir = distance;
     for (int r = 0; r < settings_.repair_refinements; ++r) {
       const double ma =
           bound_azimuth(periodic ? va + 0.5 * std::remainder(ia - va, 360.0) : 0.5 * (va + ia), settings_);
       const double mb = 0.5 * (vb + ib);
+      const double mr = settings_.free_distance() ? 0.5 * (vr + ir) : distance;
       ++draws;
-      if (try_viewpoint(ma, mb, seed, st, st.trial)) {
+      if (try_viewpoint(ma, mb, mr, seed, st, st.trial)) {
         std::swap(out, st.trial);
         va = ma;
         vb = mb;
+        vr = mr;
       } else {
         ia = ma;
         ib = mb;
+        ir = mr;
       }
     }
     return true;
@@ -499,11 +551,12 @@ bool PlanningProblem::repair_from_survey(double alpha, double beta, const Eigen:
 
 void PlanningProblem::decode_plan(const double* x, ThreadState& st, PlanEvaluation& e) {
   const int n = settings_.cameras;
+  const int g = settings_.genes_per_camera();
   e.viewpoints.resize(n);
   Eigen::VectorXd seed = settings_.home;
   for (int i = 0; i < n; ++i) {
     Viewpoint& v = e.viewpoints[i];
-    decode(x[2 * i], x[2 * i + 1], seed, st, v);
+    decode(x[g * i], x[g * i + 1], settings_.free_distance() ? x[g * i + 2] : settings_.sphere_radius, seed, st, v);
     if (v.valid) {
       seed = v.joints;  // continuity: the next viewpoint starts from this configuration
       e.repairs += v.repaired;
@@ -528,10 +581,12 @@ void PlanningProblem::repair(Eigen::Ref<RowMatrixXd> X, int threads) {
     decode_plan(x, st, e);
     // Counted here: the evaluation that follows sees the repaired genes and repairs nothing.
     st.stats.repaired_viewpoints += e.repairs;
+    const int g = settings_.genes_per_camera();
     for (int i = 0; i < settings_.cameras; ++i) {
       if (!e.viewpoints[i].repaired) continue;
-      x[2 * i] = e.viewpoints[i].alpha;
-      x[2 * i + 1] = e.viewpoints[i].beta;
+      x[g * i] = e.viewpoints[i].alpha;
+      x[g * i + 1] = e.viewpoints[i].beta;
+      if (settings_.free_distance()) x[g * i + 2] = e.viewpoints[i].distance;
     }
   });
 }
@@ -545,14 +600,16 @@ std::vector<Viewpoint> PlanningProblem::decode_grid(double step_deg, int threads
   // A full circle's upper bound is its lower one again; a bounded range keeps both ends.
   na = static_cast<int>(std::floor(span_a / step_deg + 1e-9)) + (periodic ? 0 : 1);
   const int nb = static_cast<int>(std::floor(span_b / step_deg + 1e-9)) + 1;
-  std::vector<Viewpoint> decoded(static_cast<std::size_t>(na) * nb);
+  const std::vector<double> distances = settings_.survey_distances();  // one layer of the grid each
+  std::vector<Viewpoint> decoded(static_cast<std::size_t>(na) * nb * distances.size());
   const int used = threads_for(static_cast<long>(decoded.size()), threads);
   reserve_threads(used);
   const int columns = na;
+  const long layer = static_cast<long>(na) * nb;
   parallel_for(static_cast<long>(decoded.size()), used, [&](long k, int thread) {
     const double alpha = settings_.azimuth_lower + step_deg * static_cast<double>(k % columns);
-    const double beta = settings_.elevation_lower + step_deg * static_cast<double>(k / columns);
-    try_viewpoint(alpha, beta, settings_.home, state(thread), decoded[k]);
+    const double beta = settings_.elevation_lower + step_deg * static_cast<double>((k % layer) / columns);
+    try_viewpoint(alpha, beta, distances[k / layer], settings_.home, state(thread), decoded[k]);
   });
   return decoded;
 }
@@ -561,6 +618,7 @@ SphereSurvey PlanningProblem::summarise_grid(const std::vector<Viewpoint>& decod
   const int m = scene_.features().size();
   SphereSurvey out;
   out.step = step_deg;
+  out.distances = settings_.survey_distances();
   out.viewpoints = static_cast<int>(decoded.size());
   out.seen_from.assign(m, 0);
   for (const Viewpoint& v : decoded) {
@@ -600,14 +658,19 @@ RowMatrixXd PlanningProblem::survey_seeds(int count, std::uint64_t seed) {
   for (std::size_t k = 0; k < grid.size(); ++k)
     if (seen[k] == most) centres.push_back(static_cast<int>(k));
   Random random(seed ^ 0x5eed5eed5eed5eedULL);
+  const PlanningSettings& s = settings_;
+  const int g = s.genes_per_camera();
+  // A free distance within half a grid layer of the centre's (drawn after the angles).
+  const double layer = s.free_distance() ? (s.radius_max - s.radius_min) / (s.radius_levels - 1) : 0.0;
   for (int r = 0; r < count; ++r) {
     const Viewpoint& c = grid[centres[random.below(centres.size())]];
-    for (int i = 0; i < settings_.cameras; ++i) {
-      const double a = bound_azimuth(c.alpha + step * (random.uniform() - 0.5), settings_);
-      const double b =
-          std::clamp(c.beta + step * (random.uniform() - 0.5), settings_.elevation_lower, settings_.elevation_upper);
-      X(r, 2 * i) = a;
-      X(r, 2 * i + 1) = b;
+    for (int i = 0; i < s.cameras; ++i) {
+      const double a = bound_azimuth(c.alpha + step * (random.uniform() - 0.5), s);
+      const double b = std::clamp(c.beta + step * (random.uniform() - 0.5), s.elevation_lower, s.elevation_upper);
+      X(r, g * i) = a;
+      X(r, g * i + 1) = b;
+      if (s.free_distance())
+        X(r, g * i + 2) = std::clamp(c.distance + layer * (random.uniform() - 0.5), s.radius_min, s.radius_max);
     }
   }
   return X;

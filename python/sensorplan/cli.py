@@ -34,8 +34,11 @@ EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
 
 
-def _format_cameras(viewpoints: NDArray[np.float64], order: NDArray[np.int64]) -> str:
-    return " ".join(f"({viewpoints[b, 0]:.0f},{viewpoints[b, 1]:.0f})" for b in order)
+def _format_cameras(
+    viewpoints: NDArray[np.float64], order: NDArray[np.int64], distances: NDArray[np.float64] | None = None
+) -> str:
+    r = [""] * len(viewpoints) if distances is None else [f",{d:.2f}" for d in distances]
+    return " ".join(f"({viewpoints[b, 0]:.0f},{viewpoints[b, 1]:.0f}{r[b]})" for b in order)
 
 
 def summary_table(data: RunData) -> str:
@@ -45,13 +48,14 @@ def summary_table(data: RunData) -> str:
     unit = data.motion_unit
     f2 = f"f2 [{unit}]"
     cover = f"  {'covered':>8s}" if data.reports_coverage else ""
-    head = f"{'plan':4s}  {'f1 [m^2]':>10s}  {f2:>10s}{cover}  cameras (azimuth, elevation) [deg] in visiting order"
+    cameras = "(azimuth, elevation [deg], distance [m])" if data.free_distance else "(azimuth, elevation) [deg]"
+    head = f"{'plan':4s}  {'f1 [m^2]':>10s}  {f2:>10s}{cover}  cameras {cameras} in visiting order"
     rows = [head, "-" * len(head)]
     for a, i in enumerate(data.chosen):
         c = f"  {100 * data.coverage[i]:7.1f}%" if data.reports_coverage else ""
         rows.append(
             f"{LABELS[a]:4s}  {data.F[i, 0]:10.3e}  {data.F[i, 1]:10.4g}{c}  "
-            f"{_format_cameras(data.viewpoints[i], data.order[i])}"
+            f"{_format_cameras(data.viewpoints[i], data.order[i], data.distances[i] if data.free_distance else None)}"
         )
     return "\n".join(rows)
 

@@ -39,6 +39,8 @@ __all__ = [
 
 #: Grid step (deg) of the pre-flight check of the viewing sphere.
 PREFLIGHT_STEP = 5.0
+#: Distances of the pre-flight grid (r_min to r_max) when the camera distance is free.
+PREFLIGHT_DISTANCES = 3
 
 #: Called after every generation: (generation, evaluations, feasible fraction, front F) -> stop?
 ProgressCallback = Callable[[int, int, float, NDArray[np.float64]], Any]
@@ -178,7 +180,10 @@ def build_problem(scn: Scenario) -> tuple[_core.PlanningProblem, PlanningContext
     s.cameras = scn.network.cameras
     s.intrinsics = _core.Intrinsics(c.fx, c.fy, c.cx, c.cy, c.width, c.height)
     s.sphere_center = center
-    s.sphere_radius = scn.sphere.radius
+    s.sphere_radius = scn.sphere.largest_radius
+    if scn.sphere.radius_range:
+        s.radius_min, s.radius_max = scn.sphere.radius_range
+        s.radius_levels = PREFLIGHT_DISTANCES
     s.azimuth_lower, s.azimuth_upper = scn.sphere.azimuth
     s.elevation_lower, s.elevation_upper = scn.sphere.elevation
     s.min_views = scn.network.min_views
@@ -288,8 +293,10 @@ class PlanResult:
 
     k plans of n viewpoints: ``F`` (k, 2) = (f1 [m^2], f2 [the motion metric's unit]), or (k, 3) with
     f3 = 1 - coverage under ``[objectives] coverage``; ``coverage`` (k,) the fraction of the features
-    seen by at least ``min_views`` cameras (f1 is over those); ``X`` (k, 2n)
-    the genes, ``viewpoints`` (k, n, 2) the evaluated (repaired) (alpha, beta) in degrees,
+    seen by at least ``min_views`` cameras (f1 is over those); ``X`` (k, 2n) the genes, (k, 3n) with a
+    free camera distance (``[sphere] radius = [r_min, r_max]``: alpha, beta, r per camera),
+    ``viewpoints`` (k, n, 2) the evaluated (repaired) (alpha, beta) in degrees, ``distances`` (k, n)
+    each camera's evaluated distance from the sphere's centre [m] (the radius on a fixed sphere),
     ``joints`` (k, n, dof), ``camera_poses`` (k, n, 4, 4) in the world, ``order`` (k, n) the visiting
     order, ``view_counts`` (k, m) per feature, ``covariances`` (k, m, 3, 3) per feature [m^2],
     ``repaired`` (k, n). ``history`` holds per generation the evaluations, the feasible fraction and
@@ -311,6 +318,7 @@ class PlanResult:
     statistics: dict[str, Any]
     history: list[dict[str, float]]
     population: dict[str, NDArray[np.float64]] = field(repr=False)
+    distances: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0)))
 
     def __len__(self) -> int:
         return len(self.F)
@@ -350,6 +358,7 @@ class PlanResult:
             np.asarray(visible),
             self.viewpoints[i],
             plan,
+            self.distances[i] if self.scenario.sphere.radius_range else None,
         )
 
     def pick(self, count: int = 6) -> list[int]:
@@ -549,4 +558,5 @@ def plan(
         statistics=stats,
         history=history,
         population={"X": run.X, "F": run.F, "violations": run.violations},
+        distances=stack("distance", ()),
     )

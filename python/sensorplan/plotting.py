@@ -32,6 +32,7 @@ __all__ = [
     "render_all",
     "render_figures",
     "sphere_grid",
+    "sphere_radii",
 ]
 
 ACCURACY_NAMES = {
@@ -158,15 +159,25 @@ def camera_frustum(pose: NDArray[np.float64], K: dict[str, float], depth: float)
     return np.vstack([pose[:3, 3], corners @ pose[:3, :3].T + pose[:3, 3]])
 
 
-def sphere_grid(geo: Geometry, scenario: dict[str, Any]) -> tuple[NDArray[np.float64], ...]:
-    """The allowed part of the viewing sphere as a grid of points (X, Y, Z), 25 azimuths by 7 elevations."""
+def sphere_grid(
+    geo: Geometry, scenario: dict[str, Any], radius: float | None = None
+) -> tuple[NDArray[np.float64], ...]:
+    """The allowed part of the viewing sphere (of ``radius``, default the geometry's) as a grid of
+    points (X, Y, Z), 25 azimuths by 7 elevations."""
     from ._core import viewing_sphere_point
 
     s = scenario["sphere"]
+    r = geo.sphere_radius if radius is None else radius
     az = np.linspace(s["azimuth"][0], s["azimuth"][1], 25)
     el = np.linspace(s["elevation"][0], s["elevation"][1], 7)
-    P = np.array([[viewing_sphere_point(a, b, geo.sphere_center, geo.sphere_radius) for a in az] for b in el])
+    P = np.array([[viewing_sphere_point(a, b, geo.sphere_center, r) for a in az] for b in el])
     return P[..., 0], P[..., 1], P[..., 2]
+
+
+def sphere_radii(geo: Geometry) -> list[float]:
+    """The spheres the figures draw: the viewing sphere, or with a free camera distance the shell's
+    inner and outer spheres (r_min, r_max)."""
+    return list(geo.radius_range) if geo.radius_range else [geo.sphere_radius]
 
 
 def _draw_box(ax: Any, center: Any, size: Any, rotation: NDArray[np.float64], **style: Any) -> None:
@@ -199,7 +210,10 @@ def _network_panel(
     mesh = Poly3DCollection(V[T], facecolors=_shaded(V, T), edgecolors="none")
     mesh.set_rasterized(True)  # thousands of triangles: a bitmap inside the SVG keeps it small
     ax.add_collection3d(mesh)
-    ax.plot_wireframe(*sphere_grid(geo, data.scenario), color="0.6", lw=0.4, alpha=0.6)
+    for r in sphere_radii(geo):  # a free distance: the shell as two fainter spheres
+        ax.plot_wireframe(
+            *sphere_grid(geo, data.scenario, r), color="0.6", lw=0.4, alpha=0.6 if geo.radius_range is None else 0.3
+        )
     if geo.table is not None:
         t = geo.table
         _draw_box(
@@ -346,8 +360,13 @@ def plot_networks(data: RunData) -> Figure:
         if len(geo.dropped_points)
         else ""
     )
+    shell = (
+        f"viewing shell (camera distance {geo.radius_range[0]:g}-{geo.radius_range[1]:g} m)"
+        if geo.radius_range
+        else "viewing sphere"
+    )
     fig.suptitle(
-        f"Camera networks of the chosen plans ({data.scenario['name']}): object, viewing sphere, "
+        f"Camera networks of the chosen plans ({data.scenario['name']}): object, {shell}, "
         f"camera frustums and lines of sight; the robot at the first view (solid) and the others (faint){dropped}",
         fontsize=12,
     )

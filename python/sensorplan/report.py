@@ -131,20 +131,24 @@ def _boxes(geo: Geometry) -> dict[str, Any] | None:
 
 
 def _sphere_lines(geo: Geometry, scenario: dict[str, Any]) -> list[Any]:
-    """The viewing sphere's grid (within the azimuth and elevation ranges) as polylines split by None."""
-    from .plotting import sphere_grid
+    """The viewing sphere's grid (within the azimuth and elevation ranges) as polylines split by None;
+    with a free camera distance, the grids of the shell's inner and outer spheres."""
+    from .plotting import sphere_grid, sphere_radii
 
-    X, Y, Z = sphere_grid(geo, scenario)
     xyz: list[list[float | None]] = [[], [], []]
-    for lines in ((X, Y, Z), (X.T, Y.T, Z.T)):
-        for row in range(lines[0].shape[0]):
-            for c in range(3):
-                xyz[c] += [*np.round(lines[c][row], 4).tolist(), None]
+    for r in sphere_radii(geo):
+        X, Y, Z = sphere_grid(geo, scenario, r)
+        for lines in ((X, Y, Z), (X.T, Y.T, Z.T)):
+            for row in range(lines[0].shape[0]):
+                for c in range(3):
+                    xyz[c] += [*np.round(lines[c][row], 4).tolist(), None]
     return xyz
 
 
 def _cameras_text(data: RunData, i: int) -> str:
-    return " ".join(f"({data.viewpoints[i, b, 0]:.0f}, {data.viewpoints[i, b, 1]:.0f})" for b in data.order[i])
+    n = data.viewpoints.shape[1]
+    r = [f", {d:.2f} m" for d in data.distances[i]] if data.free_distance else [""] * n
+    return " ".join(f"({data.viewpoints[i, b, 0]:.0f}, {data.viewpoints[i, b, 1]:.0f}{r[b]})" for b in data.order[i])
 
 
 def payload(data: RunData, timings: dict[str, Any] | None = None) -> dict[str, Any]:

@@ -59,7 +59,7 @@ class Geometry:
     mesh_faces: NDArray[np.int64]
     feature_points: NDArray[np.float64]
     sphere_center: NDArray[np.float64]
-    sphere_radius: float
+    sphere_radius: float  # the fixed radius, or r_max of a free camera distance
     intrinsics: dict[str, float]  # fx, fy, cx, cy, width, height (pixels)
     table: dict[str, Any] | None  # the scenario's [environment].table when enabled
     obstacles: list[dict[str, Any]]
@@ -74,6 +74,8 @@ class Geometry:
     robot_meshes: list[tuple[int, NDArray[np.float64], NDArray[np.int64]]] = field(default_factory=list)
     #: (d, 3) the features left out as unseeable (``[network] unseeable = "drop"``), drawn apart
     dropped_points: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
+    #: (r_min, r_max) of a free camera distance (the figures draw the shell), None for a fixed sphere
+    radius_range: tuple[float, float] | None = None
 
 
 @dataclass
@@ -84,7 +86,9 @@ class RunData:
     version: str
     seed: int
     F: NDArray[np.float64]  # (k, 2): f1 [m^2], f2 [motion unit]; (k, 3) with f3 = 1 - coverage
-    X: NDArray[np.float64]  # (k, 2n) genes (alpha_1, beta_1, ...) in degrees
+    X: NDArray[
+        np.float64
+    ]  # (k, 2n) genes (alpha_1, beta_1, ...) in degrees; (k, 3n) (alpha, beta, r [m]) free distance
     viewpoints: NDArray[np.float64]  # (k, n, 2) evaluated (repaired) alpha, beta in degrees
     repaired: NDArray[np.bool_]  # (k, n)
     joints: NDArray[np.float64]  # (k, n, dof) rad
@@ -101,6 +105,17 @@ class RunData:
     #: the scenario's features left out as unseeable (``[network] unseeable = "drop"``), and how many it had
     dropped: list[int] = field(default_factory=list)
     all_features: int = 0
+    #: (k, n) each camera's evaluated distance from the sphere's centre [m]
+    distances: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0)))
+
+    @property
+    def free_distance(self) -> bool:
+        """Whether each camera's distance is a gene (``[sphere] radius = [r_min, r_max]``)."""
+        return isinstance(self.scenario["sphere"]["radius"], list)
+
+    @property
+    def genes_per_camera(self) -> int:
+        return 3 if self.free_distance else 2
 
     @property
     def coverage_objective(self) -> bool:
@@ -150,6 +165,7 @@ class RunData:
             coverage=result.coverage,
             dropped=[int(j) for j in result.context.dropped],
             all_features=int(result.context.all_features or len(result.context.features)),
+            distances=result.distances,
         )
         data.geometry = _geometry(result.context, data.joints, data.camera_poses)
         return data
@@ -185,6 +201,7 @@ class RunData:
             self.ensure_geometry().visible[plan],
             self.viewpoints[plan],
             info,
+            self.distances[plan] if self.free_distance else None,
         )
 
     # -- plans.json ------------------------------------------------------------------------------
@@ -202,6 +219,7 @@ class RunData:
                     {
                         "alpha": float(self.viewpoints[a, b, 0]),
                         "beta": float(self.viewpoints[a, b, 1]),
+                        **({"distance": float(self.distances[a, b])} if self.free_distance else {}),
                         "repaired": bool(self.repaired[a, b]),
                         "joints": plain(self.joints[a, b]),
                         "camera_pose": plain(self.camera_poses[a, b]),
@@ -255,12 +273,14 @@ class RunData:
         m = len(plans[0]["view_counts"]) if k else 0
         objectives = ("f1", "f2", "f3") if d["scenario"]["objectives"].get("coverage", False) else ("f1", "f2")
         dropped = d.get("dropped_features", {})
+        free = isinstance(d["scenario"]["sphere"]["radius"], list)
+        radius = d["scenario"]["sphere"]["radius"]
         return cls(
             scenario=d["scenario"],
             version=d["version"],
             seed=int(d["seed"]),
             F=np.array([[p[o] for o in objectives] for p in plans], dtype=float).reshape(k, len(objectives)),
-            X=np.array([p["genes"] for p in plans], dtype=float).reshape(k, 2 * n),
+            X=np.array([p["genes"] for p in plans], dtype=float).reshape(k, (3 if free else 2) * n),
             viewpoints=np.array(
                 [[[v["alpha"], v["beta"]] for v in p["viewpoints"]] for p in plans], dtype=float
             ).reshape(k, n, 2),
@@ -276,12 +296,14 @@ class RunData:
             coverage=np.array([p.get("coverage", 1.0) for p in plans], dtype=float).reshape(k),
             dropped=[int(j) for j in dropped.get("indices", [])],
             all_features=int(dropped.get("of", m)),
+            distances=(views("distance") if free else np.full((k, n), float(radius))).reshape(k, n),
         )
 
     # -- front.csv -------------------------------------------------------------------------------
     def front_csv(self) -> str:
-        n = self.X.shape[1] // 2
-        genes = [f"gene_{ab}_{i + 1}_deg" for i in range(n) for ab in ("alpha", "beta")]
+        n = self.X.shape[1] // self.genes_per_camera
+        names = ("alpha_{}_deg", "beta_{}_deg", "distance_{}_m")[: self.genes_per_camera]
+        genes = [f"gene_{name.format(i + 1)}" for i in range(n) for name in names]
         out = io.StringIO()
         w = csv.writer(out, lineterminator="\n")
         cover = ["coverage"] if self.reports_coverage else []
@@ -335,7 +357,7 @@ def _geometry(ctx: PlanningContext, joints: NDArray[np.float64], poses: NDArray[
         mesh_faces=np.asarray(ctx.object_mesh.faces),
         feature_points=np.asarray(ctx.features.points),
         sphere_center=np.asarray(ctx.sphere_center, dtype=float),
-        sphere_radius=float(scn.sphere.radius),
+        sphere_radius=float(scn.sphere.largest_radius),
         intrinsics={"fx": c.fx, "fy": c.fy, "cx": c.cx, "cy": c.cy, "width": c.width, "height": c.height},
         table=table.model_dump() if table.enabled else None,
         obstacles=[o.model_dump() for o in scn.environment.obstacles],
@@ -345,4 +367,5 @@ def _geometry(ctx: PlanningContext, joints: NDArray[np.float64], poses: NDArray[
         robot=ctx.robot,
         robot_meshes=ctx.robot.collision_meshes(),
         dropped_points=np.asarray(ctx.dropped_points, dtype=float).reshape(-1, 3),
+        radius_range=scn.sphere.radius_range,
     )

@@ -189,9 +189,36 @@ class EnvironmentSection(_Section):
 
 class SphereSection(_Section):
     center: Annotated[list[Finite], Field(max_length=3)]
-    radius: PositiveFloat
+    #: m: the paper's fixed sphere, or [r_min, r_max]: each camera's distance is a gene in that range
+    radius: float | list[float]
     azimuth: Vec2
     elevation: Vec2
+
+    @field_validator("radius", mode="before")
+    @classmethod
+    def _radius(cls, v: Any) -> Any:
+        def distance(x: Any) -> bool:
+            return isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x) and x > 0
+
+        if isinstance(v, list | tuple):
+            if len(v) != 2 or not all(distance(x) for x in v):
+                raise ValueError("a radius range must be [r_min, r_max], two finite distances greater than 0 (m)")
+            if not v[0] < v[1]:
+                raise ValueError("a radius range [r_min, r_max] needs r_min < r_max")
+            return [float(x) for x in v]
+        if not distance(v):
+            raise ValueError("radius must be a finite distance greater than 0 (m), or a range [r_min, r_max]")
+        return float(v)
+
+    @property
+    def radius_range(self) -> tuple[float, float] | None:
+        """(r_min, r_max) when the camera distance is free, None for the paper's fixed sphere."""
+        return (self.radius[0], self.radius[1]) if isinstance(self.radius, list) else None
+
+    @property
+    def largest_radius(self) -> float:
+        """The fixed radius, or r_max."""
+        return self.radius[1] if isinstance(self.radius, list) else self.radius
 
     @field_validator("center")
     @classmethod
@@ -323,7 +350,8 @@ class Scenario(_Section):
         final detailed evaluation of the population (a covariance per feature per plan)."""
         n, pop, gens = self.network.cameras, self.nsga2.population, self.nsga2.generations
         features = self.object.sample_features or _count_rows(self.object.features) or 64
-        per_individual = 8 * (2 * n + (3 if self.objectives.coverage else 2) + 1)
+        genes = (3 if self.sphere.radius_range else 2) * n
+        per_individual = 8 * (genes + (3 if self.objectives.coverage else 2) + 1)
         history = per_individual * pop * (gens + 1)
         engine = 4 * per_individual * pop
         # per entry: a visibility flag and an incidence angle per feature, a pose, joints, overhead

@@ -6,8 +6,9 @@ every view), ``time_from_start`` as ``{sec, nanosec}``): home first, then every 
 order, so it loads into robot tooling without conversion. Times come from the velocity limits as the
 ``time`` motion metric has them: a leg takes max_j |dq_j| / vmax_j (joints without a limit do not
 count). Beside the points, ``views`` gives for each view (point 1, 2, ...) the camera pose in the
-world (position, quaternion x y z w, and the 4x4 matrix), its viewpoint on the sphere and the
-features it sees. ``write_trajectory`` writes it as JSON or as CSV (one row per point).
+world (position, quaternion x y z w, and the 4x4 matrix), its viewpoint on the sphere (and its
+distance from the centre, ``distance_m``, when the distance is free) and the features it sees.
+``write_trajectory`` writes it as JSON or as CSV (one row per point).
 """
 
 from __future__ import annotations
@@ -56,10 +57,12 @@ def joint_trajectory(
     visible: NDArray[np.bool_],
     viewpoints: NDArray[np.float64],
     plan: dict[str, Any],
+    distances: NDArray[np.float64] | None = None,
 ) -> dict[str, Any]:
     """One plan as a JointTrajectory-like dict (module doc): ``joints`` (n, dof), ``camera_poses``
-    (n, 4, 4) in the world, ``visible`` (n, m) and ``viewpoints`` (n, 2) in genome order, visited in
-    ``order``; ``plan`` (its index, label, f1, f2) is recorded as it is."""
+    (n, 4, 4) in the world, ``visible`` (n, m), ``viewpoints`` (n, 2) and, for a free camera
+    distance, ``distances`` (n,) in genome order, visited in ``order``; ``plan`` (its index, label,
+    f1, f2) is recorded as it is."""
     vmax = robot.max_velocity
     visit = [int(i) for i in order]
     waypoints = [np.asarray(home, dtype=float)] + [np.asarray(joints[i], dtype=float) for i in visit]
@@ -77,12 +80,14 @@ def joint_trajectory(
         )
     for p, i in enumerate(visit, start=1):
         pose = np.asarray(camera_poses[i], dtype=float)
+        distance = {} if distances is None else {"distance_m": float(distances[i])}
         views.append(
             {
                 "point": p,
                 "viewpoint": i,
                 "alpha_deg": float(viewpoints[i, 0]),
                 "beta_deg": float(viewpoints[i, 1]),
+                **distance,
                 "camera_pose": {
                     "frame_id": "world",
                     "position": [float(v) for v in pose[:3, 3]],
@@ -102,17 +107,21 @@ def joint_trajectory(
 
 
 def trajectory_csv(traj: dict[str, Any]) -> str:
-    """One row per point: time [s], the joints, then the view's camera position and quaternion and
-    the features it sees (space-separated; empty for home)."""
+    """One row per point: time [s], the joints, then the view's camera position and quaternion (and
+    its distance from the sphere's centre when the distance is free) and the features it sees
+    (space-separated; empty for home)."""
     out = io.StringIO()
     w = csv.writer(out, lineterminator="\n")
     names = traj["joint_names"]
-    w.writerow(["point", "time_from_start", *names, "x", "y", "z", "qx", "qy", "qz", "qw", "features"])
+    free = any("distance_m" in v for v in traj["views"])
+    camera = ["x", "y", "z", "qx", "qy", "qz", "qw", *(["distance_m"] if free else [])]
+    w.writerow(["point", "time_from_start", *names, *camera, "features"])
     views = {v["point"]: v for v in traj["views"]}
     for p, pt in enumerate(traj["points"]):
         t = pt["time_from_start"]["sec"] + pt["time_from_start"]["nanosec"] * 1e-9
         v = views.get(p)
-        cam = [*v["camera_pose"]["position"], *v["camera_pose"]["orientation"]] if v else [""] * 7
+        distance = [v["distance_m"]] if v and free else []
+        cam = [*v["camera_pose"]["position"], *v["camera_pose"]["orientation"], *distance] if v else [""] * len(camera)
         feats = " ".join(str(j) for j in v["features"]) if v else ""
         w.writerow([p, repr(t), *(repr(x) for x in pt["positions"]), *(repr(c) if c != "" else c for c in cam), feats])
     return out.getvalue()

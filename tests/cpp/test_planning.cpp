@@ -315,5 +315,186 @@ TEST(Planning, RepairSchemeNamesParseAndABadOneIsRefused) {
   EXPECT_THROW(parse_repair_scheme("magic"), InvalidArgument);
 }
 
+// ---------------------------------------------------------------------------------------------------
+// Free camera distance: [radius_min, radius_max], a third gene per camera.
+
+PlanningSettings free_distance(PlanningSettings s, double lo = 0.35, double hi = 0.6) {
+  s.radius_min = lo;
+  s.radius_max = hi;
+  return s;
+}
+
+TEST(PlanningFreeDistance, GenesAreAlphaBetaDistanceAndTheCameraStandsAtItsDistanceLookingAtTheCentre) {
+  Paper paper;
+  PlanningProblem p(paper.robot, paper.scene, free_distance(paper.settings));
+  ASSERT_EQ(p.n_var(), 3 * paper.settings.cameras);
+  for (int i = 0; i < paper.settings.cameras; ++i) {
+    EXPECT_EQ(p.lower()[3 * i + 2], 0.35);
+    EXPECT_EQ(p.upper()[3 * i + 2], 0.6);
+    EXPECT_FALSE(p.periodic()[3 * i + 2]);
+    EXPECT_TRUE(p.periodic()[3 * i]);
+  }
+  const Eigen::Vector3d c = paper.settings.sphere_center;
+  const RowMatrixXd X = random_plans(p, 24, 17);
+  int checked = 0;
+  for (int r = 0; r < X.rows(); ++r) {
+    const PlanEvaluation e = p.evaluate_plan(X.row(r).transpose());
+    for (int i = 0; i < paper.settings.cameras; ++i) {
+      const Viewpoint& v = e.viewpoints[i];
+      if (!v.valid) continue;
+      ++checked;
+      EXPECT_GE(v.distance, 0.35);
+      EXPECT_LE(v.distance, 0.6);
+      if (!v.repaired) {
+        EXPECT_EQ(v.distance, X(r, 3 * i + 2));
+      }
+      // Independently: the position (cos b cos a, cos b sin a, sin b) r from the centre, the optical
+      // axis (z) toward the centre, as the robot holds the camera (FK of the returned joints).
+      const double a = v.alpha * M_PI / 180, b = v.beta * M_PI / 180;
+      const Eigen::Vector3d eye =
+          c + v.distance * Eigen::Vector3d(std::cos(b) * std::cos(a), std::cos(b) * std::sin(a), std::sin(b));
+      const Eigen::Isometry3d held = paper.settings.base_pose * paper.robot.fk(v.joints);
+      EXPECT_LT((held.translation() - eye).norm(), 1e-6);
+      EXPECT_LT((held.linear().col(2) - (c - eye).normalized()).norm(), 1e-6);
+      EXPECT_LT((v.camera_pose.translation() - eye).norm(), 1e-6);
+    }
+  }
+  EXPECT_GT(checked, 40);
+}
+
+TEST(PlanningFreeDistance, SurveyIsOneFixedSphereSurveyPerDistanceLevel) {
+  // Brute force: the grid over the distance is the fixed-sphere grid at each of the levels.
+  Paper paper;
+  PlanningSettings s = free_distance(paper.settings, 0.3, 0.7);
+  s.radius_levels = 3;
+  s.repair = RepairScheme::Paper;
+  PlanningProblem p(paper.robot, paper.scene, s);
+  const SphereSurvey free = p.survey(10.0, 2);
+  ASSERT_EQ(free.distances, (std::vector<double>{0.3, 0.5, 0.7}));
+  int valid = 0, viewpoints = 0;
+  std::vector<int> seen(paper.scene.features().size(), 0);
+  for (double r : {0.3, 0.5, 0.7}) {
+    PlanningSettings fixed = paper.settings;
+    fixed.sphere_radius = r;
+    fixed.repair = RepairScheme::Paper;
+    PlanningProblem q(paper.robot, paper.scene, fixed);
+    const SphereSurvey one = q.survey(10.0, 1);
+    valid += one.valid;
+    viewpoints += one.viewpoints;
+    for (std::size_t j = 0; j < seen.size(); ++j) seen[j] += one.seen_from[j];
+  }
+  EXPECT_EQ(free.viewpoints, 36 * 10 * 3);
+  EXPECT_EQ(free.viewpoints, viewpoints);
+  EXPECT_EQ(free.valid, valid);
+  EXPECT_EQ(free.seen_from, seen);
+}
+
+TEST(PlanningFreeDistance, RepairsAreDeterministicWithinTheRangeAndValidOnTheirOwn) {
+  Paper paper;
+  for (RepairScheme scheme : {RepairScheme::Paper, RepairScheme::Survey}) {
+    PlanningSettings s = free_distance(paper.settings);
+    s.repair = scheme;
+    PlanningProblem cached(paper.robot, paper.scene, s);
+    s.cache_entries = 0;
+    PlanningProblem uncached(paper.robot, paper.scene, s);
+    PlanningSettings probe_settings = s;
+    probe_settings.repair_tries = 0;
+    PlanningProblem probe(paper.robot, paper.scene, probe_settings);
+    std::mt19937_64 rng(11);
+    int repaired = 0, moved_distance = 0;
+    for (int t = 0; t < 200 && repaired < 25; ++t) {
+      const double a = std::uniform_real_distribution<double>(-180, 180)(rng);
+      const double b = std::uniform_real_distribution<double>(0, 90)(rng);
+      const double r = std::uniform_real_distribution<double>(0.35, 0.6)(rng);
+      const Viewpoint v = cached.decode_viewpoint(a, b, {}, r);
+      if (!v.repaired) continue;
+      ++repaired;
+      ASSERT_TRUE(v.valid);
+      EXPECT_GE(v.distance, 0.35);
+      EXPECT_LE(v.distance, 0.6);
+      moved_distance += v.distance != r;
+      const Viewpoint again = uncached.decode_viewpoint(a, b, {}, r);
+      EXPECT_EQ(again.alpha, v.alpha);
+      EXPECT_EQ(again.beta, v.beta);
+      EXPECT_EQ(again.distance, v.distance);
+      EXPECT_EQ(again.joints, v.joints);
+      EXPECT_TRUE(probe.decode_viewpoint(v.alpha, v.beta, {}, v.distance).valid);
+    }
+    EXPECT_GE(repaired, 10) << repair_scheme_name(scheme);
+    EXPECT_GT(moved_distance, 0) << "the repair moves the distance too (" << repair_scheme_name(scheme) << ")";
+  }
+}
+
+TEST(PlanningFreeDistance, EvaluationIsBitIdenticalForOneAndTwoThreadsAndWriteBackMovesTheDistance) {
+  Paper paper;
+  PlanningSettings s = free_distance(paper.settings);
+  PlanningProblem one(paper.robot, paper.scene, s);
+  PlanningProblem two(paper.robot, paper.scene, s);
+  // Random plans (most repaired, few feasible) and survey seeds (most feasible).
+  RowMatrixXd X(64, one.n_var());
+  X << random_plans(one, 32, 23), one.survey_seeds(32, 4);
+  RowMatrixXd F1(64, 2), F2(64, 2);
+  Eigen::VectorXd V1(64), V2(64);
+  one.evaluate(X, F1, V1, 1);
+  two.evaluate(X, F2, V2, 2);
+  EXPECT_EQ(0, std::memcmp(F1.data(), F2.data(), sizeof(double) * 128));
+  EXPECT_EQ(V1, V2);
+  EXPECT_GT((V1.array() == 0).count(), 0) << "some plans are feasible";
+
+  s.write_back = true;
+  PlanningProblem lamarck(paper.robot, paper.scene, s);
+  RowMatrixXd W = X;
+  lamarck.repair(W, 2);
+  int moved = 0;
+  for (int r = 0; r < X.rows(); ++r) {
+    const PlanEvaluation e = one.evaluate_plan(X.row(r).transpose());
+    for (int i = 0; i < s.cameras; ++i) {
+      const Viewpoint& v = e.viewpoints[i];
+      if (!v.repaired) continue;
+      EXPECT_EQ(W(r, 3 * i + 2), v.distance);
+      moved += W(r, 3 * i + 2) != X(r, 3 * i + 2);
+    }
+  }
+  EXPECT_GT(moved, 0);
+  RowMatrixXd F3(64, 2);
+  Eigen::VectorXd V3(64);
+  PlanningProblem fresh(paper.robot, paper.scene, free_distance(paper.settings));
+  fresh.evaluate(W, F3, V3, 1);  // the written-back genes evaluate to the same plans
+  EXPECT_EQ(F1, F3);
+  EXPECT_EQ(V1, V3);
+}
+
+TEST(PlanningFreeDistance, SurveySeedsLieInTheRangeAndMostAreFeasible) {
+  Paper paper;
+  PlanningProblem p(paper.robot, paper.scene, free_distance(paper.settings));
+  const RowMatrixXd X = p.survey_seeds(20, 5);
+  ASSERT_EQ(X.cols(), 3 * paper.settings.cameras);
+  EXPECT_EQ(X, p.survey_seeds(20, 5));
+  int feasible = 0;
+  for (int r = 0; r < X.rows(); ++r) {
+    for (int i = 0; i < paper.settings.cameras; ++i) {
+      EXPECT_GE(X(r, 3 * i + 2), 0.35);
+      EXPECT_LE(X(r, 3 * i + 2), 0.6);
+    }
+    feasible += p.evaluate_plan(X.row(r).transpose()).feasible;
+  }
+  EXPECT_GT(feasible, 10);
+}
+
+TEST(PlanningFreeDistance, BadRangesAreRefused) {
+  Paper paper;
+  for (auto [lo, hi] : std::vector<std::pair<double, double>>{
+           {0.0, 0.5}, {-0.1, 0.5}, {0.5, 0.5}, {0.6, 0.5}, {0.3, std::nan("")}, {0.3, HUGE_VAL}}) {
+    EXPECT_THROW(PlanningProblem(paper.robot, paper.scene, free_distance(paper.settings, lo, hi)), InvalidArgument)
+        << lo << ", " << hi;
+  }
+  PlanningSettings s = free_distance(paper.settings);
+  s.radius_levels = 1;
+  EXPECT_THROW(PlanningProblem(paper.robot, paper.scene, s), InvalidArgument);
+  PlanningProblem p(paper.robot, paper.scene, free_distance(paper.settings));
+  EXPECT_THROW(p.decode_viewpoint(0, 45, {}), InvalidArgument);       // the distance must be given
+  EXPECT_THROW(p.decode_viewpoint(0, 45, {}, 0.7), InvalidArgument);  // outside the range
+}
+
 }  // namespace
 }  // namespace sensorplan

@@ -1,6 +1,11 @@
 // The sensor-planning problem of the paper (§2-§4): a plan of n viewpoints on the viewing sphere,
 // encoded as x = (alpha_1, beta_1, ..., alpha_n, beta_n) in degrees (Eq. 6), scored by the
 // reconstruction accuracy f1 (Eq. 1-3) and the robot motion f2 (Eq. 5).
+// Free camera distance (beyond the paper, its future work "relaxing the viewpoint placement
+// constraints"): with a radius range [radius_min, radius_max] each camera has a third gene, its
+// distance r from the sphere's centre, x = (alpha_1, beta_1, r_1, ..., alpha_n, beta_n, r_n) in R^3n;
+// the camera stands at distance r along the viewing direction and looks at the centre. Everything
+// below (repair, survey, cache) then works over the distance too.
 //
 // Decoding one viewpoint (local restrictions, §4.2): the look-at camera pose on the sphere; the
 // camera must not be inside the object or the environment; IK (free roll, warm-started from the
@@ -10,14 +15,15 @@
 //
 // Repair (§4.2), RepairScheme::Paper: an invalid viewpoint is replaced, for evaluation only, by
 // (alpha, beta) drawn from a generator seeded by a fixed linear combination of its own alpha and
-// beta, until a valid one turns up or repair_tries draws are spent (then the viewpoint is lost and
-// the plan infeasible). RepairScheme::Survey draws nothing: a grid of the sphere decoded from home
-// when the problem is built knows which viewpoints are valid; an invalid viewpoint tries the valid
-// grid viewpoints nearest it on the sphere, nearest first (up to repair_tries), and the first that
-// is valid from its own IK seed is moved back toward it by bisection (repair_refinements halvings),
-// so the repair lands in the valid region next to the viewpoint the genes asked for. Either way the
-// same invalid viewpoint (and the same IK seed) always gets the same repair. With write_back the
-// engine's genome takes the repaired values (Problem::repair, before each batch is evaluated).
+// beta (and r, also drawn, within its range, under a free distance), until a valid one turns up or repair_tries draws
+// are spent (then the viewpoint is lost and the plan infeasible). RepairScheme::Survey draws nothing: a grid of the
+// sphere decoded from home when the problem is built knows which viewpoints are valid; an invalid viewpoint tries the
+// valid grid viewpoints nearest it on the sphere, nearest first (up to repair_tries; under a free distance the grid has
+// radius_levels distances and "nearest" is by the distance between camera positions), and the first that is valid from
+// its own IK seed is moved back toward it by bisection (repair_refinements halvings), so the repair lands in the valid
+// region next to the viewpoint the genes asked for. Either way the same invalid viewpoint (and the same IK seed) always
+// gets the same repair. With write_back the engine's genome takes the repaired values (Problem::repair, before each
+// batch is evaluated).
 //
 // Data sufficiency (global restriction): every feature must be seen by at least min_views valid
 // cameras at distinct positions (kCoincidentCameras). Its violation is the total number of missing
@@ -35,7 +41,7 @@
 // Either way a violating plan's objectives are the penalty values, and it is never on the final front.
 //
 // Determinism and speed: the evaluation of a plan depends on its genes only. The viewpoint decode
-// (IK, collision, visibility: nearly all the cost) is a pure function of (alpha, beta, IK seed), so
+// (IK, collision, visibility: nearly all the cost) is a pure function of (alpha, beta, r, IK seed), so
 // its results are kept in a bounded, sharded, thread-safe cache keyed by those exact bits; a hit
 // returns exactly what a recomputation would, so results do not depend on the cache or the threads.
 #pragma once
@@ -43,6 +49,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -79,8 +86,13 @@ struct PlanningSettings {
   Intrinsics intrinsics;
   Eigen::Vector3d sphere_center = Eigen::Vector3d::Zero();  // world frame, m
   double sphere_radius = 0.45;                              // m
-  double azimuth_lower = -180.0, azimuth_upper = 180.0;     // deg, periodic
-  double elevation_lower = 0.0, elevation_upper = 90.0;     // deg
+  // Free camera distance: with radius_max > 0, camera i's distance from the centre is its gene
+  // x[3i+2] in [radius_min, radius_max] (m), and sphere_radius is not used. The survey grid (and the
+  // survey repair's) takes radius_levels distances evenly from radius_min to radius_max.
+  double radius_min = 0.0, radius_max = 0.0;
+  int radius_levels = 3;
+  double azimuth_lower = -180.0, azimuth_upper = 180.0;  // deg, periodic
+  double elevation_lower = 0.0, elevation_upper = 90.0;  // deg
   int min_views = 2;
   double min_coverage = 1.0;        // fraction of the features data sufficiency asks to be covered
   bool coverage_objective = false;  // f3 = 1 - coverage, a third objective
@@ -120,12 +132,18 @@ struct PlanningSettings {
     return o;
   }
 
+  bool free_distance() const { return radius_max > 0.0; }
+  int genes_per_camera() const { return free_distance() ? 3 : 2; }
+  // The distances of the survey grid: {sphere_radius}, or radius_levels from radius_min to radius_max.
+  std::vector<double> survey_distances() const;
+
   void validate(const Robot& robot) const;  // throws InvalidArgument naming the setting
 };
 
 // One decoded viewpoint.
 struct Viewpoint {
   double alpha = 0.0, beta = 0.0;  // deg, as evaluated (after repair)
+  double distance = 0.0;           // m from the sphere's centre, as evaluated (the radius when fixed)
   bool valid = false;
   bool repaired = false;
   int repair_draws = 0;
@@ -155,10 +173,11 @@ struct PlanEvaluation {
 // What a grid over the viewing sphere can do, each grid viewpoint decoded from home without repair:
 // the pre-flight check that a scenario can have a feasible plan at all.
 struct SphereSurvey {
-  double step = 0.0;           // deg between grid lines
-  int viewpoints = 0;          // grid viewpoints decoded
-  int valid = 0;               // of which valid
-  std::vector<int> seen_from;  // per feature: valid grid viewpoints that see it
+  double step = 0.0;              // deg between grid lines
+  std::vector<double> distances;  // m, the grid's distances from the centre (one: the fixed sphere)
+  int viewpoints = 0;             // grid viewpoints decoded
+  int valid = 0;                  // of which valid
+  std::vector<int> seen_from;     // per feature: valid grid viewpoints that see it
 };
 
 // Counts over all evaluations so far, and (when profiling) wall time per part of the evaluation in
@@ -179,12 +198,15 @@ class PlanningProblem : public ParallelProblem {
   const Robot& robot() const { return robot_; }
   const Scene& scene() const { return scene_; }
 
-  // The full evaluation of one plan (2n genes), on the calling thread.
+  // The full evaluation of one plan (2n genes, 3n with a free distance), on the calling thread.
   PlanEvaluation evaluate_plan(const Eigen::VectorXd& x);
-  // One viewpoint on its own, with its repair, from `seed` joints (empty: home).
-  Viewpoint decode_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed);
+  // One viewpoint on its own, with its repair, from `seed` joints (empty: home), at `distance` from
+  // the centre (NaN: the fixed sphere's radius; required with a free distance, within its range).
+  Viewpoint decode_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed,
+                             double distance = std::numeric_limits<double>::quiet_NaN());
   // Decodes the grid alpha = azimuth_lower + k step (periodic: below azimuth_upper), beta =
-  // elevation_lower + l step (up to elevation_upper), from home, in parallel.
+  // elevation_lower + l step (up to elevation_upper), at each of settings().survey_distances(), from
+  // home, in parallel.
   SphereSurvey survey(double step_deg, int threads);
 
   // With settings().write_back, replaces every repaired viewpoint's genes in X by its repair.
@@ -204,8 +226,10 @@ class PlanningProblem : public ParallelProblem {
   // Covered features data sufficiency asks of a plan over `features`: max(1, ceil(min_coverage m)).
   int required_covered(int features) const;
 
-  // The valid viewpoints of the survey repair's grid, (alpha, beta) in degrees (empty under the paper's).
+  // The valid viewpoints of the survey repair's grid, (alpha, beta) in degrees (empty under the paper's),
+  // and their distances from the centre (m).
   const std::vector<std::array<double, 2>>& repair_viewpoints() const { return repair_genes_; }
+  const std::vector<double>& repair_distances() const { return repair_distances_; }
 
  protected:
   double evaluate_one(const double* x, double* f, int thread) override;
@@ -223,15 +247,16 @@ class PlanningProblem : public ParallelProblem {
   // Fills a valid viewpoint's incidence angles of every feature (the decode keeps those of the
   // features clear from its position only).
   void complete_incidence(Viewpoint& v) const;
-  void decode(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out);
-  bool try_viewpoint(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out);
+  void decode(double alpha, double beta, double distance, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out);
+  bool try_viewpoint(double alpha, double beta, double distance, const Eigen::VectorXd& seed, ThreadState& st,
+                     Viewpoint& out);
   // The grid of survey(), each viewpoint decoded from home without repair, and its size along alpha.
   std::vector<Viewpoint> decode_grid(double step_deg, int threads, int& na);
   SphereSurvey summarise_grid(const std::vector<Viewpoint>& decoded, double step_deg) const;
-  bool repair_by_draws(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out,
-                       int& draws);
-  bool repair_from_survey(double alpha, double beta, const Eigen::VectorXd& seed, ThreadState& st, Viewpoint& out,
-                          int& draws);
+  bool repair_by_draws(double alpha, double beta, double distance, const Eigen::VectorXd& seed, ThreadState& st,
+                       Viewpoint& out, int& draws);
+  bool repair_from_survey(double alpha, double beta, double distance, const Eigen::VectorXd& seed, ThreadState& st,
+                          Viewpoint& out, int& draws);
 
   Robot robot_;
   Scene scene_;
@@ -245,8 +270,9 @@ class PlanningProblem : public ParallelProblem {
   std::vector<std::unique_ptr<ThreadState>> states_;
   std::unique_ptr<Cache> cache_;
   bool profiling_ = false;
-  // The survey repair's valid grid viewpoints: genes and unit directions on the sphere.
+  // The survey repair's valid grid viewpoints: genes, distances and unit directions on the sphere.
   std::vector<std::array<double, 2>> repair_genes_;
+  std::vector<double> repair_distances_;
   std::vector<Eigen::Vector3d> repair_directions_;
   std::optional<SphereSurvey> grid_survey_;  // the survey repair's grid, summarised
 };

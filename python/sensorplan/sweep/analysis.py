@@ -52,6 +52,9 @@ class RunFront:
     #: (k,) the fraction of the features seen by min_views cameras (1 where the run asks for all)
     coverage: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     reports_coverage: bool = False
+    #: (k, n) each camera's distance from the sphere's centre [m]; ``free_distance``: a gene of the run
+    distances: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0)))
+    free_distance: bool = False
 
     def objectives(self, three: bool) -> NDArray[np.float64]:
         """(f1, f2), or with ``three`` (f1, f2, 1 - coverage): a run without the coverage objective
@@ -169,6 +172,8 @@ def _read_fronts(outdir: Path, record: dict[str, Any]) -> tuple[list[RunFront], 
                 data.motion_unit,
                 data.coverage if data.reports_coverage else np.ones(len(data.F)),
                 data.reports_coverage,
+                data.distances,
+                data.free_distance,
             )
         )
     return fronts, missing
@@ -282,14 +287,20 @@ def fronts_table(analysis: Analysis) -> str:
     """fronts.csv: one row per front plan of every finished run, its run's axis values beside it."""
     axes = list(analysis.axes)
     n = max((f.viewpoints.shape[1] for f in analysis.fronts if f.viewpoints.ndim == 3), default=0)
-    views = [f"{ab}_{i + 1}_deg" for i in range(n) for ab in ("alpha", "beta")]
+    # A sweep with a free camera distance in some run lists every camera's distance too.
+    free = any(f.free_distance for f in analysis.fronts)
+    names = ("alpha_{}_deg", "beta_{}_deg", *(("distance_{}_m",) if free else ()))
+    views = [name.format(i + 1) for i in range(n) for name in names]
     cover = ["coverage"] if analysis.three else []
     header = ["run", "key", *axes, "plan", "label", "f1_m2", "f2", "f2_unit", *cover, *views]
     rows = []
     for f in analysis.fronts:
         for a in range(len(f.F)):
             c = [_cell(float(f.coverage[a]))] if cover else []
-            vp = [_cell(float(v)) for v in f.viewpoints[a].ravel()] if f.viewpoints.ndim == 3 else []
+            cams = f.viewpoints[a]
+            if free and f.viewpoints.ndim == 3:
+                cams = np.c_[cams, f.distances[a].reshape(-1, 1)]
+            vp = [_cell(float(v)) for v in cams.ravel()] if f.viewpoints.ndim == 3 else []
             rows.append(
                 [
                     f.name,
