@@ -346,6 +346,12 @@ double PlanningProblem::evaluate_one(const double* x, double* f, int thread) {
 PlanEvaluation PlanningProblem::evaluate_plan(const Eigen::VectorXd& x) {
   if (x.size() != n_var()) SENSORPLAN_THROW(InvalidArgument, "a plan has ", n_var(), " genes, got ", x.size());
   if (!x.allFinite()) SENSORPLAN_THROW(InvalidArgument, "plan genes must be finite");
+  for (int i = 0; settings_.free_distance() && i < settings_.cameras; ++i) {
+    const double r = x[3 * i + 2];
+    if (!(settings_.radius_min <= r && r <= settings_.radius_max))
+      SENSORPLAN_THROW(InvalidArgument, "plan genes: camera ", i, "'s distance must be in [", settings_.radius_min,
+                       ", ", settings_.radius_max, "], got ", r);
+  }
   PlanEvaluation e = evaluate_genes(x.data(), state(0), true);
   for (Viewpoint& v : e.viewpoints) complete_incidence(v);
   return e;

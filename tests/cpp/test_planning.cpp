@@ -494,6 +494,9 @@ TEST(PlanningFreeDistance, BadRangesAreRefused) {
   PlanningProblem p(paper.robot, paper.scene, free_distance(paper.settings));
   EXPECT_THROW(p.decode_viewpoint(0, 45, {}), InvalidArgument);       // the distance must be given
   EXPECT_THROW(p.decode_viewpoint(0, 45, {}, 0.7), InvalidArgument);  // outside the range
+  Eigen::VectorXd x = p.lower();
+  x[5] = 0.3;  // camera 1's distance below the range
+  EXPECT_THROW(p.evaluate_plan(x), InvalidArgument);
 }
 
 }  // namespace
