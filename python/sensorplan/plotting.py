@@ -360,17 +360,20 @@ def plot_networks(data: RunData) -> Figure:
         if len(geo.dropped_points)
         else ""
     )
-    shell = (
-        f"viewing shell (camera distance {geo.radius_range[0]:g}-{geo.radius_range[1]:g} m)"
+    shell = (  # a free camera distance: a line of its own, the title would not fit
+        f"\nthe viewing shell (camera distance {geo.radius_range[0]:g}-{geo.radius_range[1]:g} m) drawn as its "
+        "inner and outer spheres"
         if geo.radius_range
-        else "viewing sphere"
+        else ""
     )
+    where = "shell" if shell else "sphere"
     fig.suptitle(
-        f"Camera networks of the chosen plans ({data.scenario['name']}): object, {shell}, "
-        f"camera frustums and lines of sight; the robot at the first view (solid) and the others (faint){dropped}",
+        f"Camera networks of the chosen plans ({data.scenario['name']}): object, viewing {where}, camera frustums "
+        f"and lines of sight; the robot at the first view (solid) and the others (faint){shell}{dropped}",
         fontsize=12,
     )
-    fig.subplots_adjust(left=0.01, right=0.99, bottom=0.02, top=0.89 if dropped else 0.92, wspace=0.02, hspace=0.12)
+    top = 0.92 - 0.03 * ((shell != "") + (dropped != ""))
+    fig.subplots_adjust(left=0.01, right=0.99, bottom=0.02, top=top, wspace=0.02, hspace=0.12)
     return fig
 
 

@@ -249,7 +249,7 @@ def test_the_figures_draw_the_shell_and_the_cameras_at_their_distance(free_plan:
     assert outer.any()
     assert np.all(inner | outer), "the two spheres of the shell, nothing else"
     fig = plot_networks(data)
-    assert any("viewing shell (camera distance 0.35-0.6 m)" in t.get_text() for t in fig.texts)
+    assert any("the viewing shell (camera distance 0.35-0.6 m)" in t.get_text() for t in fig.texts)
     i = data.chosen[0]
     assert f"{data.distances[i, data.order[i][0]]:.2f} m" in page["plans"][i]["cameras"]
     assert "distance [m]" in summary_table(data)
