@@ -37,6 +37,7 @@ add_library(sensorplan_core STATIC
   cpp/src/camera.cpp
   cpp/src/child_process.cpp
   cpp/src/mesh.cpp
+  cpp/src/sight_tree.cpp
   cpp/src/features.cpp
   cpp/src/environment.cpp
   cpp/src/scene.cpp
@@ -109,7 +110,7 @@ if(SENSORPLAN_BUILD_TESTS)
   set(SENSORPLAN_TEST_AREAS urdf robot ik motion camera uncertainty
       closed_form_ik problem random sorting operators nsga2 checkpoint problems
       child_process mesh features environment scene robot_collision planning package_path self_collision pair_map
-      path_collision)
+      path_collision sight_tree)
   include(GoogleTest)
   foreach(area ${SENSORPLAN_TEST_AREAS})
     add_executable(test_${area} tests/cpp/test_${area}.cpp)

@@ -21,6 +21,7 @@
 
 #include "detail/child_process.hpp"
 #include "detail/line_of_sight.hpp"
+#include "detail/sight_tree.hpp"
 #include "sensorplan/errors.hpp"
 
 namespace sensorplan {
@@ -28,8 +29,6 @@ namespace sensorplan {
 namespace {
 
 using detail::check_point;
-using detail::kSightMargin;
-using detail::segment_meets_box;
 using detail::sight_segment;
 
 // Möller–Trumbore: distance along the ray to the triangle, or a negative number when missed.
@@ -48,74 +47,6 @@ double ray_triangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Ei
   return e2.dot(q) * inv;
 }
 
-// Möller–Trumbore for a segment, with the triangle grown by a relative kSightMargin in its
-// barycentric coordinates and the segment's ends by kSightMargin of its length.
-bool segment_meets_triangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& a,
-                            const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const Eigen::Vector3d e1 = b - a, e2 = c - a, p = d.cross(e2);
-  const double det = e1.dot(p);
-  if (std::abs(det) < 1e-300) return false;  // parallel: the faces around it decide
-  const double inv = 1.0 / det;
-  const Eigen::Vector3d s = o - a;
-  const double u = s.dot(p) * inv;
-  if (u < -kSightMargin || u > 1.0 + kSightMargin) return false;
-  const Eigen::Vector3d q = s.cross(e1);
-  const double v = d.dot(q) * inv;
-  if (v < -kSightMargin || u + v > 1.0 + kSightMargin) return false;
-  const double t = e2.dot(q) * inv;
-  return t >= -kSightMargin && t <= 1.0 + kSightMargin;
-}
-
-// Does the segment p + t d, t in [0, 1], cross a triangle of the mesh? A walk down FCL's own
-// bounding-volume tree with a slab test per box and an exact test per leaf triangle. FCL offers no
-// segment query; standing the segment in as a thin capsule spent ~80% of the planner's line-of-sight
-// time in FCL's 15-axis box-box tests (perf), where a segment needs only three slabs.
-bool segment_crosses(const fcl::BVHModel<fcl::OBBd>& bvh, const std::vector<Eigen::Vector3d>& vertices,
-                     const std::vector<Eigen::Vector3i>& faces, const Eigen::Vector3d& p, const Eigen::Vector3d& d,
-                     int node_index = 0) {
-  const fcl::BVNode<fcl::OBBd>& node = bvh.getBV(node_index);
-  if (!segment_meets_box(node.bv.To, node.bv.axis, node.bv.extent, p, d)) return false;
-  if (node.isLeaf()) {
-    const Eigen::Vector3i& t = faces[static_cast<std::size_t>(node.primitiveId())];
-    return segment_meets_triangle(p, d, vertices[t[0]], vertices[t[1]], vertices[t[2]]);
-  }
-  return segment_crosses(bvh, vertices, faces, p, d, node.leftChild()) ||
-         segment_crosses(bvh, vertices, faces, p, d, node.rightChild());
-}
-
-// The same walk for many segments from one origin at once (p shared, d[k] per segment): each node's
-// box is tested against the segments still open that met its parent, and the box frame of the shared
-// origin is computed once per node. A segment is blocked exactly when segment_crosses says so: the
-// same box and triangle tests decide, in the same arithmetic; only the order of the work differs,
-// and a blocked segment takes no further part. `open` holds the indices of the segments to test
-// (consumed); `scratch` is reused between calls.
-void segments_cross(const fcl::BVHModel<fcl::OBBd>& bvh, const std::vector<Eigen::Vector3d>& vertices,
-                    const std::vector<Eigen::Vector3i>& faces, const Eigen::Vector3d& p, const Eigen::Vector3d* d,
-                    std::uint8_t* blocked, std::vector<int>& scratch, std::size_t begin, std::size_t end,
-                    int node_index = 0) {
-  const fcl::BVNode<fcl::OBBd>& node = bvh.getBV(node_index);
-  const Eigen::Vector3d o = detail::origin_in_box(node.bv.To, node.bv.axis, p);
-  const std::size_t first = scratch.size();
-  for (std::size_t i = begin; i < end; ++i) {
-    const int k = scratch[i];
-    if (!blocked[k] && detail::segment_meets_box_from(o, node.bv.axis, node.bv.extent, d[k])) scratch.push_back(k);
-  }
-  const std::size_t last = scratch.size();
-  if (first == last) return;
-  if (node.isLeaf()) {
-    const Eigen::Vector3i& t = faces[static_cast<std::size_t>(node.primitiveId())];
-    const Eigen::Vector3d &a = vertices[t[0]], &b = vertices[t[1]], &c = vertices[t[2]];
-    for (std::size_t i = first; i < last; ++i) {
-      const int k = scratch[i];
-      if (segment_meets_triangle(p, d[k], a, b, c)) blocked[k] = 1;
-    }
-  } else {
-    segments_cross(bvh, vertices, faces, p, d, blocked, scratch, first, last, node.leftChild());
-    segments_cross(bvh, vertices, faces, p, d, blocked, scratch, first, last, node.rightChild());
-  }
-  scratch.resize(first);
-}
-
 }  // namespace
 
 struct Mesh::Data {
@@ -125,6 +56,7 @@ struct Mesh::Data {
   std::string source;
   Eigen::AlignedBox3d bounds;
   std::shared_ptr<const fcl::BVHModel<fcl::OBBd>> bvh;
+  std::unique_ptr<const detail::SightTree> sight;  // lines of sight through bvh
 };
 
 namespace {
@@ -190,6 +122,7 @@ Mesh::Mesh(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector3i> f
   data->bounds.setEmpty();
   for (const auto& v : data->vertices) data->bounds.extend(v);
   data->bvh = build_bvh(data->vertices, data->faces);
+  data->sight = std::make_unique<const detail::SightTree>(data->bvh, data->vertices, data->faces);
   data_ = std::move(data);
 }
 
@@ -497,15 +430,15 @@ bool Mesh::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& target
   Eigen::AlignedBox3d segment_box(origin.cwiseMin(target), origin.cwiseMax(target));
   if (!segment_box.intersects(data_->bounds)) return false;
   const auto sight = sight_segment(origin, target, end_epsilon);
-  return sight && segment_crosses(*data_->bvh, data_->vertices, data_->faces, sight->first, sight->second);
+  return sight && data_->sight->crosses(sight->first, sight->second);
 }
 
 void Mesh::occluded_from(const Eigen::Vector3d& origin, const Eigen::Vector3d* targets, std::size_t count,
                          double end_epsilon, std::uint8_t* blocked) const {
   check_point(origin, "line of sight origin");
   std::vector<Eigen::Vector3d> directions(count, Eigen::Vector3d::Zero());
-  std::vector<int> scratch;
-  scratch.reserve(4 * count + 16);
+  std::vector<int> open;
+  open.reserve(count);
   for (std::size_t k = 0; k < count; ++k) {
     check_point(targets[k], "line of sight target");
     blocked[k] = 0;
@@ -515,11 +448,9 @@ void Mesh::occluded_from(const Eigen::Vector3d& origin, const Eigen::Vector3d* t
     const auto sight = sight_segment(origin, targets[k], end_epsilon);
     if (!sight) continue;
     directions[k] = sight->second;
-    scratch.push_back(static_cast<int>(k));
+    open.push_back(static_cast<int>(k));
   }
-  const std::size_t open = scratch.size();
-  if (open > 0)
-    segments_cross(*data_->bvh, data_->vertices, data_->faces, origin, directions.data(), blocked, scratch, 0, open);
+  data_->sight->cross_from(origin, directions.data(), open.data(), open.size(), blocked);
 }
 
 bool Mesh::contains(const Eigen::Vector3d& point) const {

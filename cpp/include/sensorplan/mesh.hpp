@@ -49,7 +49,9 @@ class Mesh {
   // down FCL's bounding-volume tree: segments passing within 1e-6 m of the surface are blocked too.
   bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& target, double end_epsilon = 1e-4) const;
   // occluded(origin, targets[k], end_epsilon) for count targets seen from one origin, into blocked[k]
-  // (1 blocked, 0 clear): the same answers, the tree walked once for all of them.
+  // (1 blocked, 0 clear): the same answers, bit for bit, found through a flat box tree walked in
+  // float whose leaves are then decided by occluded's own tests (cpp/src/detail/sight_tree.hpp).
+  // Targets near one another in the array are walked best next to each other.
   void occluded_from(const Eigen::Vector3d& origin, const Eigen::Vector3d* targets, std::size_t count,
                      double end_epsilon, std::uint8_t* blocked) const;
   // Inside the closed surface (ray parity, majority of three rays; the mesh should be watertight).

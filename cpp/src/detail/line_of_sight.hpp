@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -54,6 +55,24 @@ inline bool segment_meets_box_from(const Eigen::Vector3d& o, const Eigen::Matrix
 inline bool segment_meets_box(const Eigen::Vector3d& center, const Eigen::Matrix3d& axes, const Eigen::Vector3d& half,
                               const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
   return segment_meets_box_from(origin_in_box(center, axes, p), axes, half, d);
+}
+
+// Möller–Trumbore for a segment, with the triangle grown by a relative kSightMargin in its
+// barycentric coordinates and the segment's ends by kSightMargin of its length.
+inline bool segment_meets_triangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& a,
+                                   const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d e1 = b - a, e2 = c - a, p = d.cross(e2);
+  const double det = e1.dot(p);
+  if (std::abs(det) < 1e-300) return false;  // parallel: the faces around it decide
+  const double inv = 1.0 / det;
+  const Eigen::Vector3d s = o - a;
+  const double u = s.dot(p) * inv;
+  if (u < -kSightMargin || u > 1.0 + kSightMargin) return false;
+  const Eigen::Vector3d q = s.cross(e1);
+  const double v = d.dot(q) * inv;
+  if (v < -kSightMargin || u + v > 1.0 + kSightMargin) return false;
+  const double t = e2.dot(q) * inv;
+  return t >= -kSightMargin && t <= 1.0 + kSightMargin;
 }
 
 // The segment origin -> target without its last end_epsilon metres, as p + t d; nullopt when
