@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "detail/line_of_sight.hpp"
 #include "sensorplan/errors.hpp"
@@ -14,6 +17,32 @@ namespace {
 using detail::check_point;
 
 constexpr double kRadToDeg = 180.0 / M_PI;
+
+// 10 bits of each coordinate, interleaved (x lowest).
+std::uint32_t morton_code(const Eigen::Vector3d& unit) {
+  std::uint32_t code = 0;
+  for (int a = 0; a < 3; ++a) {
+    const auto q = static_cast<std::uint32_t>(std::clamp(unit[a], 0.0, 1.0) * 1023.0);
+    for (int b = 0; b < 10; ++b) code |= ((q >> b) & 1u) << (3 * b + a);
+  }
+  return code;
+}
+
+// The points' indices along a Morton curve through their bounding box (ties by index).
+std::vector<int> morton_order(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::AlignedBox3d box;
+  for (const auto& p : points) box.extend(p);
+  const Eigen::Vector3d size = box.sizes().cwiseMax(1e-300);
+  std::vector<std::pair<std::uint32_t, int>> keyed;
+  keyed.reserve(points.size());
+  for (std::size_t k = 0; k < points.size(); ++k)
+    keyed.emplace_back(morton_code((points[k] - box.min()).cwiseQuotient(size)), static_cast<int>(k));
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<int> order;
+  order.reserve(points.size());
+  for (const auto& [code, k] : keyed) order.push_back(k);
+  return order;
+}
 
 }  // namespace
 
@@ -37,6 +66,7 @@ Scene::Scene(Mesh object, Features features, Environment environment, Visibility
   options_.validate();
   if (features_.size() == 0) SENSORPLAN_THROW(InvalidArgument, "scene: no features");
   cos_max_incidence_ = std::cos(options_.max_incidence / kRadToDeg);
+  walk_order_ = morton_order(features_.points);
 }
 
 bool Scene::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& target) const {
@@ -84,29 +114,31 @@ void Scene::clear_features(const Eigen::Vector3d& eye, std::vector<int>& indices
   indices.clear();
   cosines.clear();
   // Cheap tests first: the incidence (which also means facing the eye), the cone, the environment;
-  // the object's lines of sight then in one walk of its tree for all that are left.
+  // the object's lines of sight then in one batch for all that are left, taken in walk_order_ so
+  // that neighbours in the batch are neighbours on the part.
+  const std::size_t m = features_.points.size();
+  std::vector<double> cosine(m);
+  std::vector<std::uint8_t> clear(m, 0);
+  std::vector<int> candidates;
   std::vector<Eigen::Vector3d> targets;
-  for (std::size_t k = 0; k < features_.points.size(); ++k) {
-    const Eigen::Vector3d& p = features_.points[k];
-    const double c = cos_incidence(eye, k);
+  for (int k : walk_order_) {
+    const Eigen::Vector3d& p = features_.points[static_cast<std::size_t>(k)];
+    const double c = cos_incidence(eye, static_cast<std::size_t>(k));
     if (!(c >= cos_max_incidence_)) continue;
     if (cos_cone > -1.0 && !((p - eye).dot(axis) >= cos_cone * (p - eye).norm())) continue;
     if (environment_.occluded(eye, p, options_.end_epsilon)) continue;
-    indices.push_back(static_cast<int>(k));
-    cosines.push_back(c);
+    cosine[static_cast<std::size_t>(k)] = c;
+    candidates.push_back(k);
     targets.push_back(p);
   }
   std::vector<std::uint8_t> blocked(targets.size());
   object_.occluded_from(eye, targets.data(), targets.size(), options_.end_epsilon, blocked.data());
-  std::size_t kept = 0;
-  for (std::size_t i = 0; i < targets.size(); ++i) {
-    if (blocked[i]) continue;
-    indices[kept] = indices[i];
-    cosines[kept] = cosines[i];
-    ++kept;
+  for (std::size_t i = 0; i < targets.size(); ++i) clear[static_cast<std::size_t>(candidates[i])] = !blocked[i];
+  for (std::size_t k = 0; k < m; ++k) {
+    if (!clear[k]) continue;
+    indices.push_back(static_cast<int>(k));
+    cosines.push_back(cosine[k]);
   }
-  indices.resize(kept);
-  cosines.resize(kept);
 }
 
 double Scene::incidence_angle(const Eigen::Vector3d& eye, int feature) const {

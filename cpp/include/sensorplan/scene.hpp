@@ -90,6 +90,7 @@ class Scene {
   Environment environment_;
   VisibilityOptions options_;
   double cos_max_incidence_;
+  std::vector<int> walk_order_;  // the features along a Morton curve: the order of clear_features' batch
 };
 
 }  // namespace sensorplan
