@@ -287,6 +287,16 @@ std::string bench_scene(const std::string& data_dir) {
     blocked += scene.object().occluded(cameras[static_cast<std::size_t>(i / m)].position(),
                                        points[static_cast<std::size_t>(i % m)]);
   });
+  // The same segments a camera position at a time (Mesh::occluded_from, the planner's batch).
+  std::vector<std::uint8_t> batch(static_cast<std::size_t>(m));
+  const double batch_us = microseconds_per_call(200,
+                                                [&](long i) {
+                                                  scene.object().occluded_from(
+                                                      cameras[static_cast<std::size_t>(i)].position(), points.data(),
+                                                      points.size(), scene.options().end_epsilon, batch.data());
+                                                  for (std::uint8_t b : batch) blocked += b;
+                                                }) /
+                          static_cast<double>(m);
   std::vector<Eigen::Vector3d> ends;
   for (int i = 0; i < 4000; ++i) ends.push_back(centre + 0.2 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng)));
   const double random_sight_us = microseconds_per_call(2000, [&](long i) {
@@ -301,7 +311,7 @@ std::string bench_scene(const std::string& data_dir) {
   std::ostringstream out;
   out << "\"scene\": {\"object_triangles\": " << scene.object().num_triangles() << ", \"features\": " << m
       << ", \"line_of_sight_us\": " << sight_us << ", \"line_of_sight_per_s\": " << 1e6 / sight_us
-      << ", \"line_of_sight_random_segments_us\": " << random_sight_us
+      << ", \"line_of_sight_batch_us\": " << batch_us << ", \"line_of_sight_random_segments_us\": " << random_sight_us
       << ", \"visibility_per_camera_us\": " << camera_us;
   // Robot collision at the configurations the planner meets: IK solutions for cameras on the sphere.
   for (const char* name : {"puma560", "ur5"}) {
