@@ -121,6 +121,8 @@ void Scene::clear_features(const Eigen::Vector3d& eye, std::vector<int>& indices
   std::vector<std::uint8_t> clear(m, 0);
   std::vector<int> candidates;
   std::vector<Eigen::Vector3d> targets;
+  candidates.reserve(m);
+  targets.reserve(m);
   for (int k : walk_order_) {
     const Eigen::Vector3d& p = features_.points[static_cast<std::size_t>(k)];
     const double c = cos_incidence(eye, static_cast<std::size_t>(k));
