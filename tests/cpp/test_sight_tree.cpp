@@ -126,6 +126,22 @@ TEST(SightTree, MatchesTheReferenceWalkOnASphereAndABox) {
   check_against_reference(box_mesh(Vector3d(0, 0, 0), Vector3d(1, 2, 0.5)), 34);
 }
 
+// A mesh of one triangle: the box tree is a single leaf, decided by the reference's tests alone.
+TEST(SightTree, MatchesTheReferenceWalkOnASingleTriangle) {
+  const sp::Mesh triangle({Vector3d(0, 0, 0), Vector3d(1, 0, 0), Vector3d(0, 1, 0)}, {Vector3i(0, 1, 2)});
+  std::mt19937_64 rng(36);
+  std::uniform_real_distribution<double> u(-1.0, 2.0);
+  Tally tally;
+  for (int o = 0; o < 50; ++o) {
+    const Vector3d origin(u(rng), u(rng), o % 5 == 0 ? 0.0 : u(rng));
+    std::vector<Vector3d> targets;
+    for (int k = 0; k < 100; ++k) targets.push_back(Vector3d(u(rng), u(rng), k % 3 == 0 ? -origin.z() : u(rng)));
+    compare(triangle, origin, targets, tally);
+  }
+  EXPECT_EQ(tally.differing, 0);
+  EXPECT_GT(tally.blocked, tally.segments / 20);
+}
+
 // The paper's scene with 1,000 features sampled on the bracket: the features Scene::clear_features
 // finds clear from positions of the viewing sphere are exactly those facing the eye within
 // max_incidence whose lines of sight neither the table nor the object blocks, one test each.
