@@ -203,18 +203,18 @@ void register_planning(py::module_& m) {
       .def(
           "self_collision",
           [](const PlanningProblem& p) {
-            const SelfCollisionMatrix& m = p.self_collision();
+            const SelfCollisionMatrix& matrix = p.self_collision();
             const auto& names = p.robot().link_names();
             std::vector<std::pair<std::string, std::string>> checked;
-            for (const auto& [a, b] : m.checked) checked.emplace_back(names[a], names[b]);
+            for (const auto& [a, b] : matrix.checked) checked.emplace_back(names[a], names[b]);
             py::dict d;
             d["checked"] = checked;
-            d["adjacent"] = m.adjacent;
-            d["never"] = m.never;
-            d["unproved"] = m.unproved;
-            d["always"] = m.always;
-            d["disabled"] = m.disabled;
-            d["samples"] = m.samples;
+            d["adjacent"] = matrix.adjacent;
+            d["never"] = matrix.never;
+            d["unproved"] = matrix.unproved;
+            d["always"] = matrix.always;
+            d["disabled"] = matrix.disabled;
+            d["samples"] = matrix.samples;
             return d;
           },
           "The link pairs checked for self-collision, and how many were skipped and why.")

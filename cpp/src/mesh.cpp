@@ -159,8 +159,8 @@ void refuse_what_hangs_assimp(const std::string& path) {
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (ext == ".ply") {
     // end_header must be a line of its own (assimp hangs on one that ends another line).
-    const size_t line = text.find("\nend_header");
-    const size_t end = line == std::string::npos ? line : line + 1;
+    const size_t end_line = text.find("\nend_header");
+    const size_t end = end_line == std::string::npos ? end_line : end_line + 1;
     const size_t body = end == std::string::npos ? end : text.find_first_not_of('\r', end + 10);
     if (end == std::string::npos || end > (1u << 16) || body == std::string::npos || text[body] != '\n')
       SENSORPLAN_THROW(ParseError, path, ": cannot read the mesh: a PLY header with no end_header line");

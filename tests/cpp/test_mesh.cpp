@@ -156,8 +156,9 @@ TEST(LineOfSight, BatchFromOneOriginMatchesOneWalkPerSegmentAndBruteForce) {
       mesh.occluded_from(origin, targets.data(), targets.size(), kEndEpsilon, batch.data());
       for (std::size_t k = 0; k < targets.size(); ++k) {
         ASSERT_EQ(batch[k] != 0, mesh.occluded(origin, targets[k], kEndEpsilon)) << "origin " << o << " target " << k;
-        if (batch[k] != brute.crosses(origin, targets[k]))
+        if (batch[k] != brute.crosses(origin, targets[k])) {
           EXPECT_LT(brute.distance(origin, targets[k]), kGrazingTolerance);
+        }
         blocked += batch[k];
         ++total;
       }
