@@ -41,6 +41,7 @@ add_library(sensorplan_core STATIC
   cpp/src/environment.cpp
   cpp/src/scene.cpp
   cpp/src/robot_collision.cpp
+  cpp/src/support_bound.cpp
   cpp/src/self_collision.cpp
   cpp/src/pair_map.cpp
   cpp/src/path_collision.cpp
@@ -108,7 +109,7 @@ if(SENSORPLAN_BUILD_TESTS)
   enable_testing()
   set(SENSORPLAN_TEST_AREAS urdf robot ik motion camera uncertainty
       closed_form_ik problem random sorting operators nsga2 checkpoint problems
-      child_process mesh features environment scene robot_collision planning package_path self_collision pair_map
+      child_process mesh features environment scene robot_collision planning package_path self_collision pair_map support_bound
       path_collision)
   include(GoogleTest)
   foreach(area ${SENSORPLAN_TEST_AREAS})

@@ -81,6 +81,7 @@ PairFreeMap::PairFreeMap(const Robot& robot, const RobotCollision& geometry, int
       moves += half[u] * (r + moves);
     }
     bool proved = geometry.pair_bound(a, b, frames) - moves > kClearanceMargin;
+    if (!proved) proved = geometry.pair_support_bound(a, b, frames) - moves > kClearanceMargin;
     if (!proved) proved = geometry.pair_clearance(a, b, frames) - moves > kClearanceMargin;
     if (proved) {
       // Each cell keeps the side of the proved box it belongs to (as 1 + log2 of its cells).

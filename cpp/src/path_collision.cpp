@@ -95,6 +95,44 @@ PathCollision::PathCollision(const Robot& robot, const RobotCollision& collision
       pair_bounds_(static_cast<Eigen::Index>(p), joint) = motion_bounds_(b, joint);
     }
   }
+  // The per-configuration motion bound's joints: a shape moves with every joint before its link; a
+  // pair's later shape relative to the earlier one with those pair_bounds_ counts.
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const KDL::Joint& jt = segments[i].getJoint();
+    if (jt.getType() == KDL::Joint::None) continue;
+    const KDL::Vector ko = jt.JointOrigin(), ka = jt.JointAxis();
+    joints_.push_back({static_cast<int>(i), Eigen::Vector3d(ko.x(), ko.y(), ko.z()),
+                       Eigen::Vector3d(ka.x(), ka.y(), ka.z()).normalized(),
+                       types[static_cast<std::size_t>(joint_of[i])] == JointType::Prismatic});
+  }
+  for (int s = 0; s < collision.num_shapes(); ++s) {
+    Item item{s,
+              collision.shape_link(s),
+              collision.shape_sphere_center(s),
+              collision.shape_sphere_radius(s),
+              collision.shape_capsule_a(s),
+              collision.shape_capsule_b(s),
+              collision.shape_capsule_radius(s),
+              {}};
+    for (int i = 0; i < collision.shape_link(s); ++i)
+      if (joint_of[static_cast<std::size_t>(i)] >= 0) item.joints.push_back(joint_of[static_cast<std::size_t>(i)]);
+    items_.push_back(std::move(item));
+  }
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    const int b =
+        collision.shape_link(pairs[p].first) > collision.shape_link(pairs[p].second) ? pairs[p].first : pairs[p].second;
+    Item item{b,
+              collision.shape_link(b),
+              collision.shape_sphere_center(b),
+              collision.shape_sphere_radius(b),
+              collision.shape_capsule_a(b),
+              collision.shape_capsule_b(b),
+              collision.shape_capsule_radius(b),
+              {}};
+    for (int jj = 0; jj < robot.dof(); ++jj)
+      if (pair_bounds_(static_cast<Eigen::Index>(p), jj) > 0.0) item.joints.push_back(jj);
+    items_.push_back(std::move(item));
+  }
   maps_.assign(pairs.size(), nullptr);
   for (std::size_t p = 0; p < pairs.size() && options_.pair_maps; ++p) {
     int a = pairs[p].first, b = pairs[p].second;
@@ -110,6 +148,86 @@ PathCollision::PathCollision(const Robot& robot, const RobotCollision& collision
     if (bounded)
       maps_[p] = std::make_shared<const PairFreeMap>(robot, collision, a, b, joints, joints.size() == 1 ? 12 : 9);
   }
+}
+
+void PathCollision::pose_axes(const std::vector<Eigen::Isometry3d>& frames, std::vector<Eigen::Vector3d>& origins,
+                              std::vector<Eigen::Vector3d>& axes) const {
+  origins.resize(joints_.size());
+  axes.resize(joints_.size());
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    const Eigen::Isometry3d& parent = frames[static_cast<std::size_t>(joints_[j].segment)];
+    origins[j] = parent * joints_[j].origin;
+    axes[j] = parent.linear() * joints_[j].axis;
+  }
+}
+
+void PathCollision::reaches(int shape, const std::vector<Eigen::Isometry3d>& frames,
+                            const std::vector<Eigen::Vector3d>& origins, const std::vector<Eigen::Vector3d>& axes,
+                            double* out) const {
+  const Item& item = items_[static_cast<std::size_t>(shape)];  // a shape's item: every joint before its link
+  const Eigen::Isometry3d& frame = frames[static_cast<std::size_t>(item.link)];
+  const Eigen::Vector3d c = frame * item.centre, ea = frame * item.end_a, eb = frame * item.end_b;
+  for (const int jj : item.joints) {
+    const auto j = static_cast<std::size_t>(jj);
+    if (joints_[j].prismatic) {
+      out[j] = 0.0;
+      continue;
+    }
+    const Eigen::Vector3d& o = origins[j];
+    const double sphere = (c - o).cross(axes[j]).norm() + item.radius;
+    const double capsule =
+        std::sqrt(std::max((ea - o).cross(axes[j]).squaredNorm(), (eb - o).cross(axes[j]).squaredNorm())) +
+        item.capsule_radius;
+    out[j] = std::min(sphere, capsule);
+  }
+}
+
+void PathCollision::coefficients(const Item& item, const Eigen::VectorXd& speed, const double* reach,
+                                 std::vector<double>& a, std::vector<double>& b) const {
+  a.resize(item.joints.size());
+  b.resize(item.joints.size());
+  for (std::size_t i = 0; i < item.joints.size(); ++i) {
+    const auto j = static_cast<std::size_t>(item.joints[i]);
+    const double s = speed[static_cast<Eigen::Index>(j)];
+    const bool prismatic = joints_[j].prismatic;
+    a[i] = prismatic ? s : s * reach[j];
+    b[i] = prismatic ? 0.0 : s;
+  }
+}
+
+namespace {
+// The bound of motion_bound at tau from its coefficients: per joint, the last first,
+// D <- D (1 + tau b_m) + tau a_m (a_m = |dq_m| r_m, b_m = |dq_m|; a prismatic joint's a_m = |dq_m|, b_m = 0).
+double fold(const std::vector<double>& a, const std::vector<double>& b, double tau) {
+  double d = 0.0;
+  for (std::size_t i = a.size(); i-- > 0;) d += tau * (a[i] + b[i] * d);
+  return d;
+}
+
+// The largest tau with fold(a, b, tau) <= room (infinite when nothing moves).
+double span(const std::vector<double>& a, const std::vector<double>& b, double room) {
+  if (!(room > 0.0)) return 0.0;
+  // The bound is a polynomial in tau with coefficients >= 0 and none constant, so m(s tau) <= s m(tau)
+  // for s <= 1: from tau0 where its linear part reaches room, tau0 room / m(tau0) keeps it <= room.
+  double slope = 0.0;
+  for (const double x : a) slope += x;
+  if (!(slope > 0.0)) return std::numeric_limits<double>::infinity();
+  const double tau0 = room / slope;
+  const double m0 = fold(a, b, tau0);
+  return m0 <= room ? tau0 : tau0 * (room / m0);
+}
+}  // namespace
+
+double PathCollision::motion_bound(int item, const std::vector<Eigen::Isometry3d>& frames, const Eigen::VectorXd& dq,
+                                   double tau) const {
+  if (item < 0 || item >= num_items()) SENSORPLAN_THROW(InvalidArgument, "path check: no item ", item);
+  std::vector<Eigen::Vector3d> origins, axes;
+  pose_axes(frames, origins, axes);
+  const Item& it = items_[static_cast<std::size_t>(item)];
+  std::vector<double> reach(joints_.size(), 0.0), a, b;
+  reaches(it.shape, frames, origins, axes, reach.data());
+  coefficients(it, dq.cwiseAbs(), reach.data(), a, b);
+  return fold(a, b, tau);
 }
 
 bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, KinematicsSolver& solver,
@@ -129,28 +247,26 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
   // point not yet proved free. An item is visited only there.
   thread_local std::vector<long> next;
   next.assign(n_shapes + pairs.size(), 0);
+  thread_local std::vector<Eigen::Vector3d> origins, axes;
+  thread_local std::vector<double> ca, cb;  // an item's motion_bound coefficients
+  thread_local std::vector<double> reach;   // per shape and joint, at this grid point
+  thread_local std::vector<char> reached;   // per shape: whether reach is known here
+  reach.resize(n_shapes * joints_.size());
+  thread_local std::vector<long> pending;                         // the grid points where items are due
+  thread_local std::vector<std::pair<long, std::size_t>> proved;  // the items visited here: proved up to
+  const Eigen::VectorXd speed = dq.cwiseAbs();
   long k = 0;
   while (k <= n) {
     const double t = static_cast<double>(k) / static_cast<double>(n);
     solver.link_frames(qa + t * dq, frames);
     if (counts) ++counts->samples;
-    long after = n + 1;  // the next grid point where some item is due
-    // An item proved free up to `due` is looked at again there, or a little earlier (in the second
-    // half of its free stretch) at a grid point where another item is due anyway: fewer grid points
-    // visited, each one forward kinematics.
-    const auto snapped = [&](std::size_t item, long due) {
-      long best = due;
-      if (due <= k + 2) return due;
-      long latest = -1;
-      for (std::size_t o = 0; o < next.size(); ++o) {
-        if (o != item && next[o] > k && next[o] < due) latest = std::max(latest, next[o]);
-      }
-      if (latest >= k + (due - k + 1) / 2) best = latest;
-      return best;
-    };
+    bool posed = false;  // the joint axes at this grid point, posed once when first wanted
+    reached.assign(n_shapes, 0);
+    pending.clear();
+    proved.clear();
     for (std::size_t item = 0; item < next.size(); ++item) {
       if (next[item] != k) {
-        after = std::min(after, next[item]);
+        pending.push_back(next[item]);
         continue;
       }
       const bool is_shape = item < n_shapes;
@@ -158,28 +274,45 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
       if (!is_shape && maps_[p]) {
         const double until = maps_[p]->free_until(qa, dq, t);
         if (until > t) {  // free on [t, until]: every grid point before until * n
-          next[item] =
-              until >= 1.0 ? n + 1 : std::max(k + 1, static_cast<long>(std::floor(until * static_cast<double>(n))));
-          next[item] = snapped(item, next[item]);
-          after = std::min(after, next[item]);
+          proved.emplace_back(
+              until >= 1.0 ? n + 1 : std::max(k + 1, static_cast<long>(std::floor(until * static_cast<double>(n)))),
+              item);
           if (counts) ++counts->map_crossings;
           continue;
         }
       }
       const double moving =
           is_shape ? travel[static_cast<Eigen::Index>(item)] : pair_travel[static_cast<Eigen::Index>(p)];
-      // Strides proved free by a clearance c: no point moves c in fewer than c n / moving strides.
+      // Strides proved free by a clearance c: no point moves c in fewer than c n / D strides, D the
+      // better of two bounds on how far the item moves: the arm's worst case (moving, over the whole
+      // path) and the one from this configuration (motion_bound, its coefficients computed once).
+      bool coefficients_known = false;
       const auto strides_free = [&](double c) {
         if (c <= kMargin) return 0.0;
-        return moving > 0.0 ? (c - kMargin) * static_cast<double>(n) / moving : std::numeric_limits<double>::infinity();
+        double free_strides =
+            moving > 0.0 ? (c - kMargin) * static_cast<double>(n) / moving : std::numeric_limits<double>::infinity();
+        if (free_strides < static_cast<double>(n + 1 - k)) {
+          if (!posed) pose_axes(frames, origins, axes);
+          posed = true;
+          if (!coefficients_known) {
+            const Item& it = items_[item];
+            double* row = reach.data() + static_cast<std::size_t>(it.shape) * joints_.size();
+            if (!reached[static_cast<std::size_t>(it.shape)]) reaches(it.shape, frames, origins, axes, row);
+            reached[static_cast<std::size_t>(it.shape)] = 1;
+            coefficients(it, speed, row, ca, cb);
+          }
+          coefficients_known = true;
+          free_strides = std::max(free_strides, span(ca, cb, c - kMargin) * static_cast<double>(n));
+        }
+        return free_strides;
       };
       double free = strides_free(is_shape ? collision_->shape_bound(static_cast<int>(item), frames)
                                           : collision_->pair_bound(pairs[p].first, pairs[p].second, frames));
-      if (free < kRefine) {  // the convex proxies' distance (FCL), dearer and tighter
+      if (free < kRefine && !is_shape)  // the proxies' support functions, tighter and still cheap
+        free = std::max(free, strides_free(collision_->pair_support_bound(pairs[p].first, pairs[p].second, frames)));
+      if (free < kRefine && is_shape) {  // the convex proxies' distance (FCL), dearer and tighter
         if (counts) ++counts->distance_queries;
-        free = std::max(free,
-                        strides_free(is_shape ? collision_->shape_clearance(static_cast<int>(item), frames)
-                                              : collision_->pair_clearance(pairs[p].first, pairs[p].second, frames)));
+        free = std::max(free, strides_free(collision_->shape_clearance(static_cast<int>(item), frames)));
       }
       if (free <= 0.0) {  // the bounds cannot tell: the exact test, at this grid point
         if (counts) ++counts->exact_checks;
@@ -190,11 +323,24 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
       }
       // Free on [t_k, t_k + free / n): every grid point before k + free is proved free.
       const double step = std::ceil(free * (1.0 - 1e-12));
-      next[item] = step > static_cast<double>(n + 1 - k) ? n + 1 : k + std::max(1L, static_cast<long>(step));
-      next[item] = snapped(item, next[item]);
-      after = std::min(after, next[item]);
+      proved.emplace_back(step > static_cast<double>(n + 1 - k) ? n + 1 : k + std::max(1L, static_cast<long>(step)),
+                          item);
     }
-    k = after;
+    // An item proved free up to `due` is looked at again there, or a little earlier (in the second
+    // half of its free stretch) at a grid point where another item is due anyway: fewer grid points
+    // visited, each one forward kinematics. The items visited here are placed the nearest first.
+    std::sort(pending.begin(), pending.end());
+    std::sort(proved.begin(), proved.end());
+    for (const auto& [due, item] : proved) {
+      long at = due;
+      if (due > k + 2) {
+        const auto it = std::lower_bound(pending.begin(), pending.end(), due);  // the first >= due
+        if (it != pending.begin() && *(it - 1) >= k + (due - k + 1) / 2) at = *(it - 1);
+      }
+      next[item] = at;
+      pending.insert(std::upper_bound(pending.begin(), pending.end(), at), at);
+    }
+    k = pending.empty() ? n + 1 : pending.front();
   }
   return false;
 }

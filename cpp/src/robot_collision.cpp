@@ -78,13 +78,17 @@ Eigen::AlignedBox3d mesh_bounds(const std::string& path, const Eigen::Vector3d& 
   return cache[key.str()] = Mesh::load(path, scale).bounds();
 }
 
-// Distance between segments [p1, q1] and [p2, q2] (Ericson, Real-Time Collision Detection, 5.1.9).
+// Distance between segments [p1, q1] and [p2, q2] (Ericson, Real-Time Collision Detection, 5.1.9);
+// the closest points' offset (from the first segment's to the second's) in `offset` when given.
 double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
-                        const Eigen::Vector3d& q2) {
+                        const Eigen::Vector3d& q2, Eigen::Vector3d* offset = nullptr) {
   const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
   const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
   double s = 0.0, t = 0.0;
-  if (a <= 1e-18 && e <= 1e-18) return r.norm();
+  if (a <= 1e-18 && e <= 1e-18) {
+    if (offset) *offset = -r;
+    return r.norm();
+  }
   if (a <= 1e-18) {
     t = std::clamp(f / e, 0.0, 1.0);
   } else {
@@ -104,7 +108,9 @@ double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, co
       }
     }
   }
-  return ((p1 + s * d1) - (p2 + t * d2)).norm();
+  const Eigen::Vector3d between = (p2 + t * d2) - (p1 + s * d1);
+  if (offset) *offset = between;
+  return between.norm();
 }
 
 }  // namespace
@@ -173,8 +179,26 @@ RobotCollision::RobotCollision(const std::vector<CollisionShape>& shapes, int nu
     }
     const Eigen::Isometry3d capsule_frame =
         s.kind == CollisionShape::Kind::Mesh ? proxy_origin : s.origin;  // a mesh's box is centred off its origin
+    SupportShape support;  // the proxy's: the primitive, or the mesh's bounding box
+    switch (s.kind) {
+      case CollisionShape::Kind::Sphere:
+        support.half = Eigen::Vector3d(s.size.x(), 0.0, 0.0);
+        break;
+      case CollisionShape::Kind::Cylinder:
+        support.kind = SupportShape::Kind::Cylinder;
+        support.half = Eigen::Vector3d(s.size.x(), 0.5 * s.size.y(), 0.0);
+        break;
+      case CollisionShape::Kind::Box:
+        support.kind = SupportShape::Kind::Box;
+        support.half = 0.5 * s.size;
+        break;
+      case CollisionShape::Kind::Mesh:
+        support.kind = SupportShape::Kind::Box;
+        support.half = 0.5 * mesh_bounds(s.mesh_path, s.size, bounds_cache).sizes().cwiseMax(1e-9);
+        break;
+    }
     shapes_.push_back({geometry, s.origin, s.link, may_touch, s.link_name, s.origin * centre, radius, proxy,
-                       proxy_origin, capsule_frame * half, capsule_frame * (-half), capsule_radius});
+                       proxy_origin, capsule_frame * half, capsule_frame * (-half), capsule_radius, support});
   }
 }
 
@@ -206,6 +230,7 @@ std::optional<RobotContact> RobotCollision::first_contact(const std::vector<Eige
     // The bounding spheres and capsules first: apart by more than the margin they cannot touch (FCL
     // only where they might).
     if (pair_bound(a, b, link_frames) > kClearanceMargin) continue;
+    if (pair_support_bound(a, b, link_frames) > kClearanceMargin) continue;
     if (shapes_touch(a, b, link_frames)) {
       return RobotContact{a, shapes_[static_cast<std::size_t>(a)].link_name,
                           "link " + shapes_[static_cast<std::size_t>(b)].link_name};
@@ -302,6 +327,21 @@ double RobotCollision::pair_bound(int a, int b, const std::vector<Eigen::Isometr
   const double capsules = segment_distance(fa * sa.capsule_a, fa * sa.capsule_b, fb * sb.capsule_a, fb * sb.capsule_b) -
                           sa.capsule_radius - sb.capsule_radius;
   return std::max(spheres, capsules);  // both are lower bounds
+}
+
+double RobotCollision::pair_support_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const {
+  const Shape& sa = shapes_.at(static_cast<std::size_t>(a));
+  const Shape& sb = shapes_.at(static_cast<std::size_t>(b));
+  const Eigen::Isometry3d& fa = link_frames.at(static_cast<std::size_t>(sa.link));
+  const Eigen::Isometry3d& fb = link_frames.at(static_cast<std::size_t>(sb.link));
+  Eigen::Vector3d offset;
+  const double capsules =
+      segment_distance(fa * sa.capsule_a, fa * sa.capsule_b, fb * sb.capsule_a, fb * sb.capsule_b, &offset) -
+      sa.capsule_radius - sb.capsule_radius;
+  const double spheres = (fa * sa.sphere_center - fb * sb.sphere_center).norm() - sa.sphere_radius - sb.sphere_radius;
+  const Eigen::Isometry3d pa = fa * sa.proxy_origin, pb = fb * sb.proxy_origin;
+  const PosedSupport ya{&sa.support, pa.translation(), pa.linear()}, yb{&sb.support, pb.translation(), pb.linear()};
+  return std::max({spheres, capsules, support_distance_bound(ya, yb, offset)});
 }
 
 double RobotCollision::shape_clearance(int shape, const std::vector<Eigen::Isometry3d>& link_frames) const {

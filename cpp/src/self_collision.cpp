@@ -101,6 +101,7 @@ bool never_touch(const Robot& robot, const RobotCollision& geometry, int link_b,
       if (!proved) continue;  // (the reaches of every shape are still wanted for the split)
       for (int sa : shapes_a) {
         if (geometry.pair_bound(sa, sb, frames) - moves > kMargin) continue;
+        if (geometry.pair_support_bound(sa, sb, frames) - moves > kMargin) continue;
         const double d = geometry.pair_clearance(sa, sb, frames);
         if (d - moves > kMargin) continue;
         if (d <= kMargin && geometry.shapes_touch(sa, sb, frames)) return false;  // they do touch

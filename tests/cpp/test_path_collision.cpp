@@ -169,3 +169,85 @@ TEST(PathCollision, SelfPairsAgreeWithTheClosedForm) {
   EXPECT_GT(colliding, 30);
   EXPECT_GT(free, 30);
 }
+
+// The bound from a configuration (motion_bound) on the PUMA 560 with its self pairs, by Monte Carlo:
+// from random configurations, joint steps and fractions tau of them, no point of a shape (sampled in
+// its bounding sphere and capsule) moves (in the base frame; a pair's later shape relative to the earlier one's link,
+// with the pair's joints turning) more than the item's bound over [0, tau]. A pair counts every joint between its links
+// but, at most, the first (the PUMA's pedestal cylinder is along the waist axis). And the bound is tighter than the
+// arm's worst case (motion_bounds) on most shapes, or it would not be worth computing.
+TEST(PathCollision, ConfigurationMotionBoundHoldsOnThePuma) {
+  const sp::Robot robot = sp::Robot::from_urdf_file(std::string(SENSORPLAN_DATA_DIR) + "/robots/puma560.urdf",
+                                                    "base_link", "camera_optical_frame");
+  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
+  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment());
+  sp::RobotCollision collision(robot, scene);
+  std::vector<std::pair<int, int>> pairs;  // every two shapes of links two or more joints apart
+  for (int a = 0; a < collision.num_shapes(); ++a)
+    for (int b = a + 1; b < collision.num_shapes(); ++b)
+      if (collision.shape_link(b) - collision.shape_link(a) >= 2) pairs.emplace_back(a, b);
+  collision.set_self_pairs(pairs);
+  const sp::PathCollision path(robot, collision);
+  const int n_shapes = collision.num_shapes();
+  ASSERT_EQ(path.num_items(), n_shapes + static_cast<int>(pairs.size()));
+  for (int item = 0; item < path.num_items(); ++item) {  // the joints (links k and k + 1: joint k)
+    const bool is_shape = item < n_shapes;
+    const int first = is_shape ? 0 : collision.shape_link(pairs[static_cast<std::size_t>(item - n_shapes)].first);
+    const int last = collision.shape_link(is_shape ? item : pairs[static_cast<std::size_t>(item - n_shapes)].second);
+    std::vector<int> all;
+    for (int j = first; j < std::min(last, 6); ++j) all.push_back(j);
+    const auto& used = path.item_joints(item);
+    EXPECT_TRUE(used == all || (!is_shape && used == std::vector<int>(all.begin() + 1, all.end()))) << "item " << item;
+  }
+  sp::KinematicsSolver solver(robot);
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> unit(0.0, 1.0), step(-1.0, 1.0);
+  std::normal_distribution<double> normal;
+  std::vector<Eigen::Isometry3d> f0, f;
+  int checked = 0, tighter = 0;
+  double closest = 0.0;  // the largest share of a bound a motion reached
+  for (int trial = 0; trial < 300; ++trial) {
+    Eigen::VectorXd q(6), dq(6);
+    for (int j = 0; j < 6; ++j) {
+      q[j] = robot.lower()[j] + (robot.upper()[j] - robot.lower()[j]) * unit(rng);
+      dq[j] = step(rng);
+    }
+    const double tau = unit(rng);
+    solver.link_frames(q, f0);
+    for (int item = 0; item < path.num_items(); ++item) {
+      const bool is_shape = item < n_shapes;
+      const int shape = is_shape ? item : pairs[static_cast<std::size_t>(item - n_shapes)].second;
+      const int link = collision.shape_link(shape);
+      const int base = is_shape ? 0 : collision.shape_link(pairs[static_cast<std::size_t>(item - n_shapes)].first);
+      Eigen::VectorXd turn = Eigen::VectorXd::Zero(6);  // the item's joints only
+      for (int j : path.item_joints(item)) turn[j] = dq[j];
+      const double bound = path.motion_bound(item, f0, turn, tau);
+      EXPECT_EQ(bound, path.motion_bound(item, f0, dq, tau)) << "item " << item;  // the others do not count
+      // Points that may belong to the shape: in both its bounding sphere and its capsule, on the
+      // capsule's surface (its ends, and random points) where they are inside the sphere.
+      const double radius = collision.shape_sphere_radius(shape), rho = collision.shape_capsule_radius(shape);
+      const Vector3d& c = collision.shape_sphere_center(shape);
+      const Vector3d &ea = collision.shape_capsule_a(shape), &eb = collision.shape_capsule_b(shape);
+      std::vector<Vector3d> points{c, ea, eb};
+      for (int i = 0; i < 40; ++i) {
+        const Vector3d d = Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+        const Vector3d p = ea + unit(rng) * (eb - ea) + rho * d;
+        if ((p - c).norm() <= radius) points.push_back(p);
+      }
+      double moved = 0.0;
+      for (int i = 1; i <= 40; ++i) {
+        solver.link_frames(q + (tau * i / 40.0) * turn, f);
+        const Eigen::Isometry3d before = f0[base].inverse() * f0[link], after = f[base].inverse() * f[link];
+        for (const auto& p : points) moved = std::max(moved, (after * p - before * p).norm());
+      }
+      ASSERT_LE(moved, bound + 1e-9) << "item " << item << ", trial " << trial;
+      if (bound > 0.0) closest = std::max(closest, moved / bound);
+      if (is_shape) tighter += bound < path.motion_bounds().row(shape).dot(dq.cwiseAbs()) * tau ? 1 : 0;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 3000);
+  EXPECT_GT(closest, 0.5);  // the bound is not loose everywhere
+  // and tighter than the worst case on most (measured: 65% of the moving shapes over random tau in [0, 1])
+  EXPECT_GT(tighter, 0.5 * 300 * (n_shapes - 1));
+}

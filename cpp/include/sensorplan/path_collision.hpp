@@ -59,7 +59,53 @@ class PathCollision {
   bool collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, KinematicsSolver& solver,
                 std::vector<Eigen::Isometry3d>& frames, PathCheckCounts* counts = nullptr) const;
 
+  // Items: the shapes (against the object and the environment), then the self pairs.
+  int num_items() const { return static_cast<int>(items_.size()); }
+  // A bound, from the configuration whose link frames are given, on how far any point of the item's
+  // moving shape (a pair's later one, relative to the earlier one's link) moves while the joints
+  // turn by at most tau |dq_j| each: taking the joints one at a time, the last first, turning joint
+  // m by h_m moves a point by at most h_m (r_m + D), r_m the farthest the shape reaches from m's axis
+  // at these frames (the lesser of its bounding sphere's and its capsule's reach: the centre's
+  // distance plus the radius, the farther end's plus the capsule's radius, the distance from a line
+  // being convex along a segment) and D what the later joints moved it already
+  // (h_m itself for a prismatic joint). Tighter than motion_bounds (the arm's worst case) where the
+  // arm is folded, or the shape near an axis.
+  double motion_bound(int item, const std::vector<Eigen::Isometry3d>& frames, const Eigen::VectorXd& dq,
+                      double tau) const;
+  // The joints motion_bound counts for an item (ascending): a shape's, every joint before its link; a
+  // pair's, those between the two links, less a first one the earlier shape is symmetric about.
+  const std::vector<int>& item_joints(int item) const { return items_.at(static_cast<std::size_t>(item)).joints; }
+
  private:
+  // Per joint: its segment, axis point and direction in the segment's parent frame; prismatic.
+  struct JointAxis {
+    int segment;
+    Eigen::Vector3d origin, axis;
+    bool prismatic;
+  };
+  // Per item: its moving shape's link, bounding sphere (centre in the link frame, radius) and capsule
+  // (ends, radius), and the joints that move it (relative to a pair's other shape).
+  struct Item {
+    int shape, link;
+    Eigen::Vector3d centre;
+    double radius;
+    Eigen::Vector3d end_a, end_b;
+    double capsule_radius;
+    std::vector<int> joints;
+  };
+  // The joints' axes in the base frame at these link frames.
+  void pose_axes(const std::vector<Eigen::Isometry3d>& frames, std::vector<Eigen::Vector3d>& origins,
+                 std::vector<Eigen::Vector3d>& axes) const;
+  // The farthest a shape reaches from each joint's axis before its link (r_m of motion_bound; 0 for a
+  // prismatic joint), into out[joint]; and an item's coefficients from its moving shape's reaches
+  // (see fold in the source).
+  void reaches(int shape, const std::vector<Eigen::Isometry3d>& frames, const std::vector<Eigen::Vector3d>& origins,
+               const std::vector<Eigen::Vector3d>& axes, double* out) const;
+  void coefficients(const Item& item, const Eigen::VectorXd& speed, const double* reach, std::vector<double>& a,
+                    std::vector<double>& b) const;
+
+  std::vector<JointAxis> joints_;
+  std::vector<Item> items_;
   const RobotCollision* collision_;
   PathCheckOptions options_;
   Eigen::MatrixXd motion_bounds_;

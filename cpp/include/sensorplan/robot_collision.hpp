@@ -14,6 +14,7 @@
 #include "sensorplan/mesh.hpp"
 #include "sensorplan/robot.hpp"
 #include "sensorplan/scene.hpp"
+#include "sensorplan/support_bound.hpp"
 
 namespace fcl {
 template <typename S>
@@ -77,6 +78,10 @@ class RobotCollision {
   // A sphere holding the shape, in its link's frame (centre) and radius, m.
   const Eigen::Vector3d& shape_sphere_center(int shape) const { return shapes_.at(shape).sphere_center; }
   double shape_sphere_radius(int shape) const { return shapes_.at(shape).sphere_radius; }
+  // A capsule holding the shape, in its link's frame: the segment's ends and the radius.
+  const Eigen::Vector3d& shape_capsule_a(int shape) const { return shapes_.at(shape).capsule_a; }
+  const Eigen::Vector3d& shape_capsule_b(int shape) const { return shapes_.at(shape).capsule_b; }
+  double shape_capsule_radius(int shape) const { return shapes_.at(shape).capsule_radius; }
   // Lower bounds on distances at these frames, m (<= 0: the bound cannot tell them apart): per shape,
   // from its bounding sphere to the object's bounding box and the environment's solids (the table
   // skipped where the shape may touch it); per self pair (self_pairs order), between the two spheres.
@@ -92,6 +97,10 @@ class RobotCollision {
   // spheres' and their capsules' distances.
   double shape_bound(int shape, const std::vector<Eigen::Isometry3d>& link_frames) const;
   double pair_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
+  // Between pair_bound and pair_clearance in cost and tightness: the separation of the two shapes'
+  // convex proxies along a few directions by their support functions (support_bound.hpp; the
+  // capsules' closest points give the first direction), or pair_bound when that is better.
+  double pair_support_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
 
  private:
   struct Shape {
@@ -107,6 +116,7 @@ class RobotCollision {
     // A capsule holding the shape, for self pairs: segment ends in the link frame, radius.
     Eigen::Vector3d capsule_a, capsule_b;
     double capsule_radius;
+    SupportShape support;  // the proxy's, posed by the link frame times proxy_origin
   };
   std::shared_ptr<const fcl::CollisionGeometry<double>> object_box_;
   Eigen::Isometry3d object_box_pose_ = Eigen::Isometry3d::Identity();
