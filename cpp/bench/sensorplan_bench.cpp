@@ -738,7 +738,10 @@ std::string bench_collision(const std::string& data_dir) {
   }
   const auto t_maps = Clock::now();
   const PathCollision path(robot, with_self);
-  const double maps_s = seconds_since(t_maps);
+  const double maps_s = seconds_since(t_maps);  // (cached if the planning section ran before)
+  const auto t_cached = Clock::now();
+  const PathCollision path_again(robot, with_self);
+  const double maps_cached_s = seconds_since(t_cached);
   const double us_leg = microseconds_per_call(n - 1, [&](long k) {
     sink += path.collides(free[static_cast<std::size_t>(k)], free[static_cast<std::size_t>(k + 1)], solver, scratch);
   });
@@ -769,7 +772,11 @@ std::string bench_collision(const std::string& data_dir) {
         for (const auto& p : path.pair_maps()) m += p != nullptr;
         return m;
       }()
-      << ", \"pair_maps_build_s\": " << maps_s << ", \"path_leg_us\": " << us_leg
+      << ", \"pair_maps_build_s\": " << maps_s << ", \"pair_maps_again_s\": " << maps_cached_s
+      << ", \"path_distance_queries_per_leg_without_self\": "
+      << static_cast<double>(plain_counts.distance_queries) / static_cast<double>(n - 1)
+      << ", \"path_exact_checks_per_leg_without_self\": "
+      << static_cast<double>(plain_counts.exact_checks) / static_cast<double>(n - 1) << ", \"path_leg_us\": " << us_leg
       << ", \"path_strides_per_leg\": " << static_cast<double>(counts.strides) / static_cast<double>(n - 1)
       << ", \"path_samples_per_leg\": " << static_cast<double>(counts.samples) / static_cast<double>(n - 1)
       << ", \"path_distance_queries_per_leg\": "

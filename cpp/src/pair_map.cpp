@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <string>
 
 #include "sensorplan/errors.hpp"
 #include "sensorplan/ik.hpp"
@@ -186,6 +190,36 @@ double PairFreeMap::free_until(const Eigen::VectorXd& qa, const Eigen::VectorXd&
     cell = next;
     t = exit;
   }
+}
+
+std::shared_ptr<const PairFreeMap> cached_pair_map(const Robot& robot, const RobotCollision& geometry, int a, int b,
+                                                   const std::vector<int>& joints, int depth, long budget) {
+  // The key: what the map's proof reads (the chain's segments at q = 0 and their joints, the limits,
+  // the two shapes' bounds and proxies) and its settings.
+  std::ostringstream key;
+  key.precision(17);
+  for (const auto& seg : robot.chain().segments) {
+    const KDL::Frame f = seg.pose(0.0);
+    const KDL::Joint& jt = seg.getJoint();
+    key << '|' << jt.getType();
+    for (int i = 0; i < 3; ++i) key << ',' << f.p[i] << ',' << jt.JointAxis()[i] << ',' << jt.JointOrigin()[i];
+    for (int i = 0; i < 9; ++i) key << ',' << f.M.data[i];
+  }
+  for (int j = 0; j < robot.dof(); ++j)
+    key << '|' << robot.lower()[j] << ',' << robot.upper()[j] << ',' << static_cast<int>(robot.joint_types()[j]);
+  key << "|a:" << geometry.shape_key(a) << "|b:" << geometry.shape_key(b) << '|' << depth << '|' << budget;
+  for (const int j : joints) key << ',' << j;
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const PairFreeMap>> cache;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    const auto it = cache.find(key.str());
+    if (it != cache.end()) return it->second;
+  }
+  auto map = std::make_shared<const PairFreeMap>(robot, geometry, a, b, joints, depth, budget);
+  std::lock_guard<std::mutex> lock(mutex);
+  if (cache.size() > 256) cache.clear();  // bounded: a few robots' maps (up to 256 KB each)
+  return cache.emplace(key.str(), std::move(map)).first->second;
 }
 
 }  // namespace sensorplan

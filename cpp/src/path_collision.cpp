@@ -145,8 +145,7 @@ PathCollision::PathCollision(const Robot& robot, const RobotCollision& collision
     for (int jj : joints)
       bounded = bounded && std::isfinite(robot.upper()[jj] - robot.lower()[jj]) &&
                 robot.upper()[jj] - robot.lower()[jj] < 1e3;
-    if (bounded)
-      maps_[p] = std::make_shared<const PairFreeMap>(robot, collision, a, b, joints, joints.size() == 1 ? 12 : 9);
+    if (bounded) maps_[p] = cached_pair_map(robot, collision, a, b, joints, joints.size() == 1 ? 12 : 9);
   }
 }
 

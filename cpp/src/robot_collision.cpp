@@ -344,6 +344,17 @@ double RobotCollision::pair_support_bound(int a, int b, const std::vector<Eigen:
   return std::max({spheres, capsules, support_distance_bound(ya, yb, offset)});
 }
 
+std::string RobotCollision::shape_key(int shape) const {
+  const Shape& s = shapes_.at(static_cast<std::size_t>(shape));
+  std::ostringstream key;
+  key.precision(17);
+  key << s.link << ',' << s.sphere_center.transpose() << ',' << s.sphere_radius << ',' << s.capsule_a.transpose() << ','
+      << s.capsule_b.transpose() << ',' << s.capsule_radius << ',' << static_cast<int>(s.support.kind) << ','
+      << s.support.half.transpose();
+  for (int i = 0; i < 16; ++i) key << ',' << s.proxy_origin.matrix().data()[i];
+  return key.str();
+}
+
 double RobotCollision::shape_clearance(int shape, const std::vector<Eigen::Isometry3d>& link_frames) const {
   const Shape& s = shapes_.at(static_cast<std::size_t>(shape));
   const Eigen::Isometry3d pose = base_pose_ * link_frames.at(static_cast<std::size_t>(s.link)) * s.proxy_origin;

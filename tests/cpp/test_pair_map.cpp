@@ -127,3 +127,31 @@ TEST(PairFreeMap, TwoJointsAgainstTheExactCheck) {
     }
   }
 }
+
+// The process-wide cache: the same robot and shapes give the same map (the very object), marking the
+// same cells as a map built afresh; a robot whose limits differ, or a shape that differs, another.
+TEST(PairFreeMap, CachedPerRobotAndShapes) {
+  const sp::Robot robot = arm();
+  const sp::Scene scene = far_scene();
+  const sp::RobotCollision geometry(robot, scene), again(robot, scene);
+  const auto first = sp::cached_pair_map(robot, geometry, 0, 3, {1, 2}, 7);
+  const auto second = sp::cached_pair_map(robot, again, 0, 3, {1, 2}, 7);
+  EXPECT_EQ(first.get(), second.get());
+  const sp::PairFreeMap fresh(robot, geometry, 0, 3, {1, 2}, 7);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-M_PI, M_PI);
+  for (int k = 0; k < 5000; ++k) {
+    Eigen::VectorXd q(3);
+    q << u(rng), u(rng), u(rng);
+    ASSERT_EQ(first->free_at(q), fresh.free_at(q));
+  }
+  EXPECT_NE(sp::cached_pair_map(robot, geometry, 0, 3, {1, 2}, 6).get(), first.get());  // another depth
+  std::string urdf = "<robot name='s'>" + link("l0", 0.1, "0 0 0") + link("l1", 0.05, "0.25 0 0.3") +
+                     link("l2", 0.1, "0.5 0 0") + link("l3", 0.06, "0.3 0 0") + joint("j1", "l0", "l1", "0 0 0") +
+                     joint("j2", "l1", "l2", "0.5 0 0") + joint("j3", "l2", "l3", "0.5 0 0") + "</robot>";
+  const sp::Robot fatter = sp::Robot::from_urdf_string(urdf, "l0", "l3");  // l3's sphere 0.06, not 0.05
+  const sp::RobotCollision fat(fatter, scene);
+  const auto other = sp::cached_pair_map(fatter, fat, 0, 3, {1, 2}, 7);
+  EXPECT_NE(other.get(), first.get());
+  EXPECT_LT(other->free_fraction(), first->free_fraction());
+}

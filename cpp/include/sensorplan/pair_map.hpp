@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "sensorplan/robot.hpp"
@@ -51,5 +52,12 @@ class PairFreeMap {
   std::array<long, 2> cells_{1, 1};
   std::vector<std::uint8_t> free_;
 };
+
+// The free map of shapes a and b as PairFreeMap builds it, built once per process for the same
+// kinematics, joint limits, two shapes (RobotCollision::shape_key), joints, depth and budget: a plan
+// after the first with the same robot (sp.plan again, a sweep's worker) finds its maps built.
+std::shared_ptr<const PairFreeMap> cached_pair_map(const Robot& robot, const RobotCollision& geometry, int a, int b,
+                                                   const std::vector<int>& joints, int depth = 9,
+                                                   long budget = 1000000);
 
 }  // namespace sensorplan

@@ -101,6 +101,9 @@ class RobotCollision {
   // convex proxies along a few directions by their support functions (support_bound.hpp; the
   // capsules' closest points give the first direction), or pair_bound when that is better.
   double pair_support_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
+  // A text that identifies what the pair bounds see of a shape (its link, bounding sphere, capsule
+  // and convex proxy), for caches of results that depend on it alone.
+  std::string shape_key(int shape) const;
 
  private:
   struct Shape {
