@@ -6,10 +6,9 @@
 // pairs). Then RobotCollision::pair_support_bound on every pair of the PUMA 560's shapes and of the
 // real UR5's collision meshes (example-robot-data) at random configurations, against FCL's distance
 // between the shapes themselves (the meshes, not their proxies).
-#include <gtest/gtest.h>
-
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
+#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
@@ -248,7 +247,8 @@ void check_robot(const sp::Robot& robot, int configurations, bool meshes, int* p
           const double up = vertex_distance(shapes[a], ta, shapes[b], tb);
           ASSERT_LE(bound, up + 1e-12) << "shapes " << a << ", " << b << " at configuration " << c << ": bound "
                                        << bound << ", vertices " << up << ", pair_bound "
-                                       << collision.pair_bound(a, b, frames) << ", proxies " << collision.pair_clearance(a, b, frames);
+                                       << collision.pair_bound(a, b, frames) << ", proxies "
+                                       << collision.pair_clearance(a, b, frames);
           continue;
         }
         const double d = fcl_distance(geometry[a], ta, geometry[b], tb);
