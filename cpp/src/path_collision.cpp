@@ -160,25 +160,25 @@ void PathCollision::pose_axes(const std::vector<Eigen::Isometry3d>& frames, std:
   }
 }
 
+double PathCollision::reach(const Item& item, std::size_t j, const Eigen::Vector3d* ends,
+                            const std::vector<Eigen::Vector3d>& origins,
+                            const std::vector<Eigen::Vector3d>& axes) const {
+  if (joints_[j].prismatic) return 0.0;
+  const Eigen::Vector3d& o = origins[j];
+  const double sphere = (ends[0] - o).cross(axes[j]).norm() + item.radius;
+  const double capsule =
+      std::sqrt(std::max((ends[1] - o).cross(axes[j]).squaredNorm(), (ends[2] - o).cross(axes[j]).squaredNorm())) +
+      item.capsule_radius;
+  return std::min(sphere, capsule);
+}
+
 void PathCollision::reaches(int shape, const std::vector<Eigen::Isometry3d>& frames,
                             const std::vector<Eigen::Vector3d>& origins, const std::vector<Eigen::Vector3d>& axes,
                             double* out) const {
   const Item& item = items_[static_cast<std::size_t>(shape)];  // a shape's item: every joint before its link
   const Eigen::Isometry3d& frame = frames[static_cast<std::size_t>(item.link)];
-  const Eigen::Vector3d c = frame * item.centre, ea = frame * item.end_a, eb = frame * item.end_b;
-  for (const int jj : item.joints) {
-    const auto j = static_cast<std::size_t>(jj);
-    if (joints_[j].prismatic) {
-      out[j] = 0.0;
-      continue;
-    }
-    const Eigen::Vector3d& o = origins[j];
-    const double sphere = (c - o).cross(axes[j]).norm() + item.radius;
-    const double capsule =
-        std::sqrt(std::max((ea - o).cross(axes[j]).squaredNorm(), (eb - o).cross(axes[j]).squaredNorm())) +
-        item.capsule_radius;
-    out[j] = std::min(sphere, capsule);
-  }
+  const Eigen::Vector3d ends[3] = {frame * item.centre, frame * item.end_a, frame * item.end_b};
+  for (const int j : item.joints) out[j] = reach(item, static_cast<std::size_t>(j), ends, origins, axes);
 }
 
 void PathCollision::coefficients(const Item& item, const Eigen::VectorXd& speed, const double* reach,
@@ -247,10 +247,12 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
   thread_local std::vector<long> next;
   next.assign(n_shapes + pairs.size(), 0);
   thread_local std::vector<Eigen::Vector3d> origins, axes;
-  thread_local std::vector<double> ca, cb;  // an item's motion_bound coefficients
-  thread_local std::vector<double> reach;   // per shape and joint, at this grid point
-  thread_local std::vector<char> reached;   // per shape: whether reach is known here
-  reach.resize(n_shapes * joints_.size());
+  thread_local std::vector<double> ca, cb;            // an item's motion_bound coefficients
+  thread_local std::vector<double> reach_of;          // per shape and joint, here (< 0: not yet)
+  thread_local std::vector<Eigen::Vector3d> ends_of;  // per shape: its sphere's centre and capsule's ends, here
+  thread_local std::vector<char> reached;             // per shape: whether those are set here
+  reach_of.resize(n_shapes * joints_.size());
+  ends_of.resize(3 * n_shapes);
   thread_local std::vector<long> pending;                         // the grid points where items are due
   thread_local std::vector<std::pair<long, std::size_t>> proved;  // the items visited here: proved up to
   const Eigen::VectorXd speed = dq.cwiseAbs();
@@ -293,11 +295,21 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
         if (free_strides < static_cast<double>(n + 1 - k)) {
           if (!posed) pose_axes(frames, origins, axes);
           posed = true;
-          if (!coefficients_known) {
+          if (!coefficients_known) {  // the moving shape's reaches, each computed once here
             const Item& it = items_[item];
-            double* row = reach.data() + static_cast<std::size_t>(it.shape) * joints_.size();
-            if (!reached[static_cast<std::size_t>(it.shape)]) reaches(it.shape, frames, origins, axes, row);
-            reached[static_cast<std::size_t>(it.shape)] = 1;
+            const auto shape = static_cast<std::size_t>(it.shape);
+            double* row = reach_of.data() + shape * joints_.size();
+            Eigen::Vector3d* ends = ends_of.data() + 3 * shape;
+            if (!reached[shape]) {
+              const Eigen::Isometry3d& frame = frames[static_cast<std::size_t>(it.link)];
+              ends[0] = frame * it.centre;
+              ends[1] = frame * it.end_a;
+              ends[2] = frame * it.end_b;
+              std::fill(row, row + joints_.size(), -1.0);
+              reached[shape] = 1;
+            }
+            for (const int j : it.joints)
+              if (row[j] < 0.0) row[j] = reach(items_[shape], static_cast<std::size_t>(j), ends, origins, axes);
             coefficients(it, speed, row, ca, cb);
           }
           coefficients_known = true;

@@ -99,6 +99,8 @@ class PathCollision {
   // The farthest a shape reaches from each joint's axis before its link (r_m of motion_bound; 0 for a
   // prismatic joint), into out[joint]; and an item's coefficients from its moving shape's reaches
   // (see fold in the source).
+  double reach(const Item& item, std::size_t joint, const Eigen::Vector3d* ends,
+               const std::vector<Eigen::Vector3d>& origins, const std::vector<Eigen::Vector3d>& axes) const;
   void reaches(int shape, const std::vector<Eigen::Isometry3d>& frames, const std::vector<Eigen::Vector3d>& origins,
                const std::vector<Eigen::Vector3d>& axes, double* out) const;
   void coefficients(const Item& item, const Eigen::VectorXd& speed, const double* reach, std::vector<double>& a,
