@@ -227,8 +227,14 @@ std::optional<RobotContact> RobotCollision::first_contact(const std::vector<Eige
     }
   }
   for (const auto& [a, b] : self_pairs_) {
-    // The bounding spheres and capsules first: apart by more than the margin they cannot touch (FCL
-    // only where they might).
+    // The bounding spheres alone, then with the capsules, then the support bound: apart by more than
+    // the margin they cannot touch (FCL only where they might).
+    const Shape& sa = shapes_[static_cast<std::size_t>(a)];
+    const Shape& sb = shapes_[static_cast<std::size_t>(b)];
+    const Eigen::Vector3d ca = link_frames[static_cast<std::size_t>(sa.link)] * sa.sphere_center;
+    const Eigen::Vector3d cb = link_frames[static_cast<std::size_t>(sb.link)] * sb.sphere_center;
+    const double reach = sa.sphere_radius + sb.sphere_radius + kClearanceMargin;
+    if ((ca - cb).squaredNorm() > reach * reach) continue;
     if (pair_bound(a, b, link_frames) > kClearanceMargin) continue;
     if (pair_support_bound(a, b, link_frames) > kClearanceMargin) continue;
     if (shapes_touch(a, b, link_frames)) {
