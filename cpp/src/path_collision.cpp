@@ -64,16 +64,16 @@ PathCollision::PathCollision(const Robot& robot, const RobotCollision& collision
   }
   const auto& shapes = robot.collision_shapes();
   const bool same_shapes = static_cast<int>(shapes.size()) == collision.num_shapes();
-  const auto symmetric_about = [&](int shape, const KDL::Joint& j) {
-    if (!same_shapes || j.getType() == KDL::Joint::None) return false;
+  const auto symmetric_about = [&](int shape, const KDL::Joint& kdl_joint) {
+    if (!same_shapes || kdl_joint.getType() == KDL::Joint::None) return false;
     const CollisionShape& c = shapes[static_cast<std::size_t>(shape)];
-    const KDL::Vector ka = j.JointAxis(), ko = j.JointOrigin();
+    const KDL::Vector ka = kdl_joint.JointAxis(), ko = kdl_joint.JointOrigin();
     const Eigen::Vector3d axis = Eigen::Vector3d(ka.x(), ka.y(), ka.z()).normalized();
     const Eigen::Vector3d o(ko.x(), ko.y(), ko.z());
     const Eigen::Vector3d off = c.origin.translation() - o;
     const bool centred = (off - off.dot(axis) * axis).norm() < 1e-9;
-    const bool revolute = j.getType() == KDL::Joint::RotAxis || j.getType() == KDL::Joint::RotX ||
-                          j.getType() == KDL::Joint::RotY || j.getType() == KDL::Joint::RotZ;
+    const bool revolute = kdl_joint.getType() == KDL::Joint::RotAxis || kdl_joint.getType() == KDL::Joint::RotX ||
+                          kdl_joint.getType() == KDL::Joint::RotY || kdl_joint.getType() == KDL::Joint::RotZ;
     if (!centred || !revolute) return false;
     if (c.kind == CollisionShape::Kind::Sphere) return true;
     return c.kind == CollisionShape::Kind::Cylinder && c.origin.linear().col(2).cross(axis).norm() < 1e-9;
