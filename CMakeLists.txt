@@ -47,6 +47,7 @@ add_library(sensorplan_core STATIC
   cpp/src/package_path.cpp
   cpp/src/urdf.cpp
   cpp/src/robot.cpp
+  cpp/src/fk.cpp
   cpp/src/ik.cpp
   cpp/src/opw_ik.cpp
   cpp/src/ur_ik.cpp
@@ -106,7 +107,7 @@ endif()
 
 if(SENSORPLAN_BUILD_TESTS)
   enable_testing()
-  set(SENSORPLAN_TEST_AREAS urdf robot ik motion camera uncertainty
+  set(SENSORPLAN_TEST_AREAS urdf robot fk ik motion camera uncertainty
       closed_form_ik problem random sorting operators nsga2 checkpoint problems
       child_process mesh features environment scene robot_collision planning package_path self_collision pair_map
       path_collision)

@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <kdl/chainfksolverpos_recursive.hpp>
 #include <limits>
 #include <random>
 
 #include "detail/kdl_eigen.hpp"
 #include "sensorplan/closed_form_ik.hpp"
 #include "sensorplan/errors.hpp"
+#include "sensorplan/fk.hpp"
 
 namespace sensorplan {
 
@@ -39,10 +39,7 @@ bool wrap_into_limits(double& q, double lo, double hi, double near) {
 
 }  // namespace
 
-// The chain in a form for the IK's inner loop: fixed-size Eigen, no allocation, no KDL joint caches.
-// KDL's own LMA solver costs ~8 us per iteration on this chain (dynamic-size SVD, KDL frames); this
-// evaluation with Levenberg-Marquardt on 6x6 normal equations costs well under 1 us. KDL stays the
-// model and the final, independent check of every solution (KinematicsSolver::fk).
+// The joints' axes at q = 0, for the reach bound (bound_reach).
 struct IkLink {
   int motion = 0;                                                                    // 0 fixed, 1 revolute, 2 prismatic
   Eigen::Vector3d axis = Eigen::Vector3d::Zero(), origin = Eigen::Vector3d::Zero();  // parent frame
@@ -54,10 +51,13 @@ using IkJacobian = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxIkDof>;
 using IkVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxIkDof, 1>;
 using IkMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxIkDof, kMaxIkDof>;
 
+// The chain's FK for the hot paths is the precomposed kernel of fk.hpp (fixed-size Eigen, no
+// allocation, no KDL joint caches); KDL's own LMA solver costs ~8 us per iteration on this chain
+// (dynamic-size SVD, KDL frames), this Levenberg-Marquardt on 6x6 normal equations well under 1 us.
+// KDL stays the model the kernel is built from and checked against (tests/cpp/test_fk.cpp).
 struct KinematicsSolver::Impl {
   KDL::Chain chain;  // private copy: KDL joints cache their last pose
-  KDL::ChainFkSolverPos_recursive fk;
-  KDL::JntArray q_in;
+  ChainFk kernel;
   std::vector<IkLink> links;
   std::mt19937_64 rng;
 
@@ -71,11 +71,11 @@ struct KinematicsSolver::Impl {
   const ClosedFormIk* closed_form = nullptr;
   ClosedFormIk::Limits limits;
   std::array<ClosedFormIk::Vector6, 8> candidates;
+  double tan_axis_tolerance = -1.0;  // tan(IkOptions::axis_tolerance), for tolerances in [0, 1) rad
 
   explicit Impl(const Robot& robot)
       : chain(robot.chain_),
-        fk(chain),
-        q_in(robot.dof()),
+        kernel(chain),
         closed_form(robot.closed_form()),
         limits{robot.lower(), robot.upper()} {
     for (const auto& seg : chain.segments) {
@@ -146,56 +146,24 @@ struct KinematicsSolver::Impl {
     bounded = true;
   }
 
-  // Tip pose (no Jacobian): the check of the closed form's solutions, on the chain's own segments.
+  // Tip pose (no Jacobian): the check of every solution.
   template <typename Vector>
   Eigen::Isometry3d tip(const Vector& q) const {
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    int k = 0;
-    for (const IkLink& link : links) {
-      if (link.motion == 1) {
-        Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
-        motion.linear() = Eigen::AngleAxisd(q[k], link.axis).toRotationMatrix();
-        motion.translation() = link.origin - motion.linear() * link.origin;
-        T = T * motion;
-      }
-      if (link.motion != 0) ++k;
-      T = T * link.tip;
-    }
-    return T;
+    return kernel.tip(q.data());
   }
 
   // Tip pose and the geometric Jacobian (rows: linear velocity, angular velocity) in the base frame.
   void forward(const IkVector& q, Eigen::Isometry3d& T, IkJacobian& J) const {
-    T.setIdentity();
+    std::array<Eigen::Vector3d, kMaxIkDof> axes, points;
+    kernel.tip_and_axes(q.data(), T, axes.data(), points.data());
     J.setZero(6, q.size());
-    Eigen::Matrix<double, 3, kMaxIkDof> axes, points;
-    std::array<int, kMaxIkDof> motions{};
-    int k = 0;
-    for (const IkLink& link : links) {
-      if (link.motion != 0) {
-        const Eigen::Vector3d axis_w = T.linear() * link.axis;
-        axes.col(k) = axis_w;
-        motions[k] = link.motion;
-        points.col(k) = T * link.origin;
-        Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
-        if (link.motion == 1) {
-          motion.linear() = Eigen::AngleAxisd(q[k], link.axis).toRotationMatrix();
-          motion.translation() = link.origin - motion.linear() * link.origin;  // about the axis through origin
-        } else {
-          motion.translation() = q[k] * link.axis;
-        }
-        T = T * motion;
-        ++k;
-      }
-      T = T * link.tip;
-    }
     const Eigen::Vector3d p = T.translation();
-    for (int i = 0; i < k; ++i) {
-      if (motions[i] == 1) {
-        J.block<3, 1>(0, i) = axes.col(i).cross(p - points.col(i));
-        J.block<3, 1>(3, i) = axes.col(i);
+    for (int i = 0; i < q.size(); ++i) {
+      if (kernel.revolute(i)) {
+        J.block<3, 1>(0, i) = axes[i].cross(p - points[i]);
+        J.block<3, 1>(3, i) = axes[i];
       } else {
-        J.block<3, 1>(0, i) = axes.col(i);
+        J.block<3, 1>(0, i) = axes[i];
       }
     }
   }
@@ -224,31 +192,22 @@ double ik_residual(const Eigen::Isometry3d& T, const IkJacobian& J, const Eigen:
 }  // namespace
 
 KinematicsSolver::KinematicsSolver(const Robot& robot, const IkOptions& options)
-    : robot_(&robot), options_(options), impl_(std::make_unique<Impl>(robot)) {}
+    : robot_(&robot), options_(options), impl_(std::make_unique<Impl>(robot)) {
+  const double tol = options_.axis_tolerance;
+  if (tol >= 0.0 && tol < 1.0) impl_->tan_axis_tolerance = std::tan(tol);
+}
 
 KinematicsSolver::~KinematicsSolver() = default;
 
 Eigen::Isometry3d KinematicsSolver::fk(const Eigen::VectorXd& q) {
   robot_->check_configuration(q);
-  impl_->q_in.data = q;
-  KDL::Frame f;
-  impl_->fk.JntToCart(impl_->q_in, f);
-  return to_eigen(f);
+  return impl_->kernel.tip(q.data());
 }
 
 void KinematicsSolver::link_frames(const Eigen::VectorXd& q, std::vector<Eigen::Isometry3d>& frames) {
   robot_->check_configuration(q);
-  const auto& segments = impl_->chain.segments;
-  frames.resize(segments.size() + 1);
-  KDL::Frame f = KDL::Frame::Identity();
-  frames[0] = Eigen::Isometry3d::Identity();
-  int j = 0;
-  for (std::size_t s = 0; s < segments.size(); ++s) {
-    const auto& seg = segments[s];
-    const bool moves = seg.getJoint().getType() != KDL::Joint::None;
-    f = f * seg.pose(moves ? q[j++] : 0.0);
-    frames[s + 1] = to_eigen(f);
-  }
+  frames.resize(static_cast<std::size_t>(impl_->kernel.segments()) + 1);
+  impl_->kernel.link_frames(q.data(), frames.data());
 }
 
 bool KinematicsSolver::converge(const Eigen::Isometry3d& goal, bool free_roll, Eigen::VectorXd& q) {
@@ -315,8 +274,12 @@ bool KinematicsSolver::may_reach(const Eigen::Isometry3d& goal, bool free_roll) 
 bool KinematicsSolver::accepts(const Eigen::Isometry3d& reached, const Eigen::Isometry3d& goal, bool free_roll) const {
   const double position_error = (reached.translation() - goal.translation()).norm();
   const Eigen::Vector3d reached_z = reached.linear().col(2), goal_z = goal.linear().col(2).normalized();
-  const double axis_error = std::atan2(reached_z.cross(goal_z).norm(), reached_z.dot(goal_z));
-  bool ok = position_error <= options_.position_tolerance && axis_error <= options_.axis_tolerance;
+  // The angle between the axes within the tolerance: atan2(|a x b|, a . b) <= tol, as a comparison
+  // with tan(tol) (computed once) for tolerances below a radian.
+  const double cross = reached_z.cross(goal_z).norm(), dot = reached_z.dot(goal_z);
+  const bool axis_ok = impl_->tan_axis_tolerance > 0.0 ? dot > 0.0 && cross <= impl_->tan_axis_tolerance * dot
+                                                       : std::atan2(cross, dot) <= options_.axis_tolerance;
+  bool ok = position_error <= options_.position_tolerance && axis_ok;
   if (ok && !free_roll) {
     const Eigen::AngleAxisd err(reached.linear().transpose() * goal.linear());
     ok = std::abs(err.angle()) <= options_.axis_tolerance;
@@ -375,7 +338,7 @@ std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goa
       }
     }
     if (!inside) continue;
-    // Accept on the task's own terms, with KDL's forward kinematics: independent of the solver.
+    // Accept on the task's own terms, with the full forward kinematics (the kernel, checked against KDL).
     if (accepts(fk(q), goal, free_roll)) return q;
   }
   return std::nullopt;
