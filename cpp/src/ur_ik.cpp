@@ -10,13 +10,16 @@ namespace {
 constexpr double kCosineSlack = 1e-9;     // see opw_ik.cpp
 constexpr double kWristSingular = 1e-10;  // sin(theta5) below which joint 6's axis is joint 4's
 
-// One standard DH row, Rz(theta) Tz(d) Tx(a) Rx(alpha), with cos/sin of alpha given.
-Eigen::Isometry3d dh(double theta, double d, double a, double ca, double sa) {
-  const double ct = std::cos(theta), st = std::sin(theta);
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+// One standard DH row, Rz(theta) Tz(d) Tx(a) Rx(alpha), with cos/sin of theta and alpha given.
+Eigen::Isometry3d dh_cs(double ct, double st, double d, double a, double ca, double sa) {
+  Eigen::Isometry3d t;
   t.linear() << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca;
   t.translation() << a * ct, a * st, d;
+  t.makeAffine();
   return t;
+}
+Eigen::Isometry3d dh(double theta, double d, double a, double ca, double sa) {
+  return dh_cs(std::cos(theta), std::sin(theta), d, a, ca, sa);
 }
 
 }  // namespace
@@ -31,46 +34,65 @@ unsigned ur_solve(const UrGeometry& g, const Eigen::Isometry3d& flange, const Jo
   const Eigen::Vector3d p = flange.translation();
   const Eigen::Matrix3d& R = flange.linear();
   // Shoulder: frame 6's origin lies d4 along z1 = (sin theta1, -cos theta1, 0) from the base's origin.
-  const double rho = std::hypot(p.x(), p.y());
+  const double rho = std::sqrt(p.x() * p.x() + p.y() * p.y());
   if (!(rho > 0.0)) return 0u;  // on joint 1's axis, which a lateral offset d4 != 0 never reaches
   double ratio = g.d4 / rho;
   if (margin) *margin = 1.0 - std::abs(ratio);
   if (std::abs(ratio) > 1.0 + kCosineSlack) return 0u;
   double best_margin = -INFINITY;
   ratio = std::clamp(ratio, -1.0, 1.0);
-  const double heading = std::atan2(p.y(), p.x()), lean = std::asin(ratio);
+  // theta1 = heading + lean or heading + pi - lean (heading = atan2(p_y, p_x), sin lean = ratio): its
+  // cosine and sine from those of the two angles.
+  const double ch = p.x() / rho, sh = p.y() / rho, cl = std::sqrt(std::max(0.0, 1.0 - ratio * ratio));
   const double a2a3 = 2.0 * g.a2 * g.a3, reach2 = g.a2 * g.a2 + g.a3 * g.a3;
+  // Frame 4 from frame 3 (Tz(d4) Rx(pi/2)), inverted.
+  const Eigen::Isometry3d T34_inv = dh_cs(1.0, 0.0, g.d4, 0.0, 0.0, 1.0).inverse(Eigen::Isometry);
   unsigned found = 0;
   for (int shoulder = 0; shoulder < 2; ++shoulder) {
     if (!(wanted & (0xfu << (4 * shoulder)))) continue;
-    const double theta1 = shoulder == 0 ? heading + lean : heading + M_PI - lean;
-    const double c1 = std::cos(theta1), s1 = std::sin(theta1);
+    const double cosl = shoulder == 0 ? cl : -cl;
+    const double c1 = ch * cosl - sh * ratio, s1 = sh * cosl + ch * ratio;
+    const double theta1 = std::atan2(s1, c1);
     const Eigen::Vector3d z1(s1, -c1, 0.0);
     // Wrist: cos theta5 = z6 . z1; z1 in frame 6 is (s5 c6, -s5 s6, c5).
     const Eigen::Vector3d u = R.transpose() * z1;
     const double c5 = std::clamp(u.z(), -1.0, 1.0);
-    const double t5 = std::acos(c5);
-    const Eigen::Isometry3d T01 = dh(theta1, 0.0, 0.0, 0.0, 1.0);
+    const double t5 = std::acos(c5), sin_t5 = std::sqrt(std::max(0.0, 1.0 - c5 * c5));
+    // Frame 1 in the base, inverted, applied to the flange.
+    const Eigen::Isometry3d T1F = dh_cs(c1, s1, 0.0, 0.0, 0.0, 1.0).inverse(Eigen::Isometry) * flange;
     for (int flip = 0; flip < 2; ++flip) {
       const int slot = 4 * shoulder + 2 * flip;
       if (!(wanted & (3u << slot))) continue;
       const double theta5 = flip == 0 ? t5 : -t5;
-      const double s5 = std::sin(theta5);
-      const double theta6 = std::abs(s5) < kWristSingular ? seed[5] : std::atan2(-u.y() / s5, u.x() / s5);
+      const double s5 = flip == 0 ? sin_t5 : -sin_t5;
+      double theta6, c6, s6;
+      if (std::abs(s5) < kWristSingular) {
+        theta6 = seed[5];
+        c6 = std::cos(theta6);
+        s6 = std::sin(theta6);
+      } else {
+        // (c6, s6) = (u_x, -u_y) / s5.
+        const double e = flip == 0 ? -u.y() : u.y(), f = flip == 0 ? u.x() : -u.x();
+        theta6 = std::atan2(e, f);
+        const double r = std::sqrt(e * e + f * f);
+        c6 = f / r;
+        s6 = e / r;
+      }
       // The planar 3R of joints 2-4: Rz(theta2) Tx(a2) Rz(theta3) Tx(a3) Rz(theta4).
-      const Eigen::Isometry3d T46 = dh(theta5, g.d5, 0.0, 0.0, -1.0) * dh(theta6, 0.0, 0.0, 1.0, 0.0);
-      const Eigen::Isometry3d T13 = T01.inverse(Eigen::Isometry) * flange * T46.inverse(Eigen::Isometry) *
-                                    dh(0.0, g.d4, 0.0, 0.0, 1.0).inverse(Eigen::Isometry);
+      const Eigen::Isometry3d T46 = dh_cs(c5, s5, g.d5, 0.0, 0.0, -1.0) * dh_cs(c6, s6, 0.0, 0.0, 1.0, 0.0);
+      const Eigen::Isometry3d T13 = T1F * T46.inverse(Eigen::Isometry) * T34_inv;
       const double x = T13.translation().x(), y = T13.translation().y();
       double c3 = (x * x + y * y - reach2) / a2a3;
       best_margin = std::max(best_margin, 1.0 - std::abs(c3));
       if (std::abs(c3) > 1.0 + kCosineSlack) continue;
       c3 = std::clamp(c3, -1.0, 1.0);
-      const double t3 = std::acos(c3);
+      const double t3 = std::acos(c3), sin_t3 = std::sqrt(std::max(0.0, 1.0 - c3 * c3));
       const double sum = std::atan2(T13.linear()(1, 0), T13.linear()(0, 0));
       for (int elbow = 0; elbow < 2; ++elbow) {
-        const double theta3 = elbow == 0 ? t3 : -t3;
-        const double theta2 = std::atan2(y, x) - std::atan2(g.a3 * std::sin(theta3), g.a2 + g.a3 * std::cos(theta3));
+        const double theta3 = elbow == 0 ? t3 : -t3, s3 = elbow == 0 ? sin_t3 : -sin_t3;
+        // theta2 = atan2(y, x) - atan2(a3 sin theta3, a2 + a3 cos theta3), as one atan2.
+        const double X = g.a2 + g.a3 * c3, Y = g.a3 * s3;
+        const double theta2 = std::atan2(y * X - x * Y, x * X + y * Y);
         out[slot + elbow] = {theta1, theta2, theta3, sum - theta2 - theta3, theta5, theta6};
         found |= 1u << (slot + elbow);
       }
