@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "detail/kdl_eigen.hpp"
+#include "detail/trig.hpp"
 
 namespace sensorplan {
 
@@ -86,24 +87,55 @@ Isometry3d frame(const Vector3d& x, const Vector3d& z, const Vector3d& origin) {
   return f;
 }
 
-Matrix3d rot_y(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitY()).toRotationMatrix(); }
-Matrix3d rot_z(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix(); }
+Matrix3d rot_y(double a) {
+  const double c = std::cos(a), s = std::sin(a);
+  Matrix3d m;
+  m << c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c;
+  return m;
+}
+Matrix3d rot_z(double a) {
+  const double c = std::cos(a), s = std::sin(a);
+  Matrix3d m;
+  m << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
+  return m;
+}
 
 bool parallel(const Vector3d& a, const Vector3d& b) { return a.cross(b).norm() < 1e-6; }
 bool perpendicular(const Vector3d& a, const Vector3d& b) { return std::abs(a.dot(b)) < 1e-6; }
 
+// std::round and std::ceil without a library call (x86-64 before SSE4.1 has no rounding
+// instruction): through a conversion to integer, for |x| < 1e15; the library beyond.
+inline double round_half_away(double x) {
+  if (!(std::abs(x) < 1e15)) return std::round(x);
+  return static_cast<double>(static_cast<long long>(x >= 0.0 ? x + 0.5 : x - 0.5));
+}
+inline double ceil_of(double x) {
+  if (!(std::abs(x) < 1e15)) return std::ceil(x);
+  const double t = static_cast<double>(static_cast<long long>(x));  // towards zero
+  return t < x ? t + 1.0 : t;
+}
+
 // Wraps a revolute angle by 2 pi into [lo, hi], nearest to `near` (ik.cpp's rule, without its guards
 // for absurd limits: those robots keep the numeric solver, see detect).
 bool wrap_near(double& q, double lo, double hi, double near) {
-  double c = q + kTwoPi * std::round((near - q) / kTwoPi);  // the candidate nearest `near`
-  if (c > hi) c -= kTwoPi * std::ceil((c - hi) / kTwoPi - 1e-15);
-  if (c < lo) c += kTwoPi * std::ceil((lo - c) / kTwoPi - 1e-15);
+  // Already inside and within half a turn of `near`: q is the nearest candidate (the rule below
+  // gives q itself), the common case.
+  if (q >= lo && q <= hi && std::abs(q - near) < M_PI) return true;
+  double c = q + kTwoPi * round_half_away((near - q) / kTwoPi);  // the candidate nearest `near`
+  if (c > hi) c -= kTwoPi * ceil_of((c - hi) / kTwoPi - 1e-15);
+  if (c < lo) c += kTwoPi * ceil_of((lo - c) / kTwoPi - 1e-15);
   if (c < lo - 1e-12 || c > hi + 1e-12) return false;
   // c is inside; the neighbour one period away on the seed's side may be nearer.
   const double other = c + (near > c ? kTwoPi : -kTwoPi);
   if (other >= lo - 1e-12 && other <= hi + 1e-12 && std::abs(other - near) < std::abs(c - near)) c = other;
   q = std::clamp(c, lo, hi);
   return true;
+}
+
+// The angle difference a - b wrapped into [-pi, pi] (std::remainder, called only beyond half a turn).
+inline double angle_step(double a, double b) {
+  const double d = a - b;
+  return std::abs(d) <= M_PI ? d : std::remainder(d, kTwoPi);
 }
 
 }  // namespace
@@ -220,11 +252,15 @@ Isometry3d ClosedFormIk::fk(const Joints6& q) const {
 
 unsigned ClosedFormIk::solve_pose(const Isometry3d& tip, const Eigen::VectorXd& seed, std::array<Joints6, 8>& out,
                                   unsigned wanted, double* margin) const {
-  const Isometry3d flange = base_inv_ * tip * tool_inv_;
   Joints6 s;
   for (int i = 0; i < 6; ++i) s[i] = sign_[i] * seed[i] + offset_[i];
-  const unsigned found = family_ == Family::Opw ? opw_solve(opw_, flange, s, out, wanted, margin)
-                                                : ur_solve(ur_, flange, s, out, wanted, margin);
+  return solve_flange(base_inv_ * tip * tool_inv_, s, out, wanted, margin);
+}
+
+unsigned ClosedFormIk::solve_flange(const Isometry3d& flange, const Joints6& canonical_seed,
+                                    std::array<Joints6, 8>& out, unsigned wanted, double* margin) const {
+  const unsigned found = family_ == Family::Opw ? opw_solve(opw_, flange, canonical_seed, out, wanted, margin)
+                                                : ur_solve(ur_, flange, canonical_seed, out, wanted, margin);
   for (int b = 0; b < 8; ++b) {
     if (!(found & (1u << b))) continue;
     for (int i = 0; i < 6; ++i) out[b][i] = (out[b][i] - offset_[i]) * sign_[i];
@@ -267,43 +303,59 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
 
   // Off-axis tip: the roll phi about the goal's z axis is searched, from the seed's own roll (where
   // the seed's camera x axis lies): a pose solve there, then along the promising branches the roll
-  // nearest the seed, predicted by least squares from the joints' slope in phi and refined by
-  // fixed-slope Gauss-Newton steps on the joint residual q(phi) - seed, each a solve of that branch
-  // alone.
+  // nearest the seed, by Newton steps on d^2(phi) = |q(phi) - seed|^2, each a solve of that branch
+  // alone: the joints' slope in phi measured once (a step of h), their curvature from the secants of
+  // the steps taken (the parabola through the last points), Gauss-Newton where d^2 is not convex.
   Joints6 seed6;
   for (int i = 0; i < 6; ++i) seed6[i] = seed[i];
   const Eigen::Vector3d seed_x = fk(seed6).linear().col(0);
-  const double phi_seed = std::atan2(seed_x.dot(goal.linear().col(1)), seed_x.dot(goal.linear().col(0)));
-  const auto rolled = [&](double phi) {
-    Isometry3d g = goal;
-    g.linear() = goal.linear() * rot_z(phi);
-    return g;
+  const double phi_seed = detail::atan2(seed_x.dot(goal.linear().col(1)), seed_x.dot(goal.linear().col(0)));
+  // The flange for the goal rolled by phi: base_inv (goal Rz(phi)) tool_inv, with (base_inv goal) once.
+  Joints6 canonical_seed;
+  for (int i = 0; i < 6; ++i) canonical_seed[i] = sign_[i] * seed[i] + offset_[i];
+  const Isometry3d base_goal = base_inv_ * goal;
+  const auto flange_at = [&](double phi) {
+    double s, c;
+    detail::sincos(phi, s, c);
+    Isometry3d t = tool_inv_;  // Rz(phi) tool_inv: rows 0 and 1 turn
+    const Eigen::Matrix<double, 1, 4> r0 = tool_inv_.matrix().row(0), r1 = tool_inv_.matrix().row(1);
+    t.matrix().row(0) = c * r0 - s * r1;
+    t.matrix().row(1) = s * r0 + c * r1;
+    return base_goal * t;
   };
   // Joints of `branch` at phi, wrapped near the seed; false if unreachable or outside the limits.
   const auto branch_at = [&](double phi, int branch, Vector6& q) {
-    const unsigned found = solve_pose(rolled(phi), seed_in, sol, 1u << branch);
+    const unsigned found = solve_flange(flange_at(phi), canonical_seed, sol, 1u << branch);
     return (found & (1u << branch)) && to_limits(sol[branch], seed, limits, q);
   };
+  const auto slope = [](const Vector6& to, const Vector6& from, double dphi) {
+    Vector6 d;
+    for (int i = 0; i < 6; ++i) d[i] = angle_step(to[i], from[i]) / dphi;
+    return d;
+  };
   constexpr double h = 1e-6;
-  // Gauss-Newton from phi along `branch` (q at phi given, within limits), with the derivative v of
-  // the joints in phi taken once (a fixed-slope iteration: the joints are nearly linear in the roll);
-  // returns the best distance^2. The roll needs no more than 1e-7 rad: the distance is then within
-  // ~1e-14 of its minimum, and every roll gives an exact solution anyway.
-  const auto refine = [&](double phi, int branch, Vector6 q, Vector6 v, Vector6& best_q) {
+  // From phi along `branch` (q at phi given, within limits): returns the best distance^2, its joints
+  // in best_q. The roll needs no more than ~1e-7 rad: the distance is then within ~1e-14 of its
+  // minimum (the stopping rule), and every roll gives an exact solution anyway.
+  const auto follow = [&](double phi, int branch, Vector6 q, Vector6& best_q) {
     double best = (q - seed).squaredNorm();
     best_q = q;
     Vector6 q_new;
-    if (!(v.squaredNorm() > 0.0)) {  // no slope given: measure it
-      if (!branch_at(phi + h, branch, q_new)) return best;
-      for (int i = 0; i < 6; ++i) v[i] = std::remainder(q_new[i] - q[i], kTwoPi) / h;
-    }
-    const double vv = v.squaredNorm();
-    if (!(vv > 0.0)) return best;
-    for (int it = 0; it < 3; ++it) {
-      const double slope_dot = (q - seed).dot(v);
-      // Stop when the linear model promises next to nothing (the distance^2 would drop by < 1e-14).
-      if (slope_dot * slope_dot / vv < 1e-14) break;
-      double step = std::clamp(-slope_dot / vv, -0.5, 0.5);
+    if (!branch_at(phi + h, branch, q_new)) return best;
+    Vector6 v = slope(q_new, q, h), curvature = Vector6::Zero();  // dq/dphi and d2q/dphi2 at phi
+    Vector6 last_secant = v;
+    double last_middle = phi;  // where last_secant is the slope
+    bool have_curvature = false;
+    for (int it = 0; it < 5; ++it) {
+      const Vector6 r = q - seed;
+      const double vv = v.squaredNorm();
+      if (!(vv > 0.0)) break;
+      const double g = r.dot(v);  // half of d(d^2)/dphi
+      double H = vv + (have_curvature ? r.dot(curvature) : 0.0);
+      if (!(H > 0.25 * vv)) H = vv;
+      // Stop when the model promises next to nothing (d^2 would drop by < 1e-14).
+      if (g * g / H < 1e-14) break;
+      double step = std::clamp(-g / H, it == 0 ? -M_PI : -0.5, it == 0 ? M_PI : 0.5);
       bool improved = false;
       for (int halve = 0; halve < 3; ++halve, step *= 0.5) {
         if (branch_at(phi + step, branch, q_new) && (q_new - seed).squaredNorm() < best) {
@@ -312,21 +364,32 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
         }
       }
       if (!improved) break;
+      const Vector6 secant = slope(q_new, q, step);
+      const double middle = phi + 0.5 * step;
+      if (std::abs(middle - last_middle) > 1e-9) {
+        curvature = (secant - last_secant) / (middle - last_middle);
+        have_curvature = true;
+      }
+      v = secant + (0.5 * step) * curvature;  // the parabola's slope at the new point
+      last_secant = secant;
+      last_middle = middle;
       phi += step;
       q = q_new;
-      best = (q - seed).squaredNorm();
-      best_q = q;
+      const double d = (q - seed).squaredNorm();
+      if (d < best) {
+        best = d;
+        best_q = q;
+      }
     }
     return best;
   };
 
   double best = std::numeric_limits<double>::infinity();
   Vector6 best_q = seed;
-  const unsigned found0 = solve_pose(rolled(phi_seed), seed_in, sol);
+  const unsigned found0 = solve_flange(flange_at(phi_seed), canonical_seed, sol);
   const std::array<Joints6, 8> sol0 = sol;
   // Branches ranked by their distance over joints 1-5 at the seed's roll (the roll moves joint 6
-  // most); each is followed while that can still beat the best found: its slope in phi (one solve of
-  // the branch), the least-squares roll predicted from it, then the refinement.
+  // most); each is followed while that can still beat the best found.
   int n = 0;
   for (int b = 0; b < 8; ++b) {
     if (!(found0 & (1u << b)) || !to_limits(sol0[b], seed, limits, wrapped[b])) continue;
@@ -338,18 +401,8 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
   int count = 0;
   for (int i = 0; i < n && ranked[i].first < best; ++i) {
     const int b = ranked[i].second;
-    Vector6 v = Vector6::Zero(), q, refined;
-    if (branch_at(phi_seed + h, b, q)) {
-      for (int k = 0; k < 6; ++k) v[k] = std::remainder(q[k] - wrapped[b][k], kTwoPi) / h;
-    }
-    const double vv = v.squaredNorm();
-    const double t = vv > 0.0 ? std::clamp(-(wrapped[b] - seed).dot(v) / vv, -M_PI, M_PI) : 0.0;
-    double d;
-    if (t != 0.0 && branch_at(phi_seed + t, b, q)) {
-      d = refine(phi_seed + t, b, q, v, refined);
-    } else {  // the prediction left the limits: from the seed's roll
-      d = refine(phi_seed, b, wrapped[b], v, refined);
-    }
+    Vector6 refined;
+    const double d = follow(phi_seed, b, wrapped[b], refined);
     if (d < best) {
       best = d;
       best_q = refined;
@@ -371,7 +424,7 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
   double best_phi = 0.0;
   const auto try_roll = [&](double phi) {
     double m = -INFINITY;
-    const unsigned found = solve_pose(rolled(phi), seed_in, sol, 0xffu, &m);
+    const unsigned found = solve_flange(flange_at(phi), canonical_seed, sol, 0xffu, &m);
     if (m > margin) {
       margin = m;
       margin_phi = phi;
@@ -425,7 +478,7 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
     return 0;
   }
   Vector6 refined;
-  refine(best_phi, best_branch, best_q, Vector6::Zero(), refined);
+  follow(best_phi, best_branch, best_q, refined);
   candidates[0] = refined;
   candidates[1] = best_q;
   return 2;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "detail/kdl_eigen.hpp"
+#include "detail/trig.hpp"
 #include "sensorplan/errors.hpp"
 
 namespace sensorplan {
@@ -36,7 +37,8 @@ Eigen::Isometry3d to_isometry(const Frame& f) {
 
 // T <- T * M: a turn by angle about coordinate axis i (columns j, k rotate), or a move along it.
 inline void turn(Frame& T, int i, double angle) {
-  const double c = std::cos(angle), s = std::sin(angle);
+  double s, c;
+  detail::sincos(angle, s, c);
   const int j = i == 2 ? 0 : i + 1, k = i == 0 ? 2 : i - 1;
   const Eigen::Vector3d cj = T.R.col(j), ck = T.R.col(k);
   T.R.col(j) = c * cj + s * ck;

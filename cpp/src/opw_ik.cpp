@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "detail/trig.hpp"
+
 namespace sensorplan {
 
 namespace {
@@ -24,8 +26,16 @@ Eigen::Matrix3d rot_z(double c, double s) {
   m << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
   return m;
 }
-Eigen::Matrix3d rot_y(double a) { return rot_y(std::cos(a), std::sin(a)); }
-Eigen::Matrix3d rot_z(double a) { return rot_z(std::cos(a), std::sin(a)); }
+Eigen::Matrix3d rot_y(double a) {
+  double s, c;
+  detail::sincos(a, s, c);
+  return rot_y(c, s);
+}
+Eigen::Matrix3d rot_z(double a) {
+  double s, c;
+  detail::sincos(a, s, c);
+  return rot_z(c, s);
+}
 
 }  // namespace
 
@@ -33,7 +43,9 @@ Eigen::Isometry3d opw_fk(const OpwGeometry& g, const Joints6& t) {
   // Wrist centre in the arm plane (x, z), angles measured from z: the upper arm c2 at theta2, the
   // forearm (a2, c3) turned by theta2 + theta3.
   const double t23 = t[1] + t[2];
-  const double c2 = std::cos(t[1]), s2 = std::sin(t[1]), c23 = std::cos(t23), s23 = std::sin(t23);
+  double c2, s2, c23, s23;
+  detail::sincos(t[1], s2, c2);
+  detail::sincos(t23, s23, c23);
   const double x = g.a1 + g.c2 * s2 + g.a2 * c23 + g.c3 * s23;
   const double z = g.c2 * c2 - g.a2 * s23 + g.c3 * c23;
   const Eigen::Matrix3d r1 = rot_z(t[0]);
@@ -62,7 +74,7 @@ unsigned opw_solve(const OpwGeometry& g, const Eigen::Isometry3d& flange, const 
     // theta1 = atan2(w_y, w_x) - atan2(b, x); its cosine and sine without trigonometry.
     const double e1 = w.y() * x - w.x() * g.b, f1 = w.x() * x + w.y() * g.b;
     const double r1 = std::sqrt(e1 * e1 + f1 * f1);
-    const double theta1 = std::atan2(e1, f1);
+    const double theta1 = detail::atan2(e1, f1);
     const double c1 = r1 > 0.0 ? f1 / r1 : 1.0, s1 = r1 > 0.0 ? e1 / r1 : 0.0;
     const double dx = x - g.a1, dz = w.z();
     const double s2 = dx * dx + dz * dz;
@@ -79,7 +91,7 @@ unsigned opw_solve(const OpwGeometry& g, const Eigen::Isometry3d& flange, const 
       const double X = g.c2 + k * cos_phi, Y = k * sin_phi;
       const double e2 = dx * X - dz * Y, f2 = dz * X + dx * Y;
       const double e3 = g.c3 * sin_phi - g.a2 * cos_phi, f3 = g.c3 * cos_phi + g.a2 * sin_phi;  // k (sin, cos)
-      const double theta2 = std::atan2(e2, f2), theta3 = std::atan2(e3, f3);
+      const double theta2 = detail::atan2(e2, f2), theta3 = detail::atan2(e3, f3);
       // cos and sin of theta2 + theta3.
       const double r23 = std::sqrt(e2 * e2 + f2 * f2) * k;
       double c23 = 1.0, s23 = 0.0;
@@ -87,8 +99,7 @@ unsigned opw_solve(const OpwGeometry& g, const Eigen::Isometry3d& flange, const 
         c23 = (f2 * f3 - e2 * e3) / r23;
         s23 = (e2 * f3 + f2 * e3) / r23;
       } else {
-        c23 = std::cos(theta2 + theta3);
-        s23 = std::sin(theta2 + theta3);
+        detail::sincos(theta2 + theta3, s23, c23);
       }
       // Wrist: M = (Rz(theta1) Ry(theta2 + theta3))^T R = Rz(theta4) Ry(theta5) Rz(theta6), ZYZ Euler
       // angles; the columns of Rz Ry are p0, p1, p2, and M(i, j) = p_i . R_j.
@@ -105,19 +116,19 @@ unsigned opw_solve(const OpwGeometry& g, const Eigen::Isometry3d& flange, const 
           // theta5 ~ 0: Rz(theta4 + theta6); theta5 ~ pi: Rz(theta4 - theta6) Ry(pi). Joint 4 stays put.
           const Eigen::Vector3d R0 = R.col(0), R1 = R.col(1);
           q[3] = seed[3];
-          q[4] = std::atan2(s5, m22);
+          q[4] = detail::atan2(s5, m22);
           if (m22 > 0.0) {
-            q[5] = std::atan2(p1.dot(R0), p0.dot(R0)) - q[3];
+            q[5] = detail::atan2(p1.dot(R0), p0.dot(R0)) - q[3];
           } else {
-            q[5] = q[3] - std::atan2(-p1.dot(R0), p1.dot(R1));
+            q[5] = q[3] - detail::atan2(-p1.dot(R0), p1.dot(R1));
           }
           found |= 1u << slot;
           break;  // one solution: the flip is the same pose
         }
         if (flip == 0) {
-          q[3] = std::atan2(m12, m02);
-          q[4] = std::atan2(s5, m22);
-          q[5] = std::atan2(p2.dot(R.col(1)), -p2.dot(R.col(0)));
+          q[3] = detail::atan2(m12, m02);
+          q[4] = detail::atan2(s5, m22);
+          q[5] = detail::atan2(p2.dot(R.col(1)), -p2.dot(R.col(0)));
         } else {  // the flipped wrist: Rz(t4 + pi) Ry(-t5) Rz(t6 + pi) is the same rotation
           const Joints6& p = out[slot];
           q[3] = p[3] > 0.0 ? p[3] - M_PI : p[3] + M_PI;

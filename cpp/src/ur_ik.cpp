@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "detail/trig.hpp"
+
 namespace sensorplan {
 
 namespace {
@@ -19,7 +21,9 @@ Eigen::Isometry3d dh_cs(double ct, double st, double d, double a, double ca, dou
   return t;
 }
 Eigen::Isometry3d dh(double theta, double d, double a, double ca, double sa) {
-  return dh_cs(std::cos(theta), std::sin(theta), d, a, ca, sa);
+  double st, ct;
+  detail::sincos(theta, st, ct);
+  return dh_cs(ct, st, d, a, ca, sa);
 }
 
 }  // namespace
@@ -52,12 +56,12 @@ unsigned ur_solve(const UrGeometry& g, const Eigen::Isometry3d& flange, const Jo
     if (!(wanted & (0xfu << (4 * shoulder)))) continue;
     const double cosl = shoulder == 0 ? cl : -cl;
     const double c1 = ch * cosl - sh * ratio, s1 = sh * cosl + ch * ratio;
-    const double theta1 = std::atan2(s1, c1);
+    const double theta1 = detail::atan2(s1, c1);
     const Eigen::Vector3d z1(s1, -c1, 0.0);
     // Wrist: cos theta5 = z6 . z1; z1 in frame 6 is (s5 c6, -s5 s6, c5).
     const Eigen::Vector3d u = R.transpose() * z1;
     const double c5 = std::clamp(u.z(), -1.0, 1.0);
-    const double t5 = std::acos(c5), sin_t5 = std::sqrt(std::max(0.0, 1.0 - c5 * c5));
+    const double sin_t5 = std::sqrt(std::max(0.0, (1.0 - c5) * (1.0 + c5))), t5 = detail::atan2(sin_t5, c5);
     // Frame 1 in the base, inverted, applied to the flange.
     const Eigen::Isometry3d T1F = dh_cs(c1, s1, 0.0, 0.0, 0.0, 1.0).inverse(Eigen::Isometry) * flange;
     for (int flip = 0; flip < 2; ++flip) {
@@ -68,12 +72,11 @@ unsigned ur_solve(const UrGeometry& g, const Eigen::Isometry3d& flange, const Jo
       double theta6, c6, s6;
       if (std::abs(s5) < kWristSingular) {
         theta6 = seed[5];
-        c6 = std::cos(theta6);
-        s6 = std::sin(theta6);
+        detail::sincos(theta6, s6, c6);
       } else {
         // (c6, s6) = (u_x, -u_y) / s5.
         const double e = flip == 0 ? -u.y() : u.y(), f = flip == 0 ? u.x() : -u.x();
-        theta6 = std::atan2(e, f);
+        theta6 = detail::atan2(e, f);
         const double r = std::sqrt(e * e + f * f);
         c6 = f / r;
         s6 = e / r;
@@ -86,13 +89,13 @@ unsigned ur_solve(const UrGeometry& g, const Eigen::Isometry3d& flange, const Jo
       best_margin = std::max(best_margin, 1.0 - std::abs(c3));
       if (std::abs(c3) > 1.0 + kCosineSlack) continue;
       c3 = std::clamp(c3, -1.0, 1.0);
-      const double t3 = std::acos(c3), sin_t3 = std::sqrt(std::max(0.0, 1.0 - c3 * c3));
-      const double sum = std::atan2(T13.linear()(1, 0), T13.linear()(0, 0));
+      const double sin_t3 = std::sqrt(std::max(0.0, (1.0 - c3) * (1.0 + c3))), t3 = detail::atan2(sin_t3, c3);
+      const double sum = detail::atan2(T13.linear()(1, 0), T13.linear()(0, 0));
       for (int elbow = 0; elbow < 2; ++elbow) {
         const double theta3 = elbow == 0 ? t3 : -t3, s3 = elbow == 0 ? sin_t3 : -sin_t3;
         // theta2 = atan2(y, x) - atan2(a3 sin theta3, a2 + a3 cos theta3), as one atan2.
         const double X = g.a2 + g.a3 * c3, Y = g.a3 * s3;
-        const double theta2 = std::atan2(y * X - x * Y, x * X + y * Y);
+        const double theta2 = detail::atan2(y * X - x * Y, x * X + y * Y);
         out[slot + elbow] = {theta1, theta2, theta3, sum - theta2 - theta3, theta5, theta6};
         found |= 1u << (slot + elbow);
       }

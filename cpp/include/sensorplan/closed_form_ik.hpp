@@ -52,6 +52,10 @@ class ClosedFormIk {
 
  private:
   ClosedFormIk() = default;
+  // solve_pose for the flange in the model's canonical frame (base_inv tip tool_inv) and the seed in
+  // canonical angles (sign * q + offset).
+  unsigned solve_flange(const Eigen::Isometry3d& flange, const Joints6& canonical_seed, std::array<Joints6, 8>& out,
+                        unsigned wanted = 0xffu, double* margin = nullptr) const;
   // Wraps the solution in slot into the limits, nearest the seed; false if a joint cannot be.
   bool to_limits(const Joints6& q, const Vector6& seed, const Limits& limits, Vector6& out) const;
 
