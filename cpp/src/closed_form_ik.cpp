@@ -121,9 +121,10 @@ bool wrap_near(double& q, double lo, double hi, double near) {
   // Already inside and within half a turn of `near`: q is the nearest candidate (the rule below
   // gives q itself), the common case.
   if (q >= lo && q <= hi && std::abs(q - near) < M_PI) return true;
-  double c = q + kTwoPi * round_half_away((near - q) / kTwoPi);  // the candidate nearest `near`
-  if (c > hi) c -= kTwoPi * ceil_of((c - hi) / kTwoPi - 1e-15);
-  if (c < lo) c += kTwoPi * ceil_of((lo - c) / kTwoPi - 1e-15);
+  constexpr double kTurns = 1.0 / kTwoPi;
+  double c = q + kTwoPi * round_half_away((near - q) * kTurns);  // the candidate nearest `near`
+  if (c > hi) c -= kTwoPi * ceil_of((c - hi) * kTurns - 1e-15);
+  if (c < lo) c += kTwoPi * ceil_of((lo - c) * kTurns - 1e-15);
   if (c < lo - 1e-12 || c > hi + 1e-12) return false;
   // c is inside; the neighbour one period away on the seed's side may be nearer.
   const double other = c + (near > c ? kTwoPi : -kTwoPi);
@@ -269,9 +270,11 @@ unsigned ClosedFormIk::solve_flange(const Isometry3d& flange, const Joints6& can
 }
 
 bool ClosedFormIk::to_limits(const Joints6& q, const Vector6& seed, const Limits& limits, Vector6& out) const {
+  const double* lo = limits.lower.data();
+  const double* hi = limits.upper.data();
   for (int i = 0; i < 6; ++i) {
     double v = q[i];
-    if (!std::isfinite(v) || !wrap_near(v, limits.lower[i], limits.upper[i], seed[i])) return false;
+    if (!std::isfinite(v) || !wrap_near(v, lo[i], hi[i], seed[i])) return false;
     out[i] = v;
   }
   return true;
@@ -335,7 +338,7 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
   };
   constexpr double h = 1e-6;
   // From phi along `branch` (q at phi given, within limits): returns the best distance^2, its joints
-  // in best_q. The roll needs no more than ~1e-7 rad: the distance is then within ~1e-14 of its
+  // in best_q. The roll needs no more than ~1e-6 rad: the distance^2 is then within ~1e-12 of its
   // minimum (the stopping rule), and every roll gives an exact solution anyway.
   const auto follow = [&](double phi, int branch, Vector6 q, Vector6& best_q) {
     double best = (q - seed).squaredNorm();
@@ -353,8 +356,8 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
       const double g = r.dot(v);  // half of d(d^2)/dphi
       double H = vv + (have_curvature ? r.dot(curvature) : 0.0);
       if (!(H > 0.25 * vv)) H = vv;
-      // Stop when the model promises next to nothing (d^2 would drop by < 1e-14).
-      if (g * g / H < 1e-14) break;
+      // Stop when the model promises next to nothing (d^2 would drop by < 1e-12).
+      if (g * g / H < 1e-12) break;
       double step = std::clamp(-g / H, it == 0 ? -M_PI : -0.5, it == 0 ? M_PI : 0.5);
       bool improved = false;
       for (int halve = 0; halve < 3; ++halve, step *= 0.5) {

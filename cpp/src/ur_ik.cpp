@@ -49,8 +49,10 @@ unsigned ur_solve(const UrGeometry& g, const Eigen::Isometry3d& flange, const Jo
   // cosine and sine from those of the two angles.
   const double ch = p.x() / rho, sh = p.y() / rho, cl = std::sqrt(std::max(0.0, 1.0 - ratio * ratio));
   const double a2a3 = 2.0 * g.a2 * g.a3, reach2 = g.a2 * g.a2 + g.a3 * g.a3;
-  // Frame 4 from frame 3 (Tz(d4) Rx(pi/2)), inverted.
-  const Eigen::Isometry3d T34_inv = dh_cs(1.0, 0.0, g.d4, 0.0, 0.0, 1.0).inverse(Eigen::Isometry);
+  // Frame 4 from frame 3 is Tz(d4) Rx(pi/2): its inverse's translation, less frame 5's origin (d5
+  // along z) in frame 4, is where T13's origin lies seen from frame 4 (below).
+  const Eigen::Vector3d p34_inv = dh_cs(1.0, 0.0, g.d4, 0.0, 0.0, 1.0).inverse(Eigen::Isometry).translation();
+  const Eigen::Vector3d to_origin = p34_inv - Eigen::Vector3d(0.0, 0.0, g.d5);
   unsigned found = 0;
   for (int shoulder = 0; shoulder < 2; ++shoulder) {
     if (!(wanted & (0xfu << (4 * shoulder)))) continue;
@@ -62,8 +64,10 @@ unsigned ur_solve(const UrGeometry& g, const Eigen::Isometry3d& flange, const Jo
     const Eigen::Vector3d u = R.transpose() * z1;
     const double c5 = std::clamp(u.z(), -1.0, 1.0);
     const double sin_t5 = std::sqrt(std::max(0.0, (1.0 - c5) * (1.0 + c5))), t5 = detail::atan2(sin_t5, c5);
-    // Frame 1 in the base, inverted, applied to the flange.
-    const Eigen::Isometry3d T1F = dh_cs(c1, s1, 0.0, 0.0, 0.0, 1.0).inverse(Eigen::Isometry) * flange;
+    // T1F = T01^-1 flange, T01 = dh(theta1, 0, 0, alpha = pi/2): rows 0 and 1 of its rotation and
+    // translation are all the planar 3R below needs (T01's columns are (c1, s1, 0), (0, 0, 1), ...).
+    const Eigen::RowVector3d f0 = c1 * R.row(0) + s1 * R.row(1), f1 = R.row(2);
+    const double fx = c1 * p.x() + s1 * p.y(), fy = p.z();
     for (int flip = 0; flip < 2; ++flip) {
       const int slot = 4 * shoulder + 2 * flip;
       if (!(wanted & (3u << slot))) continue;
@@ -82,15 +86,21 @@ unsigned ur_solve(const UrGeometry& g, const Eigen::Isometry3d& flange, const Jo
         s6 = e / r;
       }
       // The planar 3R of joints 2-4: Rz(theta2) Tx(a2) Rz(theta3) Tx(a3) Rz(theta4).
-      const Eigen::Isometry3d T46 = dh_cs(c5, s5, g.d5, 0.0, 0.0, -1.0) * dh_cs(c6, s6, 0.0, 0.0, 1.0, 0.0);
-      const Eigen::Isometry3d T13 = T1F * T46.inverse(Eigen::Isometry) * T34_inv;
-      const double x = T13.translation().x(), y = T13.translation().y();
+      // T13 = T1F T46^-1 T34^-1 with T46 = dh(theta5, d5, 0, -pi/2) Rz(theta6) = [R46, (0, 0, d5)]:
+      // its origin is T1F R46^T (p34_inv - (0, 0, d5)), its x axis T1F R46^T e_x = T1F (row 0 of R46).
+      Eigen::Matrix3d R5;
+      R5 << c5, 0.0, -s5, s5, 0.0, c5, 0.0, -1.0, 0.0;
+      Eigen::Matrix3d R6;
+      R6 << c6, -s6, 0.0, s6, c6, 0.0, 0.0, 0.0, 1.0;
+      const Eigen::Matrix3d R46 = R5 * R6;
+      const Eigen::Vector3d o = R46.transpose() * to_origin, ex = R46.row(0).transpose();
+      const double x = f0.dot(o) + fx, y = f1.dot(o) + fy;
       double c3 = (x * x + y * y - reach2) / a2a3;
       best_margin = std::max(best_margin, 1.0 - std::abs(c3));
       if (std::abs(c3) > 1.0 + kCosineSlack) continue;
       c3 = std::clamp(c3, -1.0, 1.0);
       const double sin_t3 = std::sqrt(std::max(0.0, (1.0 - c3) * (1.0 + c3))), t3 = detail::atan2(sin_t3, c3);
-      const double sum = detail::atan2(T13.linear()(1, 0), T13.linear()(0, 0));
+      const double sum = detail::atan2(f1.dot(ex), f0.dot(ex));
       for (int elbow = 0; elbow < 2; ++elbow) {
         const double theta3 = elbow == 0 ? t3 : -t3, s3 = elbow == 0 ? sin_t3 : -sin_t3;
         // theta2 = atan2(y, x) - atan2(a3 sin theta3, a2 + a3 cos theta3), as one atan2.
