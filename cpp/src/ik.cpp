@@ -261,8 +261,8 @@ bool KinematicsSolver::may_reach(const Eigen::Isometry3d& goal, bool free_roll) 
     const Eigen::Vector3d z = goal.linear().col(2).normalized();
     const Eigen::Vector3d v = k.shoulder - (goal.translation() + c.z() * z);
     const double along = v.dot(z);
-    const double across = (v - along * z).norm() - std::hypot(c.x(), c.y());
-    distance = std::hypot(along, across);
+    const double across = (v - along * z).norm() - std::sqrt(c.x() * c.x() + c.y() * c.y());
+    distance = std::sqrt(along * along + across * across);  // lengths of a robot: no overflow
   } else {
     distance = (goal * c - k.shoulder).norm();
   }

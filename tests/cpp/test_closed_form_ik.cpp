@@ -266,3 +266,65 @@ TEST(ClosedFormIk, RefusesGoalsReachableOnlyOutsideTheLimits) {
   }
   EXPECT_EQ(refused, 100);
 }
+
+TEST(ClosedFormIk, OffAxisRollIsTheBruteForceOptimumNearTheSeed) {
+  // The roll search is local (Newton from the seed's roll along the promising branches): seeded
+  // 0.05 rad from the configuration that made the goal, its answer must be the nearest solution over
+  // every roll (a brute force: 720 rolls, every branch and wrapping by ClosedFormIk::solve, then a
+  // golden-section refinement) for nearly every goal, and never nearer than that optimum.
+  std::vector<Case> off_axis;
+  for (Case& c : robots()) {
+    if (!c.robot.closed_form()->roll_is_last_joint()) off_axis.push_back(c);
+  }
+  ASSERT_GE(off_axis.size(), 4u);
+  for (const Case& c : off_axis) {
+    KinematicsSolver solver(c.robot);
+    const ClosedFormIk* cf = c.robot.closed_form();
+    const ClosedFormIk::Limits limits{c.robot.lower(), c.robot.upper()};
+    std::mt19937_64 rng(21);
+    std::uniform_real_distribution<double> roll(-M_PI, M_PI);
+    std::normal_distribution<double> jitter(0.0, 0.05);
+    const int n = 60;
+    int optimal = 0;
+    for (int k = 0; k < n; ++k) {
+      const Eigen::VectorXd q0 = random_configuration(c.robot, rng);
+      Eigen::Isometry3d goal = c.robot.fk(q0);
+      goal.linear() = goal.linear() * Eigen::AngleAxisd(roll(rng), Eigen::Vector3d::UnitZ());
+      Eigen::VectorXd seed = q0;
+      for (int j = 0; j < seed.size(); ++j) seed[j] += jitter(rng);
+      seed = seed.cwiseMax(c.robot.lower()).cwiseMin(c.robot.upper());
+      std::array<ClosedFormIk::Vector6, 8> candidates;
+      bool exhaustive = true;
+      const auto nearest_at = [&](double phi) {
+        Eigen::Isometry3d g = goal;
+        g.linear() = goal.linear() * Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitZ());
+        const int m = cf->solve(g, seed, limits, false, candidates, exhaustive);
+        return m > 0 ? (candidates[0] - seed).norm() : INFINITY;
+      };
+      double brute = INFINITY, brute_phi = 0.0;
+      for (int i = 0; i < 720; ++i) {
+        const double phi = -M_PI + 2.0 * M_PI * i / 720, d = nearest_at(phi);
+        if (d < brute) {
+          brute = d;
+          brute_phi = phi;
+        }
+      }
+      double lo = brute_phi - 2.0 * M_PI / 720, hi = brute_phi + 2.0 * M_PI / 720;
+      for (int it = 0; it < 60; ++it) {
+        const double a = hi - 0.618033988749895 * (hi - lo), b = lo + 0.618033988749895 * (hi - lo);
+        if (nearest_at(a) < nearest_at(b)) {
+          hi = b;
+        } else {
+          lo = a;
+        }
+      }
+      brute = std::min(brute, nearest_at(0.5 * (lo + hi)));
+      const auto q = solver.ik(goal, seed);
+      ASSERT_TRUE(q.has_value()) << c.label;
+      const double d = (*q - seed).norm();
+      EXPECT_GE(d, brute - 1e-7) << c.label << " goal " << k;
+      optimal += d <= brute + 1e-6;
+    }
+    EXPECT_GE(optimal, n * 9 / 10) << c.label;
+  }
+}
