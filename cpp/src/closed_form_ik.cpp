@@ -133,10 +133,17 @@ bool wrap_near(double& q, double lo, double hi, double near) {
   return true;
 }
 
-// The angle difference a - b wrapped into [-pi, pi] (std::remainder, called only beyond half a turn).
+// The angle difference a - b wrapped into [-pi, pi] (std::remainder only beyond one and a half turns).
 inline double angle_step(double a, double b) {
-  const double d = a - b;
-  return std::abs(d) <= M_PI ? d : std::remainder(d, kTwoPi);
+  double d = a - b;
+  if (d > M_PI) {
+    d -= kTwoPi;
+    if (d > M_PI) d = std::remainder(d, kTwoPi);
+  } else if (d < -M_PI) {
+    d += kTwoPi;
+    if (d < -M_PI) d = std::remainder(d, kTwoPi);
+  }
+  return d;
 }
 
 }  // namespace
@@ -338,7 +345,7 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
   };
   constexpr double h = 1e-6;
   // From phi along `branch` (q at phi given, within limits): returns the best distance^2, its joints
-  // in best_q. The roll needs no more than ~1e-6 rad: the distance^2 is then within ~1e-12 of its
+  // in best_q. The roll needs no more than ~1e-5 rad: the distance^2 is then within ~1e-10 of its
   // minimum (the stopping rule), and every roll gives an exact solution anyway.
   const auto follow = [&](double phi, int branch, Vector6 q, Vector6& best_q) {
     double best = (q - seed).squaredNorm();
@@ -356,8 +363,8 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
       const double g = r.dot(v);  // half of d(d^2)/dphi
       double H = vv + (have_curvature ? r.dot(curvature) : 0.0);
       if (!(H > 0.25 * vv)) H = vv;
-      // Stop when the model promises next to nothing (d^2 would drop by < 1e-12).
-      if (g * g / H < 1e-12) break;
+      // Stop when the model promises next to nothing (d^2 would drop by < 1e-10).
+      if (g * g / H < 1e-10) break;
       double step = std::clamp(-g / H, it == 0 ? -M_PI : -0.5, it == 0 ? M_PI : 0.5);
       bool improved = false;
       for (int halve = 0; halve < 3; ++halve, step *= 0.5) {
@@ -393,10 +400,14 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
   const std::array<Joints6, 8> sol0 = sol;
   // Branches ranked by their distance over joints 1-5 at the seed's roll (the roll moves joint 6
   // most); each is followed while that can still beat the best found.
+  // (The ranking takes each angle's difference to the seed modulo 2 pi; the limits are applied to
+  // the branches followed.)
   int n = 0;
   for (int b = 0; b < 8; ++b) {
-    if (!(found0 & (1u << b)) || !to_limits(sol0[b], seed, limits, wrapped[b])) continue;
-    ranked[n++] = {(wrapped[b] - seed).head<5>().squaredNorm(), b};
+    if (!(found0 & (1u << b))) continue;
+    double key = 0.0;
+    for (int k = 0; k < 5; ++k) key += angle_step(sol0[b][k], seed[k]) * angle_step(sol0[b][k], seed[k]);
+    if (std::isfinite(key)) ranked[n++] = {key, b};
   }
   for (int i = 1; i < n; ++i) {
     for (int j = i; j > 0 && ranked[j] < ranked[j - 1]; --j) std::swap(ranked[j], ranked[j - 1]);
@@ -404,6 +415,7 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
   int count = 0;
   for (int i = 0; i < n && ranked[i].first < best; ++i) {
     const int b = ranked[i].second;
+    if (!to_limits(sol0[b], seed, limits, wrapped[b])) continue;
     Vector6 refined;
     const double d = follow(phi_seed, b, wrapped[b], refined);
     if (d < best) {
