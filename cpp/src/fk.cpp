@@ -81,8 +81,8 @@ ChainFk::ChainFk(const KDL::Chain& chain) {
       segments_.push_back(s);
       continue;
     }
-    const bool prismatic = type == KDL::Joint::TransAxis || type == KDL::Joint::TransX ||
-                           type == KDL::Joint::TransY || type == KDL::Joint::TransZ;
+    const bool prismatic = type == KDL::Joint::TransAxis || type == KDL::Joint::TransX || type == KDL::Joint::TransY ||
+                           type == KDL::Joint::TransZ;
     s.motion = prismatic ? 2 : 1;
     const KDL::Vector ka = joint.JointAxis(), ko = joint.JointOrigin();
     const Eigen::Vector3d a = Eigen::Vector3d(ka.x(), ka.y(), ka.z()).normalized(), o(ko.x(), ko.y(), ko.z());

@@ -74,10 +74,7 @@ struct KinematicsSolver::Impl {
   double tan_axis_tolerance = -1.0;  // tan(IkOptions::axis_tolerance), for tolerances in [0, 1) rad
 
   explicit Impl(const Robot& robot)
-      : chain(robot.chain_),
-        kernel(chain),
-        closed_form(robot.closed_form()),
-        limits{robot.lower(), robot.upper()} {
+      : chain(robot.chain_), kernel(chain), closed_form(robot.closed_form()), limits{robot.lower(), robot.upper()} {
     for (const auto& seg : chain.segments) {
       IkLink link;
       const KDL::Joint& j = seg.getJoint();

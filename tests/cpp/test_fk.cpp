@@ -6,11 +6,11 @@
 // (src/detail/trig.hpp) against libm.
 #include <gtest/gtest.h>
 
-#include <kdl/chainfksolverpos_recursive.hpp>
-#include <kdl/chainjnttojacsolver.hpp>
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
 #include <limits>
 #include <random>
 #include <string>
@@ -61,8 +61,8 @@ std::vector<Case> robots() {
   mount.translation() << 0.03, -0.05, 0.04;
   mount.linear() = rpy_matrix({-0.3, 0.1, 0.7});
   out.push_back({"real ur5 mounted camera", ur5.with_camera_mount("tool0", mount)});
-  out.push_back({"panda", Robot::from_urdf_file(kErd + "/panda_description/urdf/panda.urdf", "panda_link0",
-                                                "panda_hand_tcp")});
+  out.push_back(
+      {"panda", Robot::from_urdf_file(kErd + "/panda_description/urdf/panda.urdf", "panda_link0", "panda_hand_tcp")});
   const std::vector<DhRow> rows = {{0.1, 1.2, 0.3, 0.2, -3, 3, 1},
                                    {0.4, -0.7, 0.0, -0.4, -2, 2, 1},
                                    {0.0, 1.5707963267948966, 0.25, 0.0, -3, 3, 1},
@@ -250,6 +250,6 @@ TEST(Trig, SinCosAndAtan2AgreeWithLibmToAboutAnUlp) {
       EXPECT_EQ(std::signbit(a), std::signbit(b)) << y << " " << x;
     }
   }
-  std::cout << "worst: sin and cos " << worst_sin << " ulp, near zero " << worst_near_zero << " |x|, |error| " << worst_abs
-            << ", atan2 " << worst_atan2 << " ulp\n";
+  std::cout << "worst: sin and cos " << worst_sin << " ulp, near zero " << worst_near_zero << " |x|, |error| "
+            << worst_abs << ", atan2 " << worst_atan2 << " ulp\n";
 }
