@@ -138,7 +138,11 @@ def test_f1_recomputed_from_point_covariance(default_run):
             cov = sp.point_covariance(seeing, p, n)
             np.testing.assert_allclose(default_run.covariances[k, j], cov, rtol=1e-9, atol=0)
             worst = max(worst, float(np.max(np.diag(cov))))  # Eq. 3, max_diagonal
-        assert default_run.F[k, 0] == pytest.approx(worst, rel=1e-12)
+        # rel 1e-9 as for the covariances above, whose largest diagonal f1 is: the planner takes the
+        # incidences from the viewpoint's sight lines, this from the FK camera positions (3e-16 m
+        # apart), and the worst plans' covariances amplify that to ~1e-10 (main's front stayed
+        # within pytest.approx's absolute 1e-12 only through its smaller f1).
+        assert default_run.F[k, 0] == pytest.approx(worst, rel=1e-9)
 
 
 def test_f2_recomputed_from_the_joint_distances(default_run):
