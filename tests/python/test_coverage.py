@@ -66,11 +66,20 @@ def _cube_scenario(directory: Path, cameras: int, extra: str = "") -> Path:
 
 def _views_per_feature(result: sp.PlanResult, i: int) -> np.ndarray:
     """Cameras of plan i that see each feature, by the scene's own visibility test of its camera poses
-    (not the planner's evaluation)."""
+    (not the planner's evaluation); cameras at one position (within 1e-6 m, e.g. two at the pole)
+    count once, as in the planner (planning.hpp, kCoincidentCameras)."""
     c = result.scenario.camera
     K = np.array([[c.fx, 0.0, c.cx], [0.0, c.fy, c.cy], [0.0, 0.0, 1.0]])
     visible, _ = result.context.scene.visibility(result.camera_poses[i], K, c.width, c.height)
-    return np.asarray(visible, dtype=int).sum(axis=0)
+    positions = result.camera_poses[i][:, :3, 3]
+    counts = np.zeros(visible.shape[1], dtype=int)
+    for j in range(visible.shape[1]):
+        seen: list[np.ndarray] = []
+        for k in np.flatnonzero(visible[:, j]):
+            if all(np.linalg.norm(positions[k] - p) > 1e-6 for p in seen):
+                seen.append(positions[k])
+        counts[j] = len(seen)
+    return counts
 
 
 def _assert_non_dominated(F: np.ndarray) -> None:
