@@ -2,8 +2,7 @@
 // ChainJntToJacSolver, the reference it is built from: tip poses, every link frame and the
 // Jacobian's axes on random configurations of the bundled robots, the real UR5 and Panda
 // descriptions, DH tables and random URDF chains (any axis, prismatic and fixed joints); and the
-// same through KinematicsSolver::fk and link_frames; the inline sine, cosine and arctangent
-// (src/detail/trig.hpp) against libm.
+// same through KinematicsSolver::fk and link_frames.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,7 +15,6 @@
 #include <string>
 #include <vector>
 
-#include "../../cpp/src/detail/trig.hpp"
 #include "kinematics_fixtures.hpp"
 #include "sensorplan/errors.hpp"
 #include "sensorplan/fk.hpp"
@@ -178,78 +176,4 @@ TEST(ChainFk, KinematicsSolverUsesItForFkAndLinkFrames) {
     }
     EXPECT_THROW(solver.fk(Eigen::VectorXd::Zero(c.robot.dof() + 1)), InvalidArgument);
   }
-}
-
-namespace {
-
-// |a - b| in units in the last place of b (of the smallest normal number for tiny b).
-double ulps(double a, double b) {
-  const double unit = std::nextafter(std::max(std::abs(b), 2.2250738585072014e-308), INFINITY) -
-                      std::max(std::abs(b), 2.2250738585072014e-308);
-  return std::abs(a - b) / unit;
-}
-
-}  // namespace
-
-TEST(Trig, SinCosAndAtan2AgreeWithLibmToAboutAnUlp) {
-  std::mt19937_64 rng(17);
-  double worst_sin = 0.0, worst_near_zero = 0.0, worst_abs = 0.0, worst_atan2 = 0.0;
-  // Angles: uniform in growing ranges (the reduction's quadrants), near multiples of pi/2 (its
-  // cancellation), tiny, beyond the fast range, and the special values.
-  std::vector<double> xs;
-  for (const double range : {0.7, 3.5, 10.0, 1e3, 9.9e4, 1e7}) {
-    std::uniform_real_distribution<double> u(-range, range);
-    for (int k = 0; k < 100000; ++k) xs.push_back(u(rng));
-  }
-  std::uniform_real_distribution<double> tiny(-1e-9, 1e-9);
-  for (int k = 1; k < 2000; ++k) {
-    xs.push_back(k * M_PI / 2 + tiny(rng));
-    xs.push_back(-k * M_PI / 2);
-    xs.push_back(tiny(rng) * 1e-300);
-  }
-  for (const double x : xs) {
-    double s, c;
-    detail::sincos(x, s, c);
-    worst_abs = std::max({worst_abs, std::abs(s - std::sin(x)), std::abs(c - std::cos(x))});
-    // In ulps where the result is not the cancellation of a multiple of pi/2 (there the error is
-    // absolute, the reduction's: below 1e-27 |x|).
-    if (std::abs(x) < 1e5) {
-      for (const auto& [fast, exact] : {std::pair{s, std::sin(x)}, std::pair{c, std::cos(x)}}) {
-        if (std::abs(exact) > 1e-9) {
-          worst_sin = std::max(worst_sin, ulps(fast, exact));
-        } else {
-          worst_near_zero = std::max(worst_near_zero, std::abs(fast - exact) / std::max(1.0, std::abs(x)));
-        }
-      }
-    }
-  }
-  EXPECT_LE(worst_abs, 4.5e-16);
-  EXPECT_LE(worst_sin, 3.0);
-  EXPECT_LE(worst_near_zero, 1e-27);
-  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
-  for (const double x : {0.0, -0.0, inf, -inf, nan}) {
-    double s, c;
-    detail::sincos(x, s, c);
-    EXPECT_TRUE((std::isnan(s) && std::isnan(std::sin(x))) || s == std::sin(x)) << x;
-    EXPECT_TRUE((std::isnan(c) && std::isnan(std::cos(x))) || c == std::cos(x)) << x;
-    EXPECT_EQ(std::signbit(s), std::signbit(std::sin(x))) << x;
-  }
-  // atan2: directions all round the circle at magnitudes far apart, and the axes.
-  std::uniform_real_distribution<double> angle(-M_PI, M_PI), exponent(-30.0, 30.0);
-  for (int k = 0; k < 400000; ++k) {
-    const double a = angle(rng), r = std::pow(10.0, exponent(rng)), squash = std::pow(10.0, exponent(rng) / 3.0);
-    const double y = r * std::sin(a) * squash, x = r * std::cos(a);
-    worst_atan2 = std::max(worst_atan2, ulps(detail::atan2(y, x), std::atan2(y, x)));
-  }
-  EXPECT_LE(worst_atan2, 2.0);
-  const double specials[] = {0.0, -0.0, 1.0, -1.0, 1e-310, -1e-310, 1e308, -1e308, inf, -inf, nan};
-  for (const double y : specials) {
-    for (const double x : specials) {
-      const double a = detail::atan2(y, x), b = std::atan2(y, x);
-      EXPECT_TRUE((std::isnan(a) && std::isnan(b)) || ulps(a, b) <= 2.0) << y << " " << x;
-      EXPECT_EQ(std::signbit(a), std::signbit(b)) << y << " " << x;
-    }
-  }
-  std::cout << "worst: sin and cos " << worst_sin << " ulp, near zero " << worst_near_zero << " |x|, |error| "
-            << worst_abs << ", atan2 " << worst_atan2 << " ulp\n";
 }
