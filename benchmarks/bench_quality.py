@@ -108,8 +108,9 @@ SEARCH_ONLY: dict[str, set[str] | None] = {
 
 #: The version of the evaluation's semantics: raise it when the C++ evaluation changes which plans
 #: are feasible or what they score for the same scenario (then every reference is stale). 2: data
-#: sufficiency counts coincident cameras once.
-EVALUATION = 2
+#: sufficiency counts coincident cameras once. 3: the off-axis roll search ends nearer the roll
+#: closest to the seed, which lowers f2.
+EVALUATION = 3
 
 
 def _file_digest(path: Path) -> str:
