@@ -211,4 +211,18 @@ void expect_throw_containing(F&& f, const std::string& needle) {
   }
 }
 
+// URDF text of a link with one collision sphere, and of a revolute joint about z (limits +-pi), for
+// the small arms of the self-collision and pair-map tests.
+inline std::string sphere_link(const std::string& name, double radius, const std::string& xyz) {
+  return "<link name='" + name + "'><collision><origin xyz='" + xyz + "'/><geometry><sphere radius='" +
+         std::to_string(radius) + "'/></geometry></collision></link>";
+}
+inline std::string revolute_z_joint(const std::string& name, const std::string& parent, const std::string& child,
+                                    const std::string& xyz) {
+  return "<joint name='" + name + "' type='revolute'><parent link='" + parent + "'/><child link='" + child +
+         "'/><origin xyz='" + xyz +
+         "'/><axis xyz='0 0 1'/><limit lower='-3.141592653589793' upper='3.141592653589793' effort='1' "
+         "velocity='1'/></joint>";
+}
+
 }  // namespace scene_fixtures

@@ -23,22 +23,12 @@ using namespace scene_fixtures;
 
 namespace {
 
-std::string link(const std::string& name, double r, const std::string& xyz) {
-  return "<link name='" + name + "'><collision><origin xyz='" + xyz + "'/><geometry><sphere radius='" +
-         std::to_string(r) + "'/></geometry></collision></link>";
-}
-std::string joint(const std::string& name, const std::string& parent, const std::string& child,
-                  const std::string& xyz) {
-  return "<joint name='" + name + "' type='revolute'><parent link='" + parent + "'/><child link='" + child +
-         "'/><origin xyz='" + xyz +
-         "'/><axis xyz='0 0 1'/><limit lower='-3.141592653589793' upper='3.141592653589793' effort='1' "
-         "velocity='1'/></joint>";
-}
-
 sp::Robot arm() {
-  const std::string urdf = "<robot name='s'>" + link("l0", 0.1, "0 0 0") + link("l1", 0.05, "0.25 0 0.3") +
-                           link("l2", 0.1, "0.5 0 0") + link("l3", 0.05, "0.3 0 0") + joint("j1", "l0", "l1", "0 0 0") +
-                           joint("j2", "l1", "l2", "0.5 0 0") + joint("j3", "l2", "l3", "0.5 0 0") + "</robot>";
+  const std::string urdf = "<robot name='s'>" + sphere_link("l0", 0.1, "0 0 0") +
+                           sphere_link("l1", 0.05, "0.25 0 0.3") + sphere_link("l2", 0.1, "0.5 0 0") +
+                           sphere_link("l3", 0.05, "0.3 0 0") + revolute_z_joint("j1", "l0", "l1", "0 0 0") +
+                           revolute_z_joint("j2", "l1", "l2", "0.5 0 0") +
+                           revolute_z_joint("j3", "l2", "l3", "0.5 0 0") + "</robot>";
   return sp::Robot::from_urdf_string(urdf, "l0", "l3");
 }
 
@@ -146,9 +136,10 @@ TEST(PairFreeMap, CachedPerRobotAndShapes) {
     ASSERT_EQ(first->free_at(q), fresh.free_at(q));
   }
   EXPECT_NE(sp::cached_pair_map(robot, geometry, 0, 3, {1, 2}, 6).get(), first.get());  // another depth
-  std::string urdf = "<robot name='s'>" + link("l0", 0.1, "0 0 0") + link("l1", 0.05, "0.25 0 0.3") +
-                     link("l2", 0.1, "0.5 0 0") + link("l3", 0.06, "0.3 0 0") + joint("j1", "l0", "l1", "0 0 0") +
-                     joint("j2", "l1", "l2", "0.5 0 0") + joint("j3", "l2", "l3", "0.5 0 0") + "</robot>";
+  std::string urdf = "<robot name='s'>" + sphere_link("l0", 0.1, "0 0 0") + sphere_link("l1", 0.05, "0.25 0 0.3") +
+                     sphere_link("l2", 0.1, "0.5 0 0") + sphere_link("l3", 0.06, "0.3 0 0") +
+                     revolute_z_joint("j1", "l0", "l1", "0 0 0") + revolute_z_joint("j2", "l1", "l2", "0.5 0 0") +
+                     revolute_z_joint("j3", "l2", "l3", "0.5 0 0") + "</robot>";
   const sp::Robot fatter = sp::Robot::from_urdf_string(urdf, "l0", "l3");  // l3's sphere 0.06, not 0.05
   const sp::RobotCollision fat(fatter, scene);
   const auto other = sp::cached_pair_map(fatter, fat, 0, 3, {1, 2}, 7);

@@ -21,25 +21,14 @@ using namespace scene_fixtures;
 
 namespace {
 
-std::string link(const std::string& name, double radius, const std::string& xyz) {
-  return "<link name='" + name + "'><collision><origin xyz='" + xyz + "'/><geometry><sphere radius='" +
-         std::to_string(radius) + "'/></geometry></collision></link>";
-}
-std::string joint(const std::string& name, const std::string& parent, const std::string& child,
-                  const std::string& xyz) {
-  return "<joint name='" + name + "' type='revolute'><parent link='" + parent + "'/><child link='" + child +
-         "'/><origin xyz='" + xyz +
-         "'/><axis xyz='0 0 1'/><limit lower='-3.141592653589793' upper='3.141592653589793' effort='1' "
-         "velocity='1'/></joint>";
-}
-
 // l0..l4, bodies 0..4. l0 and l2 (centres 0.5 m out on links 1 and 2) touch when |cos(q2/2)| < 0.2;
 // l3's sphere (radius 2) always touches l0 and l1; l4's sphere 5 m up touches nothing.
 sp::Robot spheres_arm() {
-  const std::string urdf = "<robot name='spheres'>" + link("l0", 0.1, "0 0 0") + link("l1", 0.05, "0.25 0 0.3") +
-                           link("l2", 0.1, "0.5 0 0") + link("l3", 2.0, "0 0 0") + link("l4", 0.02, "0 0 5") +
-                           joint("j1", "l0", "l1", "0 0 0") + joint("j2", "l1", "l2", "0.5 0 0") +
-                           joint("j3", "l2", "l3", "0.5 0 0") + joint("j4", "l3", "l4", "0 0 0") + "</robot>";
+  const std::string urdf =
+      "<robot name='spheres'>" + sphere_link("l0", 0.1, "0 0 0") + sphere_link("l1", 0.05, "0.25 0 0.3") +
+      sphere_link("l2", 0.1, "0.5 0 0") + sphere_link("l3", 2.0, "0 0 0") + sphere_link("l4", 0.02, "0 0 5") +
+      revolute_z_joint("j1", "l0", "l1", "0 0 0") + revolute_z_joint("j2", "l1", "l2", "0.5 0 0") +
+      revolute_z_joint("j3", "l2", "l3", "0.5 0 0") + revolute_z_joint("j4", "l3", "l4", "0 0 0") + "</robot>";
   return sp::Robot::from_urdf_string(urdf, "l0", "l4");
 }
 
@@ -110,10 +99,11 @@ TEST(SelfCollision, SrdfPairsInsteadOfSampling) {
 // be proved never to touch, so it is checked, and the check finds the contact; l4, 5 m above the
 // others on their common axis, and l3, 0.6 m below l1, are proved apart.
 TEST(SelfCollision, RareContactsAreCheckedNotSkipped) {
-  const std::string urdf = "<robot name='rare'>" + link("l0", 0.0001, "0 0 0") + link("l1", 0.05, "0.25 0 0.3") +
-                           link("l2", 0.0001, "0.5 0 0") + link("l3", 0.01, "0.25 0 -0.3") + link("l4", 0.02, "0 0 5") +
-                           joint("j1", "l0", "l1", "0 0 0") + joint("j2", "l1", "l2", "0.5 0 0") +
-                           joint("j3", "l2", "l3", "0.5 0 0") + joint("j4", "l3", "l4", "0 0 0") + "</robot>";
+  const std::string urdf =
+      "<robot name='rare'>" + sphere_link("l0", 0.0001, "0 0 0") + sphere_link("l1", 0.05, "0.25 0 0.3") +
+      sphere_link("l2", 0.0001, "0.5 0 0") + sphere_link("l3", 0.01, "0.25 0 -0.3") + sphere_link("l4", 0.02, "0 0 5") +
+      revolute_z_joint("j1", "l0", "l1", "0 0 0") + revolute_z_joint("j2", "l1", "l2", "0.5 0 0") +
+      revolute_z_joint("j3", "l2", "l3", "0.5 0 0") + revolute_z_joint("j4", "l3", "l4", "0 0 0") + "</robot>";
   const sp::Robot robot = sp::Robot::from_urdf_string(urdf, "l0", "l4");
   const sp::Scene scene = far_scene();
   sp::RobotCollision geometry(robot, scene);

@@ -238,7 +238,10 @@ def tmpfs(path: Path, size: str) -> Iterator[Path]:
     path.mkdir()
     proc = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(path)], capture_output=True)
     if proc.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs here: {proc.stderr.decode().strip()}")
+        message = f"cannot mount a tmpfs here: {proc.stderr.decode().strip()}"
+        if os.environ.get("CI"):
+            pytest.fail(f"{message}: the disk-failure tests must run in CI")
+        pytest.skip(message)
     try:
         yield path
     finally:
