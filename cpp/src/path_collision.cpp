@@ -78,6 +78,30 @@ PathCollision::PathCollision(const Robot& robot, const RobotCollision& collision
     if (c.kind == CollisionShape::Kind::Sphere) return true;
     return c.kind == CollisionShape::Kind::Cylinder && c.origin.linear().col(2).cross(axis).norm() < 1e-9;
   };
+  // Whether a shape is symmetric about the axis of the joint that moves its own link (the segment just
+  // before it): turning that joint leaves the shape where it is as a set (a sphere centred on the axis,
+  // a cylinder along it: the PUMA's forearm and wrist cylinders about their roll axes), so its distance
+  // to a shape before it does not depend on that joint. The axis in the link's frame is the same at
+  // any joint value (the joint turns about it): the segment's tip frame at q = 0 maps it there.
+  const auto symmetric_about_own = [&](int shape) {
+    const int link = collision.shape_link(shape);
+    if (link < 1) return false;
+    const KDL::Segment& seg = segments[static_cast<std::size_t>(link - 1)];
+    if (!same_shapes || joint_of[static_cast<std::size_t>(link - 1)] < 0) return false;
+    const KDL::Joint& kdl_joint = seg.getJoint();
+    const bool revolute = kdl_joint.getType() == KDL::Joint::RotAxis || kdl_joint.getType() == KDL::Joint::RotX ||
+                          kdl_joint.getType() == KDL::Joint::RotY || kdl_joint.getType() == KDL::Joint::RotZ;
+    if (!revolute) return false;
+    const KDL::Frame tip = seg.pose(0.0).Inverse();
+    const KDL::Vector ko = tip * kdl_joint.JointOrigin(), ka = tip.M * kdl_joint.JointAxis();
+    const Eigen::Vector3d axis = Eigen::Vector3d(ka.x(), ka.y(), ka.z()).normalized();
+    const Eigen::Vector3d o(ko.x(), ko.y(), ko.z());
+    const CollisionShape& c = shapes[static_cast<std::size_t>(shape)];
+    const Eigen::Vector3d off = c.origin.translation() - o;
+    if ((off - off.dot(axis) * axis).norm() >= 1e-9) return false;
+    if (c.kind == CollisionShape::Kind::Sphere) return true;
+    return c.kind == CollisionShape::Kind::Cylinder && c.origin.linear().col(2).cross(axis).norm() < 1e-9;
+  };
   const auto& pairs = collision.self_pairs();
   pair_bounds_ = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(pairs.size()), robot.dof());
   for (std::size_t p = 0; p < pairs.size(); ++p) {
@@ -86,12 +110,14 @@ PathCollision::PathCollision(const Robot& robot, const RobotCollision& collision
     // In link(a)'s frame, b moves with the segments link(a) .. link(b) - 1 only; and not with the
     // first of them when a is symmetric about that joint's axis (a sphere centred on it, a cylinder
     // along it: the PUMA's pedestal about its waist joint), which turns b about a without moving it
-    // nearer.
-    const int first = collision.shape_link(a);
-    for (int i = first; i < collision.shape_link(b); ++i) {
+    // nearer; nor with the last when b is symmetric about that joint's axis (symmetric_about_own).
+    const int first = collision.shape_link(a), last = collision.shape_link(b) - 1;
+    const bool b_symmetric = symmetric_about_own(b);
+    for (int i = first; i <= last; ++i) {
       const int joint = joint_of[static_cast<std::size_t>(i)];
       if (joint < 0) continue;
       if (i == first && symmetric_about(a, segments[static_cast<std::size_t>(i)].getJoint())) continue;
+      if (i == last && b_symmetric) continue;
       pair_bounds_(static_cast<Eigen::Index>(p), joint) = motion_bounds_(b, joint);
     }
   }
@@ -147,6 +173,8 @@ PathCollision::PathCollision(const Robot& robot, const RobotCollision& collision
                 robot.upper()[jj] - robot.lower()[jj] < 1e3;
     if (bounded) maps_[p] = cached_pair_map(robot, collision, a, b, joints, joints.size() == 1 ? 12 : 9);
   }
+  apart_.assign(pairs.size(), 0);
+  for (std::size_t p = 0; p < pairs.size(); ++p) apart_[p] = maps_[p] && maps_[p]->free_fraction() == 1.0;
 }
 
 void PathCollision::pose_axes(const std::vector<Eigen::Isometry3d>& frames, std::vector<Eigen::Vector3d>& origins,
@@ -242,19 +270,40 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
   const long n = std::max(1L, static_cast<long>(strides));
   if (counts) counts->strides += n;
   const std::size_t n_shapes = static_cast<std::size_t>(travel.size());
-  // Per item (each shape against the object and the environment, then each self pair): the first grid
-  // point not yet proved free. An item is visited only there.
-  thread_local std::vector<long> next;
+  // The scratch space of a call, one per thread, looked up once (each lookup of a thread_local of a
+  // shared library is a call).
+  struct Scratch {
+    // Per item (each shape against the object and the environment, then each self pair): the first
+    // grid point not yet proved free. An item is visited only there.
+    std::vector<long> next;
+    std::vector<Eigen::Vector3d> origins, axes;
+    std::vector<double> ca, cb;            // an item's motion_bound coefficients
+    std::vector<double> reach_of;          // per shape and joint, here (< 0: not yet)
+    std::vector<Eigen::Vector3d> ends_of;  // per shape: its sphere's centre and capsule's ends, here
+    std::vector<char> reached;             // per shape: whether those are set here
+    std::vector<long> pending;             // the grid points (<= n) where items are due
+    std::vector<std::pair<long, std::size_t>> proved;  // the items visited here: proved up to
+  };
+  thread_local Scratch scratch;
+  Scratch& sc = scratch;
+  std::vector<long>& next = sc.next;
+  std::vector<Eigen::Vector3d>&origins = sc.origins, &axes = sc.axes;
+  std::vector<double>&ca = sc.ca, &cb = sc.cb, &reach_of = sc.reach_of;
+  std::vector<Eigen::Vector3d>& ends_of = sc.ends_of;
+  std::vector<char>& reached = sc.reached;
+  std::vector<long>& pending = sc.pending;
+  std::vector<std::pair<long, std::size_t>>& proved = sc.proved;
   next.assign(n_shapes + pairs.size(), 0);
-  thread_local std::vector<Eigen::Vector3d> origins, axes;
-  thread_local std::vector<double> ca, cb;            // an item's motion_bound coefficients
-  thread_local std::vector<double> reach_of;          // per shape and joint, here (< 0: not yet)
-  thread_local std::vector<Eigen::Vector3d> ends_of;  // per shape: its sphere's centre and capsule's ends, here
-  thread_local std::vector<char> reached;             // per shape: whether those are set here
   reach_of.resize(n_shapes * joints_.size());
   ends_of.resize(3 * n_shapes);
-  thread_local std::vector<long> pending;                         // the grid points where items are due
-  thread_local std::vector<std::pair<long, std::size_t>> proved;  // the items visited here: proved up to
+  // A self pair that its free map proves apart wherever its joints are within their limits is free
+  // along the whole leg when both ends are (the limits are a box): not visited at all.
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    if (apart_[p] && maps_[p]->free_at(qa) && maps_[p]->free_at(qb)) {
+      next[n_shapes + p] = n + 1;
+      if (counts) ++counts->map_crossings;
+    }
+  }
   const Eigen::VectorXd speed = dq.cwiseAbs();
   long k = 0;
   while (k <= n) {
@@ -267,7 +316,7 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
     proved.clear();
     for (std::size_t item = 0; item < next.size(); ++item) {
       if (next[item] != k) {
-        pending.push_back(next[item]);
+        if (next[item] <= n) pending.push_back(next[item]);  // (those proved to the end are not due again)
         continue;
       }
       const bool is_shape = item < n_shapes;
@@ -349,7 +398,7 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
         if (it != pending.begin() && *(it - 1) >= k + (due - k + 1) / 2) at = *(it - 1);
       }
       next[item] = at;
-      pending.insert(std::upper_bound(pending.begin(), pending.end(), at), at);
+      if (at <= n) pending.insert(std::upper_bound(pending.begin(), pending.end(), at), at);
     }
     k = pending.empty() ? n + 1 : pending.front();
   }

@@ -4,6 +4,7 @@
 // bounds are checked by Monte Carlo: no shape moves more than bound * |dq|.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -174,7 +175,9 @@ TEST(PathCollision, SelfPairsAgreeWithTheClosedForm) {
 // from random configurations, joint steps and fractions tau of them, no point of a shape (sampled in
 // its bounding sphere and capsule) moves (in the base frame; a pair's later shape relative to the earlier one's link,
 // with the pair's joints turning) more than the item's bound over [0, tau]. A pair counts every joint between its links
-// but, at most, the first (the PUMA's pedestal cylinder is along the waist axis). And the bound is tighter than the
+// but, at most, the first (the PUMA's pedestal cylinder is along the waist axis) and the last (the later shape a
+// cylinder along the axis of the joint that moves its link: SymmetricShapesDoNotMoveWithTheirJoint checks those). And
+// the bound is tighter than the
 // arm's worst case (motion_bounds) on most shapes, or it would not be worth computing.
 TEST(PathCollision, ConfigurationMotionBoundHoldsOnThePuma) {
   const sp::Robot robot = sp::Robot::from_urdf_file(std::string(SENSORPLAN_DATA_DIR) + "/robots/puma560.urdf",
@@ -197,7 +200,13 @@ TEST(PathCollision, ConfigurationMotionBoundHoldsOnThePuma) {
     std::vector<int> all;
     for (int j = first; j < std::min(last, 6); ++j) all.push_back(j);
     const auto& used = path.item_joints(item);
-    EXPECT_TRUE(used == all || (!is_shape && used == std::vector<int>(all.begin() + 1, all.end()))) << "item " << item;
+    bool expected = used == all;
+    if (!is_shape && !all.empty()) {  // the first or the last (or both) left out
+      const std::vector<int> no_first(all.begin() + 1, all.end()), no_last(all.begin(), all.end() - 1);
+      const std::vector<int> neither = all.size() > 1 ? std::vector<int>(all.begin() + 1, all.end() - 1) : no_first;
+      expected = expected || used == no_first || used == no_last || used == neither;
+    }
+    EXPECT_TRUE(expected) << "item " << item;
   }
   sp::KinematicsSolver solver(robot);
   std::mt19937_64 rng(21);
@@ -250,4 +259,66 @@ TEST(PathCollision, ConfigurationMotionBoundHoldsOnThePuma) {
   EXPECT_GT(closest, 0.5);  // the bound is not loose everywhere
   // and tighter than the worst case on most (measured: 65% of the moving shapes over random tau in [0, 1])
   EXPECT_GT(tighter, 0.5 * 300 * (n_shapes - 1));
+}
+
+// A pair's later shape that its joint set leaves out the last joint of (the one that moves its link) must
+// not move with that joint, as a set: on the PUMA 560, for every such pair, points sampled on the
+// shape's surface (a cylinder's: radius, then height within its length) at random configurations,
+// with that joint turned to random values, still lie on the shape's surface as it was before the turn
+// (in the link frame before it: at the cylinder's radius from its axis, within its length). And which
+// shapes those are: the cylinders centred on and along their link's joint axis, a box off it never.
+TEST(PathCollision, SymmetricShapesDoNotMoveWithTheirJoint) {
+  const sp::Robot robot = sp::Robot::from_urdf_file(std::string(SENSORPLAN_DATA_DIR) + "/robots/puma560.urdf",
+                                                    "base_link", "camera_optical_frame");
+  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
+  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment());
+  sp::RobotCollision collision(robot, scene);
+  std::vector<std::pair<int, int>> pairs;  // every two shapes of links two or more joints apart
+  for (int a = 0; a < collision.num_shapes(); ++a)
+    for (int b = a + 1; b < collision.num_shapes(); ++b)
+      if (collision.shape_link(b) - collision.shape_link(a) >= 2) pairs.emplace_back(a, b);
+  collision.set_self_pairs(pairs);
+  const sp::PathCollision path(robot, collision);
+  const auto& shapes = robot.collision_shapes();
+  sp::KinematicsSolver solver(robot);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Eigen::Isometry3d> f0, f1;
+  int dropped = 0, checked = 0;
+  std::vector<int> symmetric;
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    const int b = pairs[p].second, link = collision.shape_link(b);
+    const int joint = link - 1;  // the PUMA's joint k moves link k + 1 (no fixed joint before link 6)
+    if (link > 6) continue;
+    const auto& used = path.item_joints(collision.num_shapes() + static_cast<int>(p));
+    if (std::find(used.begin(), used.end(), joint) != used.end()) continue;
+    ++dropped;
+    if (std::find(symmetric.begin(), symmetric.end(), b) == symmetric.end()) symmetric.push_back(b);
+    const sp::CollisionShape& c = shapes[static_cast<std::size_t>(b)];
+    ASSERT_EQ(c.kind, sp::CollisionShape::Kind::Cylinder) << "shape " << b;
+    const double r = c.size.x(), half = 0.5 * c.size.y();
+    for (int trial = 0; trial < 50; ++trial) {
+      Eigen::VectorXd q(6);
+      for (int j = 0; j < 6; ++j) q[j] = robot.lower()[j] + (robot.upper()[j] - robot.lower()[j]) * unit(rng);
+      Eigen::VectorXd turned = q;
+      turned[joint] = robot.lower()[joint] + (robot.upper()[joint] - robot.lower()[joint]) * unit(rng);
+      solver.link_frames(q, f0);
+      solver.link_frames(turned, f1);
+      for (int i = 0; i < 20; ++i) {
+        const double angle = 2.0 * M_PI * unit(rng), h = half * (2.0 * unit(rng) - 1.0);
+        const Vector3d local = c.origin * Vector3d(r * std::cos(angle), r * std::sin(angle), h);
+        // The point after the turn, in the shape's own frame before it.
+        const Vector3d back = c.origin.inverse() * (f0[link].inverse() * (f1[link] * local));
+        EXPECT_NEAR(std::hypot(back.x(), back.y()), r, 1e-9) << "shape " << b;
+        EXPECT_LE(std::abs(back.z()), half + 1e-9) << "shape " << b;
+        ++checked;
+      }
+    }
+  }
+  // The PUMA's cylinders on their joints' axes: link_2's first (its shoulder), link_3's two, link_4's
+  // two, link_5's and link_6's (link_1's is never a later shape of a pair two joints apart).
+  std::sort(symmetric.begin(), symmetric.end());
+  EXPECT_EQ(symmetric, (std::vector<int>{2, 4, 5, 7, 8, 9, 10}));
+  EXPECT_GT(dropped, 10);
+  EXPECT_GT(checked, 10000);
 }

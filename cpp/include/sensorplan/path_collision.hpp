@@ -115,6 +115,8 @@ class PathCollision {
   // each joint (only the joints between their links move them apart).
   Eigen::MatrixXd pair_bounds_;
   std::vector<std::shared_ptr<const PairFreeMap>> maps_;
+  // Per self pair: whether its free map is wholly marked (the pair never touches within the limits).
+  std::vector<char> apart_;
 };
 
 }  // namespace sensorplan
