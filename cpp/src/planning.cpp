@@ -305,7 +305,10 @@ PlanningProblem::PlanningProblem(const Robot& robot, const Scene& scene, const P
     self_collision_ = self_collision_matrix(robot_, collision_, settings_.self_collision_options);
     collision_.set_self_pairs(self_collision_shape_pairs(collision_, self_collision_));
   }
-  if (settings_.path_collision) path_ = std::make_unique<PathCollision>(robot_, collision_, settings_.path);
+  if (settings_.path_collision) {
+    path_ = std::make_unique<PathCollision>(robot_, collision_, settings_.path);
+    collision_.set_pairs_apart(path_->pairs_apart(), robot_.lower(), robot_.upper());  // views skip them too
+  }
   if (settings_.cache_entries > 0 && robot_.dof() <= kMaxCachedDof)
     cache_ = std::make_unique<Cache>(settings_.cache_entries);
   reserve_threads(1);
@@ -423,7 +426,7 @@ bool PlanningProblem::try_viewpoint(double alpha, double beta, double distance, 
   lap.add_to(st.stats.ik);
   if (!q) return false;
   st.solver.link_frames(*q, st.frames);
-  const bool hit = collision_.in_collision(st.frames);
+  const bool hit = collision_.in_collision(st.frames, *q);
   lap.add_to(st.stats.collision);
   if (hit) return false;
   out.camera_pose = settings_.base_pose * st.frames.back();

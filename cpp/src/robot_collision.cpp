@@ -233,6 +233,27 @@ RobotCollision::RobotCollision(const Robot& robot, const Scene& scene, const Eig
 }
 
 std::optional<RobotContact> RobotCollision::first_contact(const std::vector<Eigen::Isometry3d>& link_frames) const {
+  return contact(link_frames, false);
+}
+
+void RobotCollision::set_pairs_apart(std::vector<char> apart, Eigen::VectorXd lower, Eigen::VectorXd upper) {
+  if (apart.size() != self_pairs_.size() || lower.size() != upper.size()) {
+    SENSORPLAN_THROW(InvalidArgument, "robot collision: ", apart.size(), " pairs apart for ", self_pairs_.size(),
+                     " self pairs, or limits of different sizes");
+  }
+  pairs_apart_ = std::move(apart);
+  apart_lower_ = std::move(lower);
+  apart_upper_ = std::move(upper);
+}
+
+bool RobotCollision::in_collision(const std::vector<Eigen::Isometry3d>& link_frames, const Eigen::VectorXd& q) const {
+  bool within = !pairs_apart_.empty() && q.size() == apart_lower_.size();
+  for (Eigen::Index j = 0; within && j < q.size(); ++j) within = q[j] >= apart_lower_[j] && q[j] <= apart_upper_[j];
+  return contact(link_frames, within).has_value();
+}
+
+std::optional<RobotContact> RobotCollision::contact(const std::vector<Eigen::Isometry3d>& link_frames,
+                                                    bool skip_apart) const {
   if (static_cast<int>(link_frames.size()) != num_links_) {
     SENSORPLAN_THROW(InvalidArgument, "robot collision: expected ", num_links_, " link frames, got ",
                      link_frames.size());
@@ -251,17 +272,29 @@ std::optional<RobotContact> RobotCollision::first_contact(const std::vector<Eige
       }
     }
   }
-  for (const auto& [a, b] : self_pairs_) {
-    // The bounding spheres alone, then with the capsules, then the support bound: apart by more than
-    // the margin they cannot touch (FCL only where they might).
+  for (std::size_t p = 0; p < self_pairs_.size(); ++p) {
+    if (skip_apart && pairs_apart_[p]) continue;
+    const auto [a, b] = self_pairs_[p];
+    // The bounding spheres alone, then with the capsules (pair_bound), then the support bound
+    // (pair_support_bound; the parts computed once): apart by more than the margin they cannot touch
+    // (FCL only where they might).
     const Shape& sa = shapes_[static_cast<std::size_t>(a)];
     const Shape& sb = shapes_[static_cast<std::size_t>(b)];
-    const Eigen::Vector3d ca = link_frames[static_cast<std::size_t>(sa.link)] * sa.sphere_center;
-    const Eigen::Vector3d cb = link_frames[static_cast<std::size_t>(sb.link)] * sb.sphere_center;
+    const Eigen::Isometry3d& fa = link_frames[static_cast<std::size_t>(sa.link)];
+    const Eigen::Isometry3d& fb = link_frames[static_cast<std::size_t>(sb.link)];
+    const Eigen::Vector3d ca = fa * sa.sphere_center;
+    const Eigen::Vector3d cb = fb * sb.sphere_center;
     const double reach = sa.sphere_radius + sb.sphere_radius + kClearanceMargin;
     if ((ca - cb).squaredNorm() > reach * reach) continue;
-    if (pair_bound(a, b, link_frames) > kClearanceMargin) continue;
-    if (pair_support_bound(a, b, link_frames) > kClearanceMargin) continue;
+    Eigen::Vector3d offset;
+    const double capsules =
+        segment_distance(fa * sa.capsule_a, fa * sa.capsule_b, fb * sb.capsule_a, fb * sb.capsule_b, &offset) -
+        sa.capsule_radius - sb.capsule_radius;
+    const double spheres = (ca - cb).norm() - sa.sphere_radius - sb.sphere_radius;
+    if (std::max(spheres, capsules) > kClearanceMargin) continue;
+    const Eigen::Isometry3d pa = fa * sa.proxy_origin, pb = fb * sb.proxy_origin;
+    const PosedSupport ya{&sa.support, pa.translation(), pa.linear()}, yb{&sb.support, pb.translation(), pb.linear()};
+    if (std::max({spheres, capsules, support_distance_bound(ya, yb, offset)}) > kClearanceMargin) continue;
     if (shapes_touch(a, b, link_frames)) {
       return RobotContact{a, shapes_[static_cast<std::size_t>(a)].link_name,
                           "link " + shapes_[static_cast<std::size_t>(b)].link_name};
@@ -285,6 +318,7 @@ void RobotCollision::set_self_pairs(std::vector<std::pair<int, int>> shape_pairs
     }
   }
   self_pairs_ = std::move(shape_pairs);
+  pairs_apart_.clear();
 }
 
 bool RobotCollision::shapes_touch(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const {

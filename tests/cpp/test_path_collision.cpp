@@ -15,6 +15,7 @@
 #include "sensorplan/path_collision.hpp"
 #include "sensorplan/robot.hpp"
 #include "sensorplan/robot_collision.hpp"
+#include "sensorplan/self_collision.hpp"
 
 namespace sp = sensorplan;
 using Eigen::Vector3d;
@@ -321,4 +322,68 @@ TEST(PathCollision, SymmetricShapesDoNotMoveWithTheirJoint) {
   EXPECT_EQ(symmetric, (std::vector<int>{2, 4, 5, 7, 8, 9, 10}));
   EXPECT_GT(dropped, 10);
   EXPECT_GT(checked, 10000);
+}
+
+// The PUMA 560 with its self pairs (the sampled matrix) and the table, the pairs apart (free maps
+// wholly marked) skipped on legs and at views: legs between random configurations within the limits
+// give in_collision's answer at every grid point t_k = k / n (brute force, every pair and shape
+// tested exactly at each), n from the motion bounds as collides takes it; and in_collision(frames, q)
+// agrees with in_collision(frames) at random configurations, within the limits (where it skips the
+// pairs apart) and outside them (where it does not).
+TEST(PathCollision, PumaLegsAndViewsWithThePairsApartAgreeWithBruteForce) {
+  const sp::Robot robot = sp::Robot::from_urdf_file(std::string(SENSORPLAN_DATA_DIR) + "/robots/puma560.urdf",
+                                                    "base_link", "camera_optical_frame");
+  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
+  sp::Box table;
+  table.center = Vector3d(0.6, 0.0, 0.325);
+  table.size = Vector3d(1.0, 1.2, 0.05);
+  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}),
+                        sp::Environment(std::nullopt, table, {}));
+  sp::RobotCollision collision(robot, scene);
+  collision.set_self_pairs(sp::self_collision_shape_pairs(collision, sp::self_collision_matrix(robot, collision)));
+  const sp::PathCollision path(robot, collision);
+  int apart = 0;
+  for (const char a : path.pairs_apart()) apart += a;
+  ASSERT_GT(apart, 3);  // measured: 8 of the 19 shape pairs
+  collision.set_pairs_apart(path.pairs_apart(), robot.lower(), robot.upper());
+  sp::KinematicsSolver solver(robot);
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const auto random_q = [&] {
+    Eigen::VectorXd q(6);
+    for (int j = 0; j < 6; ++j) q[j] = robot.lower()[j] + (robot.upper()[j] - robot.lower()[j]) * unit(rng);
+    return q;
+  };
+  std::vector<Eigen::Isometry3d> frames;
+  int colliding = 0, free = 0;
+  for (int leg = 0; leg < 120; ++leg) {
+    const Eigen::VectorXd qa = random_q();
+    // Short and long legs: towards another random configuration, a fraction of the way.
+    const Eigen::VectorXd qb = qa + (leg % 3 == 0 ? 1.0 : 0.2) * (random_q() - qa);
+    const Eigen::VectorXd dq = qb - qa;
+    const double travel = (path.motion_bounds() * dq.cwiseAbs()).maxCoeff();
+    const long n = std::max(1L, static_cast<long>(std::ceil(travel / path.options().resolution)));
+    bool brute = false;
+    for (long k = 0; k <= n && !brute; ++k) {
+      solver.link_frames(qa + (static_cast<double>(k) / static_cast<double>(n)) * dq, frames);
+      for (int s = 0; s < collision.num_shapes() && !brute; ++s) brute = collision.shape_collides(s, frames);
+      for (const auto& [a, b] : collision.self_pairs()) brute = brute || collision.shapes_touch(a, b, frames);
+    }
+    EXPECT_EQ(path.collides(qa, qb, solver, frames), brute) << "leg " << leg;
+    (brute ? colliding : free) += 1;
+  }
+  EXPECT_GT(colliding, 10);
+  EXPECT_GT(free, 10);
+  int self_hits = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    Eigen::VectorXd q = random_q();
+    if (trial % 4 == 0) q[2] = robot.upper()[2] + 0.3 * unit(rng);  // outside the limits: nothing skipped
+    solver.link_frames(q, frames);
+    const bool full = collision.in_collision(frames);
+    EXPECT_EQ(collision.in_collision(frames, q), full) << "trial " << trial;
+    bool touch = false;
+    for (const auto& [a, b] : collision.self_pairs()) touch = touch || collision.shapes_touch(a, b, frames);
+    self_hits += touch;
+  }
+  EXPECT_GT(self_hits, 50);  // the check has self-collisions to find
 }

@@ -45,6 +45,10 @@ class PathCollision {
   // Per self pair (self_pairs order): its free map, or null when its distance depends on more than
   // two joints (or a joint of unbounded range).
   const std::vector<std::shared_ptr<const PairFreeMap>>& pair_maps() const { return maps_; }
+  // Per self pair: whether its free map is wholly marked, so that the pair never touches while its
+  // joints are within their limits (RobotCollision::set_pairs_apart). Legs between two configurations
+  // within the limits skip those pairs.
+  const std::vector<char>& pairs_apart() const { return apart_; }
 
   // Whether the path q(t) = qa + t (qb - qa), t in [0, 1], touches anything RobotCollision checks,
   // judged at the grid t_k = k / n, n = ceil(max_s D_s / resolution), D_s the most shape s can move

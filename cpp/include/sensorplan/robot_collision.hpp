@@ -67,6 +67,13 @@ class RobotCollision {
   // before the object is used from several threads. Default: none.
   void set_self_pairs(std::vector<std::pair<int, int>> shape_pairs);
   const std::vector<std::pair<int, int>>& self_pairs() const { return self_pairs_; }
+  // Self pairs proved apart at every configuration within some joint limits (a free map wholly
+  // marked, pair_map.hpp), per self pair (self_pairs order), and those limits. Set once, after
+  // set_self_pairs (which forgets them).
+  void set_pairs_apart(std::vector<char> apart, Eigen::VectorXd lower, Eigen::VectorXd upper);
+  // in_collision at the link frames of configuration q: the same answer, the pairs apart not looked
+  // at when q is within their limits.
+  bool in_collision(const std::vector<Eigen::Isometry3d>& link_frames, const Eigen::VectorXd& q) const;
   int shape_link(int shape) const { return shapes_.at(static_cast<std::size_t>(shape)).link; }
   // Whether shapes a and b touch at these link frames (FCL, surfaces).
   bool shapes_touch(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
@@ -108,6 +115,8 @@ class RobotCollision {
   std::string shape_key(int shape) const;
 
  private:
+  // first_contact, the pairs apart skipped when skip_apart.
+  std::optional<RobotContact> contact(const std::vector<Eigen::Isometry3d>& link_frames, bool skip_apart) const;
   struct Shape {
     std::shared_ptr<const fcl::CollisionGeometry<double>> geometry;
     Eigen::Isometry3d origin;
@@ -130,6 +139,8 @@ class RobotCollision {
   std::vector<SupportShape> solid_supports_;  // per solid of the environment: a box's (the plane: unused)
   std::vector<Shape> shapes_;
   std::vector<std::pair<int, int>> self_pairs_;
+  std::vector<char> pairs_apart_;  // set_pairs_apart's (empty: none)
+  Eigen::VectorXd apart_lower_, apart_upper_;
   int num_links_;
   Eigen::Isometry3d base_pose_;
   Mesh object_;
