@@ -257,6 +257,28 @@ double PathCollision::motion_bound(int item, const std::vector<Eigen::Isometry3d
   return fold(a, b, tau);
 }
 
+namespace {
+// The scratch space of a path check, one per thread, looked up once per call: a thread_local of a
+// shared library is found by a call (__tls_get_addr), which the compiler repeats at every use of it
+// within a function, but not through a function it cannot see into.
+struct Scratch {
+  // Per item (each shape against the object and the environment, then each self pair): the first
+  // grid point not yet proved free. An item is visited only there.
+  std::vector<long> next;
+  std::vector<Eigen::Vector3d> origins, axes;
+  std::vector<double> ca, cb;            // an item's motion_bound coefficients
+  std::vector<double> reach_of;          // per shape and joint, here (< 0: not yet)
+  std::vector<Eigen::Vector3d> ends_of;  // per shape: its sphere's centre and capsule's ends, here
+  std::vector<char> reached;             // per shape: whether those are set here
+  std::vector<long> pending;             // the grid points (<= n) where items are due
+  std::vector<std::pair<long, std::size_t>> proved;  // the items visited here: proved up to
+};
+[[gnu::noinline]] Scratch& path_scratch() {
+  thread_local Scratch scratch;
+  return scratch;
+}
+}  // namespace
+
 bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, KinematicsSolver& solver,
                              std::vector<Eigen::Isometry3d>& frames, PathCheckCounts* counts) const {
   const Eigen::VectorXd dq = qb - qa;
@@ -270,22 +292,7 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
   const long n = std::max(1L, static_cast<long>(strides));
   if (counts) counts->strides += n;
   const std::size_t n_shapes = static_cast<std::size_t>(travel.size());
-  // The scratch space of a call, one per thread, looked up once (each lookup of a thread_local of a
-  // shared library is a call).
-  struct Scratch {
-    // Per item (each shape against the object and the environment, then each self pair): the first
-    // grid point not yet proved free. An item is visited only there.
-    std::vector<long> next;
-    std::vector<Eigen::Vector3d> origins, axes;
-    std::vector<double> ca, cb;            // an item's motion_bound coefficients
-    std::vector<double> reach_of;          // per shape and joint, here (< 0: not yet)
-    std::vector<Eigen::Vector3d> ends_of;  // per shape: its sphere's centre and capsule's ends, here
-    std::vector<char> reached;             // per shape: whether those are set here
-    std::vector<long> pending;             // the grid points (<= n) where items are due
-    std::vector<std::pair<long, std::size_t>> proved;  // the items visited here: proved up to
-  };
-  thread_local Scratch scratch;
-  Scratch& sc = scratch;
+  Scratch& sc = path_scratch();
   std::vector<long>& next = sc.next;
   std::vector<Eigen::Vector3d>&origins = sc.origins, &axes = sc.axes;
   std::vector<double>&ca = sc.ca, &cb = sc.cb, &reach_of = sc.reach_of;
