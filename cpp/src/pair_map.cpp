@@ -117,6 +117,22 @@ PairFreeMap::PairFreeMap(const Robot& robot, const RobotCollision& geometry, int
       }
     }
   }
+  index_runs();
+}
+
+void PairFreeMap::index_runs() {
+  if (joints_.size() != 1) return;
+  const long n = cells_[0];
+  up_.assign(static_cast<std::size_t>(n), static_cast<std::int32_t>(n));
+  down_.assign(static_cast<std::size_t>(n), -1);
+  for (long i = n - 1, next = n; i >= 0; --i) {
+    if (free_[static_cast<std::size_t>(i)] == 0) next = i;
+    up_[static_cast<std::size_t>(i)] = static_cast<std::int32_t>(next);
+  }
+  for (long i = 0, last = -1; i < n; ++i) {
+    if (free_[static_cast<std::size_t>(i)] == 0) last = i;
+    down_[static_cast<std::size_t>(i)] = static_cast<std::int32_t>(last);
+  }
 }
 
 std::string PairFreeMap::marks() const {
@@ -162,6 +178,7 @@ std::shared_ptr<const PairFreeMap> PairFreeMap::from_marks(const Robot& robot, c
     cell += run;
   }
   if (cell != map->free_.size()) return nullptr;
+  map->index_runs();
   return map;
 }
 
@@ -197,9 +214,20 @@ double PairFreeMap::free_until(const Eigen::VectorXd& qa, const Eigen::VectorXd&
     cell[static_cast<std::size_t>(d)] = cell_of(d, qa[j] + t0 * dq[j]);
     if (cell[static_cast<std::size_t>(d)] < 0) return t0;
   }
+  constexpr double kSlack = 1e-9;  // in t: stop a little early, for the rounding of the crossings
+  if (nd == 1) {
+    // One joint: the first cell not marked in the direction of travel, from the runs' index, and the
+    // time the line reaches it (the walk below would stop at the same boundary, box by box).
+    const auto c = static_cast<std::size_t>(cell[0]);
+    if (free_[c] == 0) return t0;
+    const int j = joints_[0];
+    if (dq[j] == 0.0) return 1.0;
+    const long edge = dq[j] > 0.0 ? up_[c] : down_[c] + 1;  // the far side of the marked run
+    const double exit = (lower_[0] + static_cast<double>(edge) * width_[0] - qa[j]) / dq[j];
+    return exit >= 1.0 ? 1.0 : std::max(t0, exit - kSlack);
+  }
   // Proved box to proved box along the line: each is left through its far side in the direction of
   // travel, at the least crossing time over the joints; the line is inside the closed box until then.
-  constexpr double kSlack = 1e-9;  // in t: stop a little early, for the rounding of the crossings
   double t = t0;
   while (true) {
     const std::uint8_t level = free_[static_cast<std::size_t>(cell[0] * cells_[1] + cell[1])];

@@ -2,7 +2,8 @@
 // |cos(q2 / 2)| m apart, so they touch when |cos(q2 / 2)| < 0.2, whatever q1; a 1-D map over q2 (the
 // sphere l0 is centred on j1's axis, so q1 does not count). Every marked cell must be free by the
 // closed form; the unmarked ones must lie near the contact region (the proof is not loose); a path's
-// proved-free stretch (free_until) must hold no contact, checked at 1e-5 of the path. And a 2-D map
+// proved-free stretch (free_until) must hold no contact, checked at 1e-5 of the path, and end where the
+// line enters a cell not marked. And a 2-D map
 // (l0 and l3 over j2 and j3) against brute force sampling of the exact check.
 #include <gtest/gtest.h>
 
@@ -47,7 +48,7 @@ TEST(PairFreeMap, OneJointAgainstTheClosedForm) {
 
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> u(-3.1, 3.1);
-  int crossed = 0;
+  int crossed = 0, stopped = 0;
   for (int k = 0; k < 300; ++k) {
     Eigen::VectorXd qa(3), qb(3);
     qa << u(rng), u(rng), u(rng);
@@ -59,8 +60,15 @@ TEST(PairFreeMap, OneJointAgainstTheClosedForm) {
       ASSERT_GT(std::abs(std::cos(q2 / 2.0)), 0.2) << "leg " << k << " t " << i / 100000.0;
     }
     crossed += until >= 1.0;
+    // and no shorter than the marks: just past it (1e-6 of the leg, well within a cell) the line is in
+    // a cell not marked
+    if (until > 0.0 && until < 1.0) {
+      EXPECT_FALSE(map.free_at(qa + (until + 1e-6) * (qb - qa))) << "leg " << k;
+      ++stopped;
+    }
   }
   EXPECT_GT(crossed, 30);
+  EXPECT_GT(stopped, 20);  // measured: 29
   EXPECT_THROW(sp::PairFreeMap(robot, geometry, 2, 0, {1}), sp::InvalidArgument);
   EXPECT_THROW(sp::PairFreeMap(robot, geometry, 0, 2, {}), sp::InvalidArgument);
 }

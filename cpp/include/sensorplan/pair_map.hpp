@@ -65,6 +65,10 @@ class PairFreeMap {
   std::vector<std::uint8_t> free_;
   std::array<bool, 2> prismatic_{false, false};
   std::array<int, 2> segment_{0, 0};  // each joint's segment (segment i moves link i + 1)
+  // One joint: per cell, the first cell at or above it not marked (cells_ if none), and the last at
+  // or below it (-1 if none), for free_until in one step.
+  std::vector<std::int32_t> up_, down_;
+  void index_runs();
 };
 
 // The free map of shapes a and b as PairFreeMap builds it, built once per process for the same
