@@ -373,10 +373,13 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
         }
         return free_strides;
       };
-      double free = strides_free(is_shape ? collision_->shape_bound(static_cast<int>(item), frames)
-                                          : collision_->pair_bound(pairs[p].first, pairs[p].second, frames));
+      Eigen::Vector3d offset;  // a pair's capsules' closest points' offset, for the support bound
+      const double bound = is_shape ? collision_->shape_bound(static_cast<int>(item), frames)
+                                    : collision_->pair_bound(pairs[p].first, pairs[p].second, frames, &offset);
+      double free = strides_free(bound);
       if (free < kRefine && !is_shape)  // the proxies' support functions, tighter and still cheap
-        free = std::max(free, strides_free(collision_->pair_support_bound(pairs[p].first, pairs[p].second, frames)));
+        free = std::max(
+            free, strides_free(collision_->pair_support_bound(pairs[p].first, pairs[p].second, frames, bound, offset)));
       if (free < kRefine && is_shape) {  // the convex proxies' distance (FCL), dearer and tighter
         if (counts) ++counts->distance_queries;
         free = std::max(free, strides_free(collision_->shape_clearance(static_cast<int>(item), frames)));

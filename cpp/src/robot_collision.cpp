@@ -383,15 +383,27 @@ double RobotCollision::shape_bound(int shape, const std::vector<Eigen::Isometry3
   return d;
 }
 
-double RobotCollision::pair_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const {
+double RobotCollision::pair_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames,
+                                  Eigen::Vector3d* offset) const {
   const Shape& sa = shapes_.at(static_cast<std::size_t>(a));
   const Shape& sb = shapes_.at(static_cast<std::size_t>(b));
   const Eigen::Isometry3d& fa = link_frames.at(static_cast<std::size_t>(sa.link));
   const Eigen::Isometry3d& fb = link_frames.at(static_cast<std::size_t>(sb.link));
   const double spheres = (fa * sa.sphere_center - fb * sb.sphere_center).norm() - sa.sphere_radius - sb.sphere_radius;
-  const double capsules = segment_distance(fa * sa.capsule_a, fa * sa.capsule_b, fb * sb.capsule_a, fb * sb.capsule_b) -
-                          sa.capsule_radius - sb.capsule_radius;
+  const double capsules =
+      segment_distance(fa * sa.capsule_a, fa * sa.capsule_b, fb * sb.capsule_a, fb * sb.capsule_b, offset) -
+      sa.capsule_radius - sb.capsule_radius;
   return std::max(spheres, capsules);  // both are lower bounds
+}
+
+double RobotCollision::pair_support_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames,
+                                          double bound, const Eigen::Vector3d& offset) const {
+  const Shape& sa = shapes_.at(static_cast<std::size_t>(a));
+  const Shape& sb = shapes_.at(static_cast<std::size_t>(b));
+  const Eigen::Isometry3d pa = link_frames.at(static_cast<std::size_t>(sa.link)) * sa.proxy_origin;
+  const Eigen::Isometry3d pb = link_frames.at(static_cast<std::size_t>(sb.link)) * sb.proxy_origin;
+  const PosedSupport ya{&sa.support, pa.translation(), pa.linear()}, yb{&sb.support, pb.translation(), pb.linear()};
+  return std::max(bound, support_distance_bound(ya, yb, offset));
 }
 
 double RobotCollision::pair_support_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const {

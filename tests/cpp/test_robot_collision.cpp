@@ -209,10 +209,17 @@ TEST(RobotCollision, ClearancesAreLowerBoundsOfTheDistance) {
     for (const auto& p : obstacle_points) placed.push_back(block * p);
     const double pair_up = least_distance(cylinder_points, moved), shape_up = least_distance(cylinder_points, placed);
     const bool pair_touch = collision.shapes_touch(0, 1, frames), shape_touch = collision.shape_collides(0, frames);
+    // pair_support_bound from pair_bound's value and offset: the same value, bit for bit, as on its own
+    Vector3d offset;
+    const double cheap = collision.pair_bound(0, 1, frames, &offset);
+    EXPECT_EQ(cheap, collision.pair_bound(0, 1, frames)) << "pose " << k;
+    EXPECT_EQ(collision.pair_support_bound(0, 1, frames, cheap, offset), collision.pair_support_bound(0, 1, frames))
+        << "pose " << k;
     for (const auto& [bound, up, touch] : {std::tuple{collision.pair_clearance(0, 1, frames), pair_up, pair_touch},
                                            std::tuple{collision.shape_clearance(0, frames), shape_up, shape_touch}}) {
       ASSERT_LE(bound, up + 1e-9) << "pose " << k;
       ASSERT_GE(bound, 0.0);
+      ASSERT_LE(collision.pair_support_bound(0, 1, frames), pair_up + 1e-9) << "pose " << k;
       if (touch) {
         EXPECT_EQ(bound, 0.0) << "pose " << k;
         continue;

@@ -105,11 +105,16 @@ class RobotCollision {
   // and the environment; and for any two shapes: the better of their bounding
   // spheres' and their capsules' distances.
   double shape_bound(int shape, const std::vector<Eigen::Isometry3d>& link_frames) const;
-  double pair_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
+  // (`offset`, when given: the capsules' closest points' offset, from a's to b's.)
+  double pair_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames,
+                    Eigen::Vector3d* offset = nullptr) const;
   // Between pair_bound and pair_clearance in cost and tightness: the separation of the two shapes'
   // convex proxies along a few directions by their support functions (support_bound.hpp; the
   // capsules' closest points give the first direction), or pair_bound when that is better.
   double pair_support_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
+  // The same from pair_bound's value and offset at these frames (its parts not computed again).
+  double pair_support_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames, double bound,
+                            const Eigen::Vector3d& offset) const;
   // A text that identifies what the pair bounds see of a shape (its link, bounding sphere, capsule
   // and convex proxy), for caches of results that depend on it alone.
   std::string shape_key(int shape) const;
