@@ -272,6 +272,7 @@ struct Scratch {
   std::vector<char> reached;             // per shape: whether those are set here
   std::vector<long> pending;             // the grid points (<= n) where items are due
   std::vector<std::pair<long, std::size_t>> proved;  // the items visited here: proved up to
+  Eigen::VectorXd q;                                  // the grid point's configuration
 };
 [[gnu::noinline]] Scratch& path_scratch() {
   thread_local Scratch scratch;
@@ -315,7 +316,8 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
   long k = 0;
   while (k <= n) {
     const double t = static_cast<double>(k) / static_cast<double>(n);
-    solver.link_frames(qa + t * dq, frames);
+    sc.q.noalias() = qa + t * dq;  // (the same values as the expression's, without a temporary)
+    solver.link_frames(sc.q, frames);
     if (counts) ++counts->samples;
     bool posed = false;  // the joint axes at this grid point, posed once when first wanted
     reached.assign(n_shapes, 0);
