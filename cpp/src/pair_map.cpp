@@ -121,6 +121,35 @@ PairFreeMap::PairFreeMap(const Robot& robot, const RobotCollision& geometry, int
 }
 
 void PairFreeMap::index_runs() {
+  if (joints_.size() == 2) {
+    // Each cell's mark raised to the side of the largest aligned square of marked cells holding it
+    // (boxes the proof quartered but then proved part by part): free_until's walk takes longer steps
+    // and stops where it did, at the first cell not marked. Squares of side 2^L from those of 2^(L-1).
+    const long n = cells_[0];
+    std::vector<char> full(free_.size()), coarse;
+    for (std::size_t c = 0; c < free_.size(); ++c) full[c] = free_[c] != 0;
+    for (long side = 2, m = n / 2; m >= 1; side *= 2, m /= 2) {
+      coarse.assign(static_cast<std::size_t>(m * m), 0);
+      const long below = 2 * m;  // the squares of the level below, per row
+      bool any = false;
+      for (long i = 0; i < m; ++i) {
+        for (long j = 0; j < m; ++j) {
+          const auto at = [&](long a, long b) { return full[static_cast<std::size_t>(a * below + b)] != 0; };
+          if (!(at(2 * i, 2 * j) && at(2 * i, 2 * j + 1) && at(2 * i + 1, 2 * j) && at(2 * i + 1, 2 * j + 1))) continue;
+          coarse[static_cast<std::size_t>(i * m + j)] = 1;
+          any = true;
+          std::uint8_t level = 1;
+          while ((1L << (level - 1)) < side) ++level;
+          for (long a = i * side; a < (i + 1) * side; ++a)
+            for (long b = j * side; b < (j + 1) * side; ++b)
+              free_[static_cast<std::size_t>(a * n + b)] = std::max(free_[static_cast<std::size_t>(a * n + b)], level);
+        }
+      }
+      if (!any) break;
+      full.swap(coarse);
+    }
+    return;
+  }
   if (joints_.size() != 1) return;
   const long n = cells_[0];
   up_.assign(static_cast<std::size_t>(n), static_cast<std::int32_t>(n));
