@@ -57,21 +57,21 @@ def record(path: str) -> None:
         return np.asarray(F), np.asarray(v)
 
     wrapped = Problem(evaluate, problem.lower, problem.upper, problem.n_obj, problem.periodic)
-    settings = dict(
-        pop_size=g.population,
-        generations=g.generations,
-        seed=g.seed,
-        crossover_prob=g.crossover_prob,
-        crossover_eta=g.crossover_eta,
-        mutation_prob=g.mutation_prob,
-        mutation_eta=g.mutation_eta,
-        initial=initial,
-        eliminate_duplicates=g.eliminate_duplicates,
-    )
-    run = nsga2(wrapped, threads=1, **settings)  # type: ignore[arg-type]
+    settings: dict[str, Any] = {
+        "pop_size": g.population,
+        "generations": g.generations,
+        "seed": g.seed,
+        "crossover_prob": g.crossover_prob,
+        "crossover_eta": g.crossover_eta,
+        "mutation_prob": g.mutation_prob,
+        "mutation_eta": g.mutation_eta,
+        "initial": initial,
+        "eliminate_duplicates": g.eliminate_duplicates,
+    }
+    run = nsga2(wrapped, threads=1, **settings)
     native_problem, _ = build_problem(scn)
     check_reachable(native_problem, ctx, threads=1)
-    native = nsga2(native_problem, threads=1, **settings)  # type: ignore[arg-type]
+    native = nsga2(native_problem, threads=1, **settings)
     same = np.array_equal(run.X, native.X) and np.array_equal(run.F, native.F)
     sizes = np.array([len(b) for b in batches])
     np.savez_compressed(path, sizes=sizes, X=np.concatenate(batches))

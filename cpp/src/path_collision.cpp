@@ -266,13 +266,13 @@ struct Scratch {
   // grid point not yet proved free. An item is visited only there.
   std::vector<long> next;
   std::vector<Eigen::Vector3d> origins, axes;
-  std::vector<double> ca, cb;            // an item's motion_bound coefficients
-  std::vector<double> reach_of;          // per shape and joint, here (< 0: not yet)
-  std::vector<Eigen::Vector3d> ends_of;  // per shape: its sphere's centre and capsule's ends, here
-  std::vector<char> reached;             // per shape: whether those are set here
-  std::vector<long> pending;             // the grid points (<= n) where items are due
+  std::vector<double> ca, cb;                        // an item's motion_bound coefficients
+  std::vector<double> reach_of;                      // per shape and joint, here (< 0: not yet)
+  std::vector<Eigen::Vector3d> ends_of;              // per shape: its sphere's centre and capsule's ends, here
+  std::vector<char> reached;                         // per shape: whether those are set here
+  std::vector<long> pending;                         // the grid points (<= n) where items are due
   std::vector<std::pair<long, std::size_t>> proved;  // the items visited here: proved up to
-  Eigen::VectorXd q;                                  // the grid point's configuration
+  Eigen::VectorXd q;                                 // the grid point's configuration
 };
 [[gnu::noinline]] Scratch& path_scratch() {
   thread_local Scratch scratch;

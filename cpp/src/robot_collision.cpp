@@ -396,8 +396,8 @@ double RobotCollision::pair_bound(int a, int b, const std::vector<Eigen::Isometr
   return std::max(spheres, capsules);  // both are lower bounds
 }
 
-double RobotCollision::pair_support_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames,
-                                          double bound, const Eigen::Vector3d& offset) const {
+double RobotCollision::pair_support_bound(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames, double bound,
+                                          const Eigen::Vector3d& offset) const {
   const Shape& sa = shapes_.at(static_cast<std::size_t>(a));
   const Shape& sb = shapes_.at(static_cast<std::size_t>(b));
   const Eigen::Isometry3d pa = link_frames.at(static_cast<std::size_t>(sa.link)) * sa.proxy_origin;
