@@ -77,7 +77,8 @@ class PathCollision {
   double motion_bound(int item, const std::vector<Eigen::Isometry3d>& frames, const Eigen::VectorXd& dq,
                       double tau) const;
   // The joints motion_bound counts for an item (ascending): a shape's, every joint before its link; a
-  // pair's, those between the two links, less a first one the earlier shape is symmetric about.
+  // pair's, those between the two links, less a first one the earlier shape is symmetric about and a
+  // last one the later shape is (a sphere centred on its axis, a cylinder along it).
   const std::vector<int>& item_joints(int item) const { return items_.at(static_cast<std::size_t>(item)).joints; }
 
  private:
