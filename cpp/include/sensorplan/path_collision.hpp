@@ -45,6 +45,10 @@ class PathCollision {
   // Per self pair (self_pairs order): its free map, or null when its distance depends on more than
   // two joints (or a joint of unbounded range).
   const std::vector<std::shared_ptr<const PairFreeMap>>& pair_maps() const { return maps_; }
+  // Per self pair: whether its free map is wholly marked, so that the pair never touches while its
+  // joints are within their limits (RobotCollision::set_pairs_apart). Legs between two configurations
+  // within the limits skip those pairs.
+  const std::vector<char>& pairs_apart() const { return apart_; }
 
   // Whether the path q(t) = qa + t (qb - qa), t in [0, 1], touches anything RobotCollision checks,
   // judged at the grid t_k = k / n, n = ceil(max_s D_s / resolution), D_s the most shape s can move
@@ -73,7 +77,8 @@ class PathCollision {
   double motion_bound(int item, const std::vector<Eigen::Isometry3d>& frames, const Eigen::VectorXd& dq,
                       double tau) const;
   // The joints motion_bound counts for an item (ascending): a shape's, every joint before its link; a
-  // pair's, those between the two links, less a first one the earlier shape is symmetric about.
+  // pair's, those between the two links, less a first one the earlier shape is symmetric about and a
+  // last one the later shape is (a sphere centred on its axis, a cylinder along it).
   const std::vector<int>& item_joints(int item) const { return items_.at(static_cast<std::size_t>(item)).joints; }
 
  private:
@@ -115,6 +120,8 @@ class PathCollision {
   // each joint (only the joints between their links move them apart).
   Eigen::MatrixXd pair_bounds_;
   std::vector<std::shared_ptr<const PairFreeMap>> maps_;
+  // Per self pair: whether its free map is wholly marked (the pair never touches within the limits).
+  std::vector<char> apart_;
 };
 
 }  // namespace sensorplan
