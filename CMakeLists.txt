@@ -128,7 +128,7 @@ if(SENSORPLAN_BUILD_TESTS)
   set(SENSORPLAN_TEST_AREAS urdf robot fk ik motion camera uncertainty
       closed_form_ik problem random sorting operators nsga2 checkpoint problems
       child_process mesh features environment scene robot_collision planning package_path self_collision pair_map
-      support_bound path_collision sight_tree disk_cache)
+      support_bound path_collision sight_tree disk_cache ik_fallback)
   include(GoogleTest)
   foreach(area ${SENSORPLAN_TEST_AREAS})
     add_executable(test_${area} tests/cpp/test_${area}.cpp)
