@@ -616,14 +616,20 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
     return std::min(count, 8);
   }
 
-  // No branch valid at the seed's roll. First the certificates that no roll has one (exact: then
-  // neither the samples nor the numeric solver can find a solution): joint 3 of OPW, out of its
-  // limits over the whole roll circle. (1e-6 m: what the numeric solver's tolerances may move the
-  // wrist centre.)
-  if (family_ == Family::Opw &&
-      detail::opw_elbow_excludes_every_roll(opw_, base_goal, tool_inv_.translation(), sign_[2], offset_[2],
-                                            limits.lower[2], limits.upper[2], 1e-6)) {
-    return 0;  // exhaustive
+  // No branch valid at the seed's roll. First the certificates that no roll has one (proofs: then
+  // neither the samples nor the numeric solver can find a solution), for OPW: joint 3 out of its
+  // limits over the whole roll circle; else, roll interval by interval, every branch with joint 1, 3
+  // or 5 out of its limits. (1e-6 m: what the numeric solver's tolerances may move the wrist centre.)
+  if (family_ == Family::Opw) {
+    const detail::OpwRollFrame roll_frame{
+        &opw_,        base_goal,      tool_inv_.translation(), tool_inv_.linear().col(2),
+        sign_.data(), offset_.data(), limits.lower.data(),     limits.upper.data(),
+        1e-6};
+    if (detail::opw_elbow_excludes_every_roll(opw_, base_goal, tool_inv_.translation(), sign_[2], offset_[2],
+                                              limits.lower[2], limits.upper[2], 1e-6) ||
+        detail::opw_every_roll_excluded(roll_frame)) {
+      return 0;  // exhaustive
+    }
   }
   // Then samples around the circle, 8 then (unless clearly out of
   // reach) 64; with nothing valid but a sample near the reachable set, the roll of greatest margin is

@@ -68,3 +68,117 @@ inline bool opw_elbow_excludes_every_roll(const OpwGeometry& g, const Eigen::Iso
 }
 
 }  // namespace sensorplan::detail
+
+namespace sensorplan::detail {
+
+// OPW: no branch is within the limits for any roll in [phi0 - h, phi0 + h]. Over the interval the
+// wrist centre stays within R = r h (+ slack) of its place at phi0 (an arc of radius r), so each
+// shoulder's theta1 and each (shoulder, elbow)'s theta3 and theta2 + theta3 lie within bounds of
+// their values there (the azimuth moves by at most asin(R / rho), the arm-plane point by at most the
+// moves of n and z, the elbow angle with s), and joint 4's axis p2 = Rz(theta1) Ry(theta2 + theta3) z
+// within the sum of those moves; theta5 is the angle between p2 and the flange's z axis (which turns
+// by at most h times its tilt from the roll axis), so it lies within their sum of its value there. A
+// branch (shoulder, elbow, wrist flip) is out when joint 1, 3 or 5's range misses its limits, shifted
+// by 2 pi. False when a bound is not available (the wrist centre near joint 1's axis or the
+// shoulder, R too large).
+struct OpwRollFrame {
+  const OpwGeometry* g;
+  Eigen::Isometry3d base_goal;
+  Eigen::Vector3d t;       // wrist centre in the goal's frame (before the roll)
+  Eigen::Vector3d tool_z;  // the flange's z axis in the goal's frame (before the roll)
+  const double* sign;
+  const double* offset;
+  const double* lo;
+  const double* hi;
+  double slack;
+};
+
+inline bool opw_interval_excluded(const OpwRollFrame& f, double phi0, double h) {
+  const OpwGeometry& g = *f.g;
+  constexpr double kAngleSlack = 1e-9;
+  const auto joint_misses = [&](int j, double theta_lo, double theta_hi) {
+    double q_lo = (theta_lo - f.offset[j]) * f.sign[j], q_hi = (theta_hi - f.offset[j]) * f.sign[j];
+    if (q_lo > q_hi) std::swap(q_lo, q_hi);
+    return !meets_modulo_turn(q_lo - kAngleSlack, q_hi + kAngleSlack, f.lo[j], f.hi[j]);
+  };
+  const double c = std::cos(phi0), s = std::sin(phi0);
+  const Eigen::Vector3d local(c * f.t.x() - s * f.t.y(), s * f.t.x() + c * f.t.y(), f.t.z());
+  const Eigen::Vector3d w = f.base_goal * local;
+  const double r = std::hypot(f.t.x(), f.t.y());
+  const double R = r * h + f.slack;
+  const double rho = std::hypot(w.x(), w.y()), b = g.b;
+  if (!(rho - R > std::abs(b) + 1e-6)) return false;
+  const double rho_min = rho - R, rho_max = rho + R;
+  const double n0 = std::sqrt(rho * rho - b * b);
+  const double n_min = std::sqrt(rho_min * rho_min - b * b), n_max = std::sqrt(rho_max * rho_max - b * b);
+  const double asin_b0 = std::asin(b / rho);
+  const double w1 = std::asin(std::min(1.0, R / rho)) +
+                    std::max(std::abs(std::asin(b / rho_min) - asin_b0), std::abs(asin_b0 - std::asin(b / rho_max)));
+  const double dn = std::max(n0 - n_min, n_max - n0), D = std::hypot(dn, R);
+  const double k2 = g.a2 * g.a2 + g.c3 * g.c3, k = std::sqrt(k2), delta = std::atan2(g.a2, g.c3);
+  // The flange's z axis at phi0 and how far it turns over the interval.
+  const Eigen::Vector3d tz(c * f.tool_z.x() - s * f.tool_z.y(), s * f.tool_z.x() + c * f.tool_z.y(), f.tool_z.z());
+  const Eigen::Vector3d z_flange = f.base_goal.linear() * tz;
+  const double w_axis = 0.5 * M_PI * h * std::hypot(f.tool_z.x(), f.tool_z.y());
+  // g(phi) = phi - atan2(k sin phi, c2 + k cos phi): theta2 + theta3 = psi + g(phi_e) - delta.
+  const auto gfun = [&](double p) { return p - std::atan2(k * std::sin(p), g.c2 + k * std::cos(p)); };
+  for (int shoulder = 0; shoulder < 2; ++shoulder) {
+    const double x = shoulder == 0 ? n0 : -n0;
+    const double e1 = w.y() * x - w.x() * b, f1 = w.x() * x + w.y() * b;
+    const double theta1 = std::atan2(e1, f1);
+    const bool out1 = joint_misses(0, theta1 - w1, theta1 + w1);
+    const double dx = x - g.a1, dz = w.z();
+    const double s0 = std::hypot(dx, dz);
+    const double s_lo = std::max(0.0, s0 - D), s_hi = s0 + D;
+    const double cos_lo = (s_lo * s_lo - g.c2 * g.c2 - k2) / (2.0 * g.c2 * k);
+    const double cos_hi = (s_hi * s_hi - g.c2 * g.c2 - k2) / (2.0 * g.c2 * k);
+    if (cos_lo > 1.0 || cos_hi < -1.0) continue;  // this shoulder's elbow reaches at no roll of the interval
+    if (out1) continue;
+    const double A = std::acos(std::min(1.0, cos_hi)), B = std::acos(std::max(-1.0, cos_lo));
+    const bool psi_bounded = D < s0;
+    const double psi = std::atan2(dx, dz), w_psi = psi_bounded ? std::asin(D / s0) : M_PI;
+    for (int elbow = 0; elbow < 2; ++elbow) {
+      const double p_lo = elbow == 0 ? A : -B, p_hi = elbow == 0 ? B : -A;
+      if (joint_misses(2, p_lo - delta, p_hi - delta)) continue;
+      if (!psi_bounded) return false;
+      // g's range over [p_lo, p_hi]: its ends and where c2 + k cos(phi) = 0 (its only turning points).
+      double g_lo = std::min(gfun(p_lo), gfun(p_hi)), g_hi = std::max(gfun(p_lo), gfun(p_hi));
+      if (g.c2 <= k) {
+        const double turn = std::acos(-g.c2 / k);
+        for (const double p : {turn, -turn}) {
+          if (p > p_lo && p < p_hi) {
+            g_lo = std::min(g_lo, gfun(p));
+            g_hi = std::max(g_hi, gfun(p));
+          }
+        }
+      }
+      const double t23 = psi + 0.5 * (g_lo + g_hi) - delta, w23 = w_psi + 0.5 * (g_hi - g_lo);
+      const double c1 = std::cos(theta1), s1 = std::sin(theta1), c23 = std::cos(t23), s23 = std::sin(t23);
+      const Eigen::Vector3d p2(c1 * s23, s1 * s23, c23);
+      const double angle = std::atan2(p2.cross(z_flange).norm(), p2.dot(z_flange));
+      const double w5 = w1 + w23 + w_axis;
+      const double t5_lo = std::max(0.0, angle - w5), t5_hi = std::min(M_PI, angle + w5);
+      if (!joint_misses(4, t5_lo, t5_hi) || !joint_misses(4, -t5_hi, -t5_lo)) return false;
+    }
+  }
+  return true;
+}
+
+// Every roll ruled out, interval by interval (64 of them, each split in four where the bound is
+// too loose); false at the first interval where it cannot be.
+inline bool opw_every_roll_excluded(const OpwRollFrame& f) {
+  const Eigen::Matrix3d& m = f.base_goal.linear();
+  if (!((m.transpose() * m - Eigen::Matrix3d::Identity()).norm() < 1e-9)) return false;
+  constexpr int kIntervals = 64;
+  constexpr double h = M_PI / kIntervals;  // half an interval
+  for (int i = 0; i < kIntervals; ++i) {
+    const double phi = 2.0 * h * i;
+    if (opw_interval_excluded(f, phi, h)) continue;
+    for (int part = 0; part < 4; ++part) {
+      if (!opw_interval_excluded(f, phi - h + 0.5 * h * (2 * part + 1), 0.25 * h)) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace sensorplan::detail
