@@ -93,6 +93,9 @@ struct OpwRollFrame {
   double slack;
 };
 
+// asin(x) for x in [0, 1): bounded above by x / sqrt(1 - x^2) (= tan(asin x)), +inf from 1.
+inline double asin_bound(double x) { return x < 1.0 ? x / std::sqrt(1.0 - x * x) : INFINITY; }
+
 inline bool opw_interval_excluded(const OpwRollFrame& f, double phi0, double h) {
   const OpwGeometry& g = *f.g;
   constexpr double kAngleSlack = 1e-9;
@@ -101,62 +104,65 @@ inline bool opw_interval_excluded(const OpwRollFrame& f, double phi0, double h) 
     if (q_lo > q_hi) std::swap(q_lo, q_hi);
     return !meets_modulo_turn(q_lo - kAngleSlack, q_hi + kAngleSlack, f.lo[j], f.hi[j]);
   };
-  const double c = std::cos(phi0), s = std::sin(phi0);
+  double s, c;
+  ::sincos(phi0, &s, &c);
   const Eigen::Vector3d local(c * f.t.x() - s * f.t.y(), s * f.t.x() + c * f.t.y(), f.t.z());
   const Eigen::Vector3d w = f.base_goal * local;
   const double r = std::hypot(f.t.x(), f.t.y());
   const double R = r * h + f.slack;
-  const double rho = std::hypot(w.x(), w.y()), b = g.b;
-  if (!(rho - R > std::abs(b) + 1e-6)) return false;
+  const double rho = std::hypot(w.x(), w.y()), b = std::abs(g.b);
+  if (!(rho - R > b + 1e-6)) return false;
   const double rho_min = rho - R, rho_max = rho + R;
-  const double n0 = std::sqrt(rho * rho - b * b);
-  const double n_min = std::sqrt(rho_min * rho_min - b * b), n_max = std::sqrt(rho_max * rho_max - b * b);
-  const double asin_b0 = std::asin(b / rho);
-  const double w1 = std::asin(std::min(1.0, R / rho)) +
-                    std::max(std::abs(std::asin(b / rho_min) - asin_b0), std::abs(asin_b0 - std::asin(b / rho_max)));
+  const double n0 = std::sqrt(rho * rho - g.b * g.b);
+  const double n_min = std::sqrt(rho_min * rho_min - g.b * g.b), n_max = std::sqrt(rho_max * rho_max - g.b * g.b);
+  // theta1's move: the azimuth's, asin(R / rho), and asin(b / rho)'s over [rho_min, rho_max] (its
+  // slope is largest at rho_min, and it falls more towards rho_min than towards rho_max).
+  const double w1 = asin_bound(R / rho) + (b / rho_min - b / rho) / std::sqrt(1.0 - (b / rho_min) * (b / rho_min));
   const double dn = std::max(n0 - n_min, n_max - n0), D = std::hypot(dn, R);
   const double k2 = g.a2 * g.a2 + g.c3 * g.c3, k = std::sqrt(k2), delta = std::atan2(g.a2, g.c3);
   // The flange's z axis at phi0 and how far it turns over the interval.
   const Eigen::Vector3d tz(c * f.tool_z.x() - s * f.tool_z.y(), s * f.tool_z.x() + c * f.tool_z.y(), f.tool_z.z());
   const Eigen::Vector3d z_flange = f.base_goal.linear() * tz;
   const double w_axis = 0.5 * M_PI * h * std::hypot(f.tool_z.x(), f.tool_z.y());
-  // g(phi) = phi - atan2(k sin phi, c2 + k cos phi): theta2 + theta3 = psi + g(phi_e) - delta.
-  const auto gfun = [&](double p) { return p - std::atan2(k * std::sin(p), g.c2 + k * std::cos(p)); };
+  // g(phi) = phi - atan2(k sin phi, c2 + k cos phi), odd in phi: theta2 + theta3 = psi + g(phi_e) - delta.
+  const auto g_of = [&](double phi, double cos_phi) {
+    return phi - std::atan2(k * std::sqrt(std::max(0.0, 1.0 - cos_phi * cos_phi)), g.c2 + k * cos_phi);
+  };
   for (int shoulder = 0; shoulder < 2; ++shoulder) {
     const double x = shoulder == 0 ? n0 : -n0;
-    const double e1 = w.y() * x - w.x() * b, f1 = w.x() * x + w.y() * b;
+    const double e1 = w.y() * x - w.x() * g.b, f1 = w.x() * x + w.y() * g.b;
     const double theta1 = std::atan2(e1, f1);
-    const bool out1 = joint_misses(0, theta1 - w1, theta1 + w1);
+    if (joint_misses(0, theta1 - w1, theta1 + w1)) continue;
     const double dx = x - g.a1, dz = w.z();
     const double s0 = std::hypot(dx, dz);
     const double s_lo = std::max(0.0, s0 - D), s_hi = s0 + D;
     const double cos_lo = (s_lo * s_lo - g.c2 * g.c2 - k2) / (2.0 * g.c2 * k);
     const double cos_hi = (s_hi * s_hi - g.c2 * g.c2 - k2) / (2.0 * g.c2 * k);
     if (cos_lo > 1.0 || cos_hi < -1.0) continue;  // this shoulder's elbow reaches at no roll of the interval
-    if (out1) continue;
-    const double A = std::acos(std::min(1.0, cos_hi)), B = std::acos(std::max(-1.0, cos_lo));
-    const bool psi_bounded = D < s0;
-    const double psi = std::atan2(dx, dz), w_psi = psi_bounded ? std::asin(D / s0) : M_PI;
+    const double cA = std::min(1.0, cos_hi), cB = std::max(-1.0, cos_lo);
+    const double A = std::acos(cA), B = std::acos(cB);
+    const bool out3[2] = {joint_misses(2, A - delta, B - delta), joint_misses(2, -B - delta, -A - delta)};
+    if (out3[0] && out3[1]) continue;
+    if (!(D < s0)) return false;
+    const double psi = std::atan2(dx, dz), w_psi = asin_bound(D / s0);
+    // g's range over [A, B] (elbow 0; elbow 1's is its negative over [-B, -A]): its ends and where
+    // c2 + k cos(phi) = 0, its only turning point in [0, pi].
+    const double gA = g_of(A, cA), gB = g_of(B, cB);
+    double g_lo = std::min(gA, gB), g_hi = std::max(gA, gB);
+    if (g.c2 <= k && -g.c2 / k > cB && -g.c2 / k < cA) {
+      const double turn = g_of(std::acos(-g.c2 / k), -g.c2 / k);
+      g_lo = std::min(g_lo, turn);
+      g_hi = std::max(g_hi, turn);
+    }
+    const double c1 = f1 / std::hypot(e1, f1), s1 = e1 / std::hypot(e1, f1);
+    const double w5 = w1 + w_psi + 0.5 * (g_hi - g_lo) + w_axis;
     for (int elbow = 0; elbow < 2; ++elbow) {
-      const double p_lo = elbow == 0 ? A : -B, p_hi = elbow == 0 ? B : -A;
-      if (joint_misses(2, p_lo - delta, p_hi - delta)) continue;
-      if (!psi_bounded) return false;
-      // g's range over [p_lo, p_hi]: its ends and where c2 + k cos(phi) = 0 (its only turning points).
-      double g_lo = std::min(gfun(p_lo), gfun(p_hi)), g_hi = std::max(gfun(p_lo), gfun(p_hi));
-      if (g.c2 <= k) {
-        const double turn = std::acos(-g.c2 / k);
-        for (const double p : {turn, -turn}) {
-          if (p > p_lo && p < p_hi) {
-            g_lo = std::min(g_lo, gfun(p));
-            g_hi = std::max(g_hi, gfun(p));
-          }
-        }
-      }
-      const double t23 = psi + 0.5 * (g_lo + g_hi) - delta, w23 = w_psi + 0.5 * (g_hi - g_lo);
-      const double c1 = std::cos(theta1), s1 = std::sin(theta1), c23 = std::cos(t23), s23 = std::sin(t23);
+      if (out3[elbow]) continue;
+      const double g_mid = elbow == 0 ? 0.5 * (g_lo + g_hi) : -0.5 * (g_lo + g_hi);
+      double s23, c23;
+      ::sincos(psi + g_mid - delta, &s23, &c23);
       const Eigen::Vector3d p2(c1 * s23, s1 * s23, c23);
       const double angle = std::atan2(p2.cross(z_flange).norm(), p2.dot(z_flange));
-      const double w5 = w1 + w23 + w_axis;
       const double t5_lo = std::max(0.0, angle - w5), t5_hi = std::min(M_PI, angle + w5);
       if (!joint_misses(4, t5_lo, t5_hi) || !joint_misses(4, -t5_hi, -t5_lo)) return false;
     }
@@ -164,19 +170,24 @@ inline bool opw_interval_excluded(const OpwRollFrame& f, double phi0, double h) 
   return true;
 }
 
-// Every roll ruled out, interval by interval (64 of them, each split in four where the bound is
-// too loose); false at the first interval where it cannot be.
+// Every roll ruled out, interval by interval: 16 of them, each split in four where the bound is too
+// loose, and those once more (down to 1/256 of the circle); false at the first that cannot be.
+inline bool opw_roll_span_excluded(const OpwRollFrame& f, double phi0, double h, int depth) {
+  if (opw_interval_excluded(f, phi0, h)) return true;
+  if (depth == 0) return false;
+  for (int part = 0; part < 4; ++part) {
+    if (!opw_roll_span_excluded(f, phi0 - h + 0.5 * h * (2 * part + 1), 0.25 * h, depth - 1)) return false;
+  }
+  return true;
+}
+
 inline bool opw_every_roll_excluded(const OpwRollFrame& f) {
   const Eigen::Matrix3d& m = f.base_goal.linear();
   if (!((m.transpose() * m - Eigen::Matrix3d::Identity()).norm() < 1e-9)) return false;
-  constexpr int kIntervals = 64;
+  constexpr int kIntervals = 16;
   constexpr double h = M_PI / kIntervals;  // half an interval
   for (int i = 0; i < kIntervals; ++i) {
-    const double phi = 2.0 * h * i;
-    if (opw_interval_excluded(f, phi, h)) continue;
-    for (int part = 0; part < 4; ++part) {
-      if (!opw_interval_excluded(f, phi - h + 0.5 * h * (2 * part + 1), 0.25 * h)) return false;
-    }
+    if (!opw_roll_span_excluded(f, 2.0 * h * i, h, 2)) return false;
   }
   return true;
 }
