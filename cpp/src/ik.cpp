@@ -285,7 +285,7 @@ bool KinematicsSolver::accepts(const Eigen::Isometry3d& reached, const Eigen::Is
 }
 
 std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goal, const Eigen::VectorXd& seed,
-                                                    bool free_roll, bool numeric_fallback) {
+                                                    bool free_roll) {
   last_attempts_ = 0;
   last_closed_form_ = false;
   robot_->check_configuration(seed);
@@ -323,7 +323,7 @@ std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goa
         break;
       }
     }
-    if (!numeric_fallback || (exhaustive && n_candidates == 0)) return std::nullopt;
+    if (exhaustive && n_candidates == 0) return std::nullopt;
   }
   last_closed_form_ = false;
   impl_->rng.seed(options_.restart_seed);  // each call is a pure function of its arguments

@@ -256,7 +256,6 @@ struct PlanningProblem::ThreadState {
   std::vector<int> short_by;                    // missing views per feature (min_coverage < 1)
   Viewpoint trial;
   PlanningStatistics stats;
-  bool numeric_fallback = true;  // false for the repair's bisection midpoints (repair_from_survey)
 };
 
 namespace {
@@ -420,7 +419,7 @@ bool PlanningProblem::try_viewpoint(double alpha, double beta, double distance, 
   const Eigen::Isometry3d look = look_at_pose(alpha, beta, settings_.sphere_center, distance);
   if (scene_.position_blocked(look.translation())) return false;  // inside the object, below the table
   Lap lap(profiling_);
-  const auto q = st.solver.ik(base_inverse_ * look, seed, true, st.numeric_fallback);
+  const auto q = st.solver.ik(base_inverse_ * look, seed);
   lap.add_to(st.stats.ik);
   if (!q) return false;
   st.solver.link_frames(*q, st.frames);
@@ -572,13 +571,7 @@ bool PlanningProblem::repair_from_survey(double alpha, double beta, double dista
       const double mb = 0.5 * (vb + ib);
       const double mr = settings_.free_distance() ? 0.5 * (vr + ir) : distance;
       ++draws;
-      // The closed form alone for a midpoint (KinematicsSolver::ik's numeric_fallback): where its roll
-      // search finds nothing the numeric solver found nothing either in every run measured
-      // (docs/benchmarks.md, "Failed IK calls"), and a refused midpoint only ends the step there.
-      st.numeric_fallback = false;
-      const bool inside = try_viewpoint(ma, mb, mr, seed, st, st.trial, false);
-      st.numeric_fallback = true;
-      if (inside) {
+      if (try_viewpoint(ma, mb, mr, seed, st, st.trial, false)) {
         std::swap(out, st.trial);
         va = ma;
         vb = mb;

@@ -37,11 +37,7 @@ class KinematicsSolver {
   // Joint configuration, within the limits, that puts the tip at the goal's position with its z axis
   // along the goal's z axis; with free_roll false the full orientation is matched. Warm-started from
   // seed, then deterministic restarts. Same arguments -> same answer. nullopt when unreachable.
-  // numeric_fallback false: with a closed form (Robot::ik_solver "opw" or "ur"), its answer alone,
-  // without the numeric solver where the roll search found nothing but could not rule a solution
-  // out (nullopt there too); a robot without a closed form keeps the numeric solver.
-  std::optional<Eigen::VectorXd> ik(const Eigen::Isometry3d& goal, const Eigen::VectorXd& seed, bool free_roll = true,
-                                    bool numeric_fallback = true);
+  std::optional<Eigen::VectorXd> ik(const Eigen::Isometry3d& goal, const Eigen::VectorXd& seed, bool free_roll = true);
 
   // False only when no configuration can reach the goal (base frame): the point where the last joint
   // axis meets the tip's optical axis lies farther from the first joint axis than the links reach.
