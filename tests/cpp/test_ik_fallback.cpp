@@ -18,7 +18,6 @@ using namespace kinematics_fixtures;
 
 namespace {
 
-
 // Goals like the planner's: half reachable (the tip at a random configuration, rolled), a quarter on
 // the paper's viewing sphere looking at its centre, a quarter a random position within 1.1 m of the
 // base looking along a random axis (often out of reach or blocked by the limits, the fallback's cases).
