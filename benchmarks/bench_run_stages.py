@@ -7,7 +7,8 @@ tasks          each task of the render (render.TASKS: a figure in its formats, o
                in one process from the same run's files (plans.json read back), best of --repeat
 workers        the figure tasks as `sensorplan run` shares them between its two workers, each share
                drawn in a process forked after the imports (and the warm-up drawing, where the tree
-               has one: render._warm), as the workers are: best of --repeat
+               has one: render._warm), and after the figures built once before the fork (where the
+               tree has render.build_figures), as the workers are: best of --repeat
 
 .venv/bin/python benchmarks/bench_run_stages.py [--repeat 5] [--tree /path/to/other/python]
 """
@@ -63,21 +64,38 @@ data = read_results(sys.argv[1])
 data.ensure_geometry()
 render._JOB.update(data=data, outdir=pathlib.Path(tempfile.mkdtemp()), timings={})
 figures = tuple(t for t in render.TASKS if t[0][0] != "report")
+shares = render.groups(2, figures) if hasattr(render, "_warm") else render.groups(2)
+
+def forked(work):
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        os.write(w, json.dumps(work()).encode())
+        os._exit(0)
+    os.close(w)
+    os.waitpid(pid, 0)
+    with os.fdopen(r) as f:
+        return json.load(f)
+
+def share_cpu(share):
+    t = time.process_time()
+    render._run(share)
+    return time.process_time() - t
+
+def first_worker():  # as the first figure worker: the shared figures built before the fork (wave 7)
+    out = {}
+    if hasattr(render, "build_figures"):
+        t = time.process_time()
+        render._JOB["built"] = render.build_figures(data)
+        out["built before the fork (" + ",".join(render.SHARED) + ")"] = time.process_time() - t
+    for share in shares:
+        key = " + ".join(n + (":" + ",".join(f) if f else "") for n, f in share)
+        out[key] = forked(lambda share=share: share_cpu(share))
+    return out
+
 best = {}
 for _ in range(int(sys.argv[2])):
-    for share in render.groups(2, figures) if hasattr(render, "_warm") else render.groups(2):
-        r, w = os.pipe()
-        pid = os.fork()
-        if pid == 0:
-            t = time.process_time()
-            render._run(share)
-            os.write(w, repr(time.process_time() - t).encode())
-            os._exit(0)
-        os.close(w)
-        os.waitpid(pid, 0)
-        cpu = float(os.read(r, 64))
-        os.close(r)
-        key = " + ".join(n + (":" + ",".join(f) if f else "") for n, f in share)
+    for key, cpu in forked(first_worker).items():
         best[key] = min(best.get(key, 1e9), cpu)
 print(json.dumps(best))
 """
@@ -132,7 +150,7 @@ def main() -> None:
         print(
             "  workers: "
             + ", ".join(f"{k} {float(str(v)):.3f} s" for k, v in shares.items())
-            + f"; longest {max(float(str(v)) for v in shares.values()):.3f} s"
+            + f"; longest share {max(float(str(v)) for k, v in shares.items() if not k.startswith('built')):.3f} s"
         )
 
 

@@ -5,8 +5,9 @@ the problem. While this process builds the problem (one core) and the engine pla
 process imports matplotlib and draws a small figure in each backend (:func:`sensorplan.render.prepare_worker`:
 the fonts, the mathtext parser, the 3-D axes), then waits. Given the run's data
 (:meth:`FigureWorkers.submit`, pickled: a few MB, without the robot, which the figures do not need)
-it forks a second worker, inheriting all that, and the two draw the figures (``render.TASKS`` shared
-longest first) into a directory of their own, while this process writes plans.json, front.csv and
+it builds the networks figure (``render.SHARED``: its artists and ticks, a quarter of its cost), then
+forks a second worker, inheriting all that, and the two save the figures (``render.TASKS`` shared
+longest first: the networks figure's SVG in one, its PNG in the other) into a directory of their own, while this process writes plans.json, front.csv and
 report.html; :meth:`FigureWorkers.render` then moves the figures into the new set of files. So the
 imports no longer take CPU from the engine nor time after the plan, and this process imports no
 matplotlib at all.
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import gc
 import multiprocessing
 import os
 import pickle
@@ -131,24 +133,32 @@ class FigureWorkers:
             os.waitpid(self._pid, 0)
 
 
-def _attempt(data: RunData, outdir: str, share: Share) -> tuple[str, Any]:
+def _attempt(data: RunData, outdir: str, share: Share, built: dict[str, Any]) -> tuple[str, Any]:
     from .render import draw_tasks
 
     try:
-        return "ok", draw_tasks(data, outdir, share)
-    except Exception as e:  # sent back to be raised by the parent
-        try:
-            pickle.dumps(e)
-        except Exception:
-            e = RuntimeError(f"{type(e).__name__}: {e}")
-        return "error", e
+        return "ok", draw_tasks(data, outdir, share, built)
+    except Exception as e:
+        return _error(e)
+
+
+def _error(e: Exception) -> tuple[str, Any]:
+    """An error, as sent back to be raised by the parent (as a RuntimeError if it does not pickle)."""
+    try:
+        pickle.dumps(e)
+    except Exception:
+        e = RuntimeError(f"{type(e).__name__}: {e}")
+    return "error", e
 
 
 def _serve(conn: Connection) -> None:  # pragma: no cover (runs in the forked worker)
-    from .render import prepare_worker
+    from .render import SHARED, build_figures, prepare_worker
 
     with contextlib.suppress(Exception):  # a failed import is left to the drawing, which reports it
         prepare_worker()
+    # What is imported and warmed now lives until the worker ends: out of the collector's sight, its
+    # passes over the figures' many short-lived objects no longer walk the modules' (docs/benchmarks.md).
+    gc.freeze()
     try:
         job = conn.recv()
     except (EOFError, OSError, KeyboardInterrupt):
@@ -156,6 +166,13 @@ def _serve(conn: Connection) -> None:  # pragma: no cover (runs in the forked wo
     if job is None:
         return
     data, outdir, shares = job
+    # The figures both workers save (the networks figure: SVG here, PNG there) built once, before the fork.
+    drawn = {name for share in shares for name, _ in share}
+    try:
+        built = build_figures(data, tuple(n for n in SHARED if n in drawn))
+    except Exception as e:
+        conn.send([_error(e)])
+        return
     replies = []
     if len(shares) > 1:
         theirs, mine = multiprocessing.Pipe(duplex=False)
@@ -163,16 +180,16 @@ def _serve(conn: Connection) -> None:  # pragma: no cover (runs in the forked wo
         if pid == 0:
             theirs.close()
             try:
-                mine.send([_attempt(data, outdir, share) for share in shares[1:]])
+                mine.send([_attempt(data, outdir, share, built) for share in shares[1:]])
             finally:
                 os._exit(0)
         mine.close()
-        replies.append(_attempt(data, outdir, shares[0]))
+        replies.append(_attempt(data, outdir, shares[0], built))
         try:
             replies += theirs.recv()
         except (EOFError, OSError):
             replies.append(("error", RuntimeError("a figure worker ended without a word")))
         os.waitpid(pid, 0)
     else:
-        replies.append(_attempt(data, outdir, shares[0]))
+        replies.append(_attempt(data, outdir, shares[0], built))
     conn.send(replies)

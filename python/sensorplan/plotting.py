@@ -27,6 +27,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "camera_frustum",
+    "figure_rc",
     "plot_convergence",
     "plot_front",
     "plot_networks",
@@ -386,6 +387,16 @@ _WRITER: dict[str, dict[str, Any]] = {"png": {"pil_kwargs": {"compress_level": 3
 
 PLOTS = {"front": plot_front, "networks": plot_networks, "convergence": plot_convergence}
 
+#: matplotlib's settings while a figure is built and saved: fixed SVG ids, the text drawn as paths.
+_RC = {"svg.hashsalt": "sensorplan", "svg.fonttype": "path"}
+
+
+def figure_rc() -> Any:
+    """A context with matplotlib's settings for sensorplan's figures (:data:`_RC`)."""
+    import matplotlib
+
+    return matplotlib.rc_context(_RC)
+
 
 def render_all(data: RunData, outdir: str | Path) -> list[Path]:
     """Write every figure into ``outdir`` as PNG and SVG."""
@@ -401,12 +412,10 @@ def render_figures(
     import os
     import tempfile
 
-    import matplotlib
-
     outdir = Path(outdir)
     written = []
     # Fixed SVG ids and no date, so that the same data gives the same SVG.
-    with matplotlib.rc_context({"svg.hashsalt": "sensorplan", "svg.fonttype": "path"}):
+    with figure_rc():
         for name, draw in plots.items():
             fig = draw(what)
             for ext, meta in _METADATA.items():

@@ -15,23 +15,41 @@ import multiprocessing
 import os
 import threading
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .run_data import FIGURES, RunData
 
-__all__ = ["TASKS", "draw_tasks", "groups", "preload_in_background", "prepare_worker", "render_outputs", "worker_count"]
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "SHARED",
+    "TASKS",
+    "build_figures",
+    "draw_tasks",
+    "groups",
+    "preload_in_background",
+    "prepare_worker",
+    "render_outputs",
+    "worker_count",
+]
 
 #: The tasks, with their cost relative to the longest (measured: benchmarks/bench_run.py), longest first:
 #: (figure stem, file formats) or ("report", ()).
-#: Measured in the figure workers (bench_run_stages.py "workers", wave 6): the networks SVG a little
-#: longer than its PNG, the front (two log-axis drawings) half again as long as the convergence.
+#: Measured in the figure workers (bench_run_stages.py "workers", wave 7), the networks figure built
+#: once before them (:data:`SHARED`): its SVG longer than its PNG, the front (built with a layout pass,
+#: then two log-axis drawings) between the two, the convergence.
 TASKS: tuple[tuple[tuple[str, tuple[str, ...]], float], ...] = (
     (("networks", ("svg",)), 1.0),
-    (("networks", ("png",)), 0.9),
-    (("front", ("png", "svg")), 0.58),
-    (("convergence", ("png", "svg")), 0.38),
-    (("report", ()), 0.15),
+    (("front", ("png", "svg")), 0.88),
+    (("networks", ("png",)), 0.82),
+    (("convergence", ("png", "svg")), 0.56),
+    (("report", ()), 0.33),
 )
+
+#: The figures the figure workers build once, before the first forks the second, which inherits them:
+#: the networks figure, saved as SVG by one worker and as PNG by the other (:mod:`sensorplan.figure_workers`).
+SHARED: tuple[str, ...] = ("networks",)
 
 _JOB: dict[str, Any] = {}
 
@@ -41,18 +59,49 @@ def _run(tasks: list[tuple[str, tuple[str, ...]]]) -> list[str]:
     from .report import write_report
 
     data, outdir, timings = _JOB["data"], _JOB["outdir"], _JOB["timings"]
+    built: dict[str, Figure] = _JOB.get("built", {})
     written = []
     for name, formats in tasks:
         if name == "report":
             written.append(str(write_report(data, outdir, timings)))
         else:
-            written += [str(p) for p in render_figures({name: PLOTS[name]}, data, outdir, formats)]
+            draw = (lambda _data, fig=built[name]: fig) if name in built else PLOTS[name]
+            written += [str(p) for p in render_figures({name: draw}, data, outdir, formats)]
     return written
 
 
-def draw_tasks(data: RunData, outdir: str | Path, tasks: list[tuple[str, tuple[str, ...]]]) -> list[str]:
-    """Draw ``tasks`` (of :data:`TASKS`) of ``data`` into ``outdir`` here; the paths written."""
-    _JOB.update(data=data, outdir=Path(outdir), timings=None)
+def build_figures(data: RunData, names: tuple[str, ...] = SHARED) -> dict[str, Figure]:
+    """The figures ``names`` of ``data``, built and ready to save (:func:`draw_tasks` saves them):
+    built once in a process that then forks, each child saving them in its own formats."""
+    from .plotting import PLOTS, figure_rc
+
+    built = {}
+    with figure_rc():
+        for name in names:
+            built[name] = fig = PLOTS[name](data)
+            _prime(fig)
+    return built
+
+
+def _prime(fig: Figure) -> None:
+    """Make the ticks of every axis of ``fig`` now, which its first drawing would make (with its limits
+    set, the locator gives their number): about 0.05 s for the 18 axes of the networks figure. Built
+    before a fork, they are made once for both formats instead of once in each worker."""
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis, getattr(ax, "zaxis", None)):
+            if axis is not None:
+                axis.get_major_ticks()
+
+
+def draw_tasks(
+    data: RunData,
+    outdir: str | Path,
+    tasks: list[tuple[str, tuple[str, ...]]],
+    built: dict[str, Figure] | None = None,
+) -> list[str]:
+    """Draw ``tasks`` (of :data:`TASKS`) of ``data`` into ``outdir`` here, the figures of ``built``
+    (:func:`build_figures`) saved as they are; the paths written."""
+    _JOB.update(data=data, outdir=Path(outdir), timings=None, built=built or {})
     try:
         return _run(tasks)
     finally:
@@ -130,9 +179,10 @@ def _warm() -> None:
     every worker forked after this (about 0.2 s of CPU each: docs/benchmarks.md). Draws nothing to disk."""
     import io
 
-    import matplotlib
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+
+    from .plotting import figure_rc
 
     fig = Figure(figsize=(3.0, 2.0), dpi=50)
     FigureCanvasAgg(fig)
@@ -146,7 +196,7 @@ def _warm() -> None:
     ax3.scatter([0.0], [0.0], [0.0])
     ax3.text(0.0, 0.0, 0.0, " 1", fontsize=8)
     ax3.set_xlabel("x [m]", fontsize=8)
-    with matplotlib.rc_context({"svg.hashsalt": "sensorplan", "svg.fonttype": "path"}):
+    with figure_rc():
         for ext in ("png", "svg"):
             fig.savefig(io.BytesIO(), format=ext)
 
