@@ -485,6 +485,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    try:
+        return _main(argv)
+    finally:
+        if argv is None:  # the program (not a call from Python): it ends now
+            _exit_quickly()
+
+
+def _main(argv: list[str] | None) -> int:
     from .scenario import ScenarioError
 
     parser = build_parser()
@@ -504,6 +512,16 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print("sensorplan: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+
+
+def _exit_quickly() -> None:
+    """Every object alive now, frozen out of the collector's sight (:func:`gc.freeze`): the interpreter's
+    shutdown then no longer walks them in its collections (0.1 s of the 3 s of ``sensorplan run``,
+    docs/benchmarks.md). Nothing is skipped: the atexit handlers run, the files are closed, the
+    objects are freed by their reference counts as before."""
+    import gc
+
+    gc.freeze()
 
 
 def _one_line(message: str) -> str:

@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .evolution import hypervolume
 
-__all__ = ["HV_REFERENCE", "log10_f1", "normalised", "normalised_hypervolume"]
+__all__ = ["HV_REFERENCE", "hypervolume_2d", "log10_f1", "normalised", "normalised_hypervolume"]
 
 #: Hypervolume reference point in the normalised objective space.
 HV_REFERENCE = (1.1, 1.1)
@@ -49,6 +49,23 @@ def normalised_hypervolume(
         return 0.0
     if reference is None:
         reference = HV_REFERENCE if F.shape[1] == 2 else (1.1,) * F.shape[1]
+    ref = np.asarray(reference, dtype=float)
     G = normalised(log10_f1(F) if log_f1 else F, lower, upper)
-    G = G[np.all(G < np.asarray(reference, dtype=float), axis=1)]
-    return float(hypervolume(G, reference)) if len(G) else 0.0
+    G = G[np.all(G < ref, axis=1)]
+    if len(G) == 0:
+        return 0.0
+    return hypervolume_2d(G, ref) if G.shape[1] == 2 else float(hypervolume(G, ref))
+
+
+def hypervolume_2d(G: NDArray[np.float64], reference: NDArray[np.float64]) -> float:
+    """The hypervolume of the points ``G`` (k, 2), each below ``reference`` in both objectives (finite
+    or -inf, as :func:`normalised_hypervolume` keeps them), bit for bit the value of moocore's (its
+    ``hv2d``: the points sorted by x then y, the staircase's rectangles added in that order), without
+    importing moocore: `sensorplan run` computes one a generation (its progress, then the history's)
+    and moocore's import (urllib, ssl: 30 ms, and OpenSSL's clean-up at exit) was most of their cost."""
+    order = np.lexsort((G[:, 1], G[:, 0]))
+    x, y = G[order, 0], G[order, 1]
+    below = np.minimum.accumulate(np.r_[reference[1], y])[:-1]  # the staircase's height before each point
+    step = y < below
+    areas = (reference[0] - x[step]) * (below[step] - y[step])
+    return float(np.add.accumulate(areas)[-1]) if len(areas) else 0.0

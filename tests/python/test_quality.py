@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -31,3 +33,46 @@ def test_plans_beyond_the_reference_add_nothing() -> None:
     assert normalised_hypervolume(np.array([[0.5, 3.0]]), np.array([0.0, 3.0]), np.array([1.0, 3.0])) == pytest.approx(
         0.6 * 1.1
     )
+
+
+def test_the_2d_hypervolume_is_moocores_bit_for_bit() -> None:
+    """hypervolume_2d (the run's per-generation hypervolume, without importing moocore) against
+    moocore's own on random staircases: equal as floats, not only close; ties in x and in y, repeated
+    points and points on the reference's edges included."""
+    import moocore
+
+    from sensorplan.quality import hypervolume_2d
+
+    rng = np.random.default_rng(7)
+    ref = np.array([1.1, 1.1])
+    for trial in range(400):
+        k = int(rng.integers(1, 120))
+        G = rng.uniform(-0.2, 1.1, size=(k, 2))
+        if trial % 3 == 0:  # ties: a coarse grid, repeated points
+            G = np.round(G * 8) / 8
+            G = G[np.all(G < ref, axis=1)]
+            if len(G) == 0:
+                continue
+        G = np.minimum(G, np.nextafter(ref, 0.0))
+        assert hypervolume_2d(G, ref) == float(moocore.hypervolume(G, ref=ref)), trial
+    assert hypervolume_2d(np.array([[0.0, 0.0]]), ref) == pytest.approx(1.21, rel=1e-15)
+    assert hypervolume_2d(np.array([[0.1, 1.0], [1.0, 0.1], [0.5, 0.5]]), ref) == pytest.approx(
+        1.0 * 0.1 + 0.6 * 0.5 + 0.1 * 0.4, rel=1e-12
+    )
+
+
+def test_the_run_imports_no_moocore(small_scenario: Path) -> None:
+    """A run's hypervolumes (progress and history, two objectives) leave moocore unimported, and with
+    it urllib and ssl."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, sensorplan as sp; from sensorplan.progress import Progress; import io\n"
+        f"scn = sp.Scenario.load({str(small_scenario)!r})\n"
+        "with Progress(scn.nsga2.generations, False, io.StringIO()) as p: r = sp.plan(scn, callback=p)\n"
+        "assert r.history and all(h['hypervolume'] > 0 for h in r.history[-1:]), r.history[-1]\n"
+        "print(sorted(m for m in ('moocore', 'ssl', 'urllib.request') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", out.stdout
