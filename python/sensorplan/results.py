@@ -61,10 +61,46 @@ CHECKPOINT_NAME = "checkpoint.bin"
 _NUMBER_LIST = re.compile(r"\[\s+([^\[\]{}\"]*?)\s+\]")
 
 
+_LEAF = json.JSONEncoder(ensure_ascii=False, allow_nan=False).encode
+
+
 def dumps(obj: Any) -> str:
-    """JSON with two-space indentation, innermost lists of numbers on one line."""
-    text = json.dumps(obj, indent=2, ensure_ascii=False, allow_nan=False)
-    return _NUMBER_LIST.sub(lambda m: "[" + re.sub(r",\s+", ", ", m.group(1)) + "]", text) + "\n"
+    """JSON with two-space indentation, innermost lists of numbers on one line.
+
+    The text of ``json.dumps(obj, indent=2)`` with each list of numbers (booleans, nulls) joined onto
+    one line, written here with json's C encoder for those lists and every other leaf: half the time
+    of json's indenting encoder (pure Python) for plans.json (0.13 s -> 0.06 s, docs/benchmarks.md).
+    A dict with keys other than strings is left to json (its conversion of such keys)."""
+    try:
+        return _indented(obj, "") + "\n"
+    except _NotPlain:
+        text = json.dumps(obj, indent=2, ensure_ascii=False, allow_nan=False)
+        return _NUMBER_LIST.sub(lambda m: "[" + re.sub(r",\s+", ", ", m.group(1)) + "]", text) + "\n"
+
+
+class _NotPlain(Exception):
+    """A dict key that is not a string: json converts it."""
+
+
+def _indented(o: Any, pad: str) -> str:
+    if isinstance(o, dict):
+        if not o:
+            return "{}"
+        inner = pad + "  "
+        items = []
+        for k, v in o.items():
+            if not isinstance(k, str):
+                raise _NotPlain
+            items.append(f"{inner}{_LEAF(k)}: {_indented(v, inner)}")
+        return "{\n" + ",\n".join(items) + "\n" + pad + "}"
+    if isinstance(o, list | tuple):
+        if not o:
+            return "[]"
+        if all(x is None or isinstance(x, bool | int | float) for x in o):
+            return _LEAF(o)  # "[1, 2.5, true]": json's separators are ", "
+        inner = pad + "  "
+        return "[\n" + ",\n".join(inner + _indented(v, inner) for v in o) + "\n" + pad + "]"
+    return _LEAF(o)
 
 
 # -- the output directory -------------------------------------------------------------------------

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import sensorplan as sp
 from sensorplan import outdir, results
@@ -186,3 +188,45 @@ def test_json_keeps_number_lists_on_one_line() -> None:
     assert json.loads(text) == {"a": [[1.0, 2.5], [3, -4e-05]], "b": "x"}
     assert "[1.0, 2.5]" in text
     assert "[3, -4e-05]" in text
+
+
+def _old_dumps(obj: object) -> str:
+    """results.dumps as it was (json's indenting encoder, then the number lists joined by a regex)."""
+    import re
+
+    text = json.dumps(obj, indent=2, ensure_ascii=False, allow_nan=False)
+    return re.sub(r"\[\s+([^\[\]{}\"]*?)\s+\]", lambda m: "[" + re.sub(r",\s+", ", ", m.group(1)) + "]", text) + "\n"
+
+
+_LEAVES = (
+    st.none()
+    | st.booleans()
+    | st.integers(-(10**20), 10**20)
+    | st.floats(allow_nan=False, allow_infinity=False)
+    | st.text(st.characters(blacklist_characters="[]", blacklist_categories=("Cs",)), max_size=8)
+)
+_TREES = st.recursive(
+    _LEAVES,
+    lambda children: st.lists(children, max_size=5)
+    | st.dictionaries(st.text(st.characters(blacklist_categories=("Cs",)), max_size=6), children, max_size=5),
+    max_leaves=40,
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(_TREES)
+def test_json_text_is_that_of_jsons_indenting_encoder(obj: object) -> None:
+    """dumps (json's C encoder for the leaves and the number lists) gives, character for character,
+    the text of json's indenting encoder with the number lists joined, as dumps wrote it before."""
+    assert results.dumps(obj) == _old_dumps(obj)
+
+
+def test_json_text_of_a_run_and_its_odd_cases(small_plan: PlanResult) -> None:
+    obj = RunData.from_result(small_plan).to_json()
+    assert results.dumps(obj) == _old_dumps(obj)
+    assert results.dumps({1: [1, 2], "a": ()}) == _old_dumps({1: [1, 2], "a": ()})  # keys json converts
+    assert results.dumps({"s": "a[ 1 ]"}) == '{\n  "s": "a[ 1 ]"\n}\n'  # a string left as it is
+    with pytest.raises(ValueError, match="Out of range float"):
+        results.dumps({"a": [1.0, float("nan")]})
+    with pytest.raises(TypeError, match="not JSON serializable"):
+        results.dumps({"a": [np.int64(1)]})
