@@ -224,8 +224,12 @@ def _finite(value: Any) -> Any:
 
 
 def _script_json(obj: Any) -> str:
-    """JSON safe inside a <script> element."""
-    text = json.dumps(_finite(obj), ensure_ascii=False, allow_nan=False, separators=(",", ":"))
+    """JSON safe inside a <script> element. The walk of :func:`_finite` (half the text's time) only
+    where json finds a NaN or an infinity: without one it changes nothing."""
+    try:
+        text = json.dumps(obj, ensure_ascii=False, allow_nan=False, separators=(",", ":"))
+    except ValueError:  # a NaN or an infinity: null
+        text = json.dumps(_finite(obj), ensure_ascii=False, allow_nan=False, separators=(",", ":"))
     return text.replace("</", "<\\/").replace("\u2028", "\\u2028").replace("\u2029", "\\u2029")
 
 

@@ -44,6 +44,18 @@ def test_a_run_writes_the_report_beside_the_figures(run_dir: Path) -> None:
     assert "plotly.js v" in text or "Plotly" in text
 
 
+def test_the_page_data_is_json_with_null_for_nan_and_infinities() -> None:
+    """The page's data: json's own text where every number is finite, NaN and infinities as null
+    (the walk that replaces them only where json finds one)."""
+    from sensorplan.report import _script_json
+
+    plain = {"a": [1.0, 2, (3.5, -0.0)], "b": {"c": "</script>"}}
+    assert json.loads(_script_json(plain)) == {"a": [1.0, 2, [3.5, -0.0]], "b": {"c": "</script>"}}
+    assert "<\\/script>" in _script_json(plain)
+    odd = {"a": [1.0, float("nan"), np.float64("inf")], "b": ({"c": -np.inf},), "d": "NaN"}
+    assert json.loads(_script_json(odd)) == {"a": [1.0, None, None], "b": [{"c": None}], "d": "NaN"}
+
+
 def test_quantised_numbers_decode_within_their_step() -> None:
     rng = np.random.default_rng(3)
     a = rng.normal(size=(7, 12)) * 2.5
