@@ -63,6 +63,8 @@ wrap(render, "_preload", "preload imports")
 if hasattr(render, "_warm"):
     wrap(render, "_warm", "warm-up drawing")
 wrap(render, "_join_preload", "wait for preload thread")
+if hasattr(render, "build_figures"):  # wave 7: the networks figure built once, before the second worker
+    wrap(render, "build_figures", "build shared figures (networks), ticks made")
 wrap(report, "payload", "report payload")
 wrap(report, "page", "report page text")
 wrap(report, "write_report")
