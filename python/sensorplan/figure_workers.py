@@ -7,10 +7,10 @@ the fonts, the mathtext parser, the 3-D axes), then waits. Given the run's data
 (:meth:`FigureWorkers.submit`, pickled: a few MB, without the robot, which the figures do not need)
 it builds the networks figure (``render.SHARED``: its artists and ticks, a quarter of its cost), then
 forks a second worker, inheriting all that, and the two save the figures (``render.TASKS`` shared
-longest first: the networks figure's SVG in one, its PNG in the other) into a directory of their own, while this process writes plans.json, front.csv and
-report.html; :meth:`FigureWorkers.render` then moves the figures into the new set of files. So the
-imports no longer take CPU from the engine nor time after the plan, and this process imports no
-matplotlib at all.
+longest first: the networks figure's SVG in one, its PNG in the other) into a directory of their
+own, while this process writes plans.json, front.csv and report.html; :meth:`FigureWorkers.render`
+then moves the figures into the new set of files. So the imports no longer take CPU from the engine
+nor time after the plan, the networks figure is built once, and this process imports no matplotlib.
 
 The files are the ones :func:`sensorplan.render.render_outputs` writes (it is the fallback: no
 ``fork``, a single core, a daemonic process, or the worker gone). An error in a worker (a full disk,

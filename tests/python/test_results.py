@@ -207,8 +207,10 @@ _LEAVES = (
 )
 _TREES = st.recursive(
     _LEAVES,
-    lambda children: st.lists(children, max_size=5)
-    | st.dictionaries(st.text(st.characters(blacklist_categories=("Cs",)), max_size=6), children, max_size=5),
+    lambda children: (
+        st.lists(children, max_size=5)
+        | st.dictionaries(st.text(st.characters(blacklist_categories=("Cs",)), max_size=6), children, max_size=5)
+    ),
     max_leaves=40,
 )
 
