@@ -387,15 +387,13 @@ _WRITER: dict[str, dict[str, Any]] = {"png": {"pil_kwargs": {"compress_level": 3
 
 PLOTS = {"front": plot_front, "networks": plot_networks, "convergence": plot_convergence}
 
-#: matplotlib's settings while a figure is built and saved: fixed SVG ids, the text drawn as paths.
-_RC = {"svg.hashsalt": "sensorplan", "svg.fonttype": "path"}
-
 
 def figure_rc() -> Any:
-    """A context with matplotlib's settings for sensorplan's figures (:data:`_RC`)."""
+    """A context with matplotlib's settings while a figure is built and saved: fixed SVG ids, the
+    text drawn as paths."""
     import matplotlib
 
-    return matplotlib.rc_context(_RC)
+    return matplotlib.rc_context({"svg.hashsalt": "sensorplan", "svg.fonttype": "path"})
 
 
 def render_all(data: RunData, outdir: str | Path) -> list[Path]:
