@@ -66,20 +66,21 @@ def test_sensorplan_run_draws_through_them(small_scenario: Path, tmp_path: Path,
             assert (out / name).read_bytes() == (tmp_path / name).read_bytes(), name
 
 
+@pytest.mark.parametrize("figure", ["front", "networks"])  # networks: built before the second worker forks
 def test_an_error_in_a_worker_is_raised_here_and_keeps_the_old_set(
-    data: RunData, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    data: RunData, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, figure: str
 ) -> None:
     out = tmp_path / "out"
     write_results(data, out, figures=False)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
 
     def broken(_: RunData) -> None:
-        raise RuntimeError("no room for the front")
+        raise RuntimeError(f"no room for the {figure}")
 
-    monkeypatch.setitem(plotting.PLOTS, "front", broken)  # before the fork: the workers inherit it
+    monkeypatch.setitem(plotting.PLOTS, figure, broken)  # before the fork: the workers inherit it
     workers = FigureWorkers.start()
     assert workers is not None
-    with pytest.raises(RuntimeError, match="no room for the front"):
+    with pytest.raises(RuntimeError, match=f"no room for the {figure}"):
         write_results(data, out, workers=workers)
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")], "staging left behind"
