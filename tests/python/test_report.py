@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import sensorplan as sp
-from sensorplan import cli
+from sensorplan import cli, report
 from sensorplan.report import STEPS, motion_configurations, payload, quantised, write_report
 from sensorplan.results import read_results, write_results
 from sensorplan.robot_shapes import box_mesh, cylinder_mesh, link_shapes, sphere_mesh
@@ -47,13 +47,18 @@ def test_a_run_writes_the_report_beside_the_figures(run_dir: Path) -> None:
 def test_the_page_data_is_json_with_null_for_nan_and_infinities() -> None:
     """The page's data: json's own text where every number is finite, NaN and infinities as null
     (the walk that replaces them only where json finds one)."""
-    from sensorplan.report import _script_json
+
+    def data_of(obj: Any) -> str:
+        text = report.page("t", "", obj, "report_run.js")
+        found = re.search(r"<script>window\.SENSORPLAN = (.*?);</script>", text, re.S)
+        assert found is not None
+        return found.group(1)
 
     plain = {"a": [1.0, 2, (3.5, -0.0)], "b": {"c": "</script>"}}
-    assert json.loads(_script_json(plain)) == {"a": [1.0, 2, [3.5, -0.0]], "b": {"c": "</script>"}}
-    assert "<\\/script>" in _script_json(plain)
+    assert json.loads(data_of(plain)) == {"a": [1.0, 2, [3.5, -0.0]], "b": {"c": "</script>"}}
+    assert "<\\/script>" in data_of(plain)
     odd = {"a": [1.0, float("nan"), np.float64("inf")], "b": ({"c": -np.inf},), "d": "NaN"}
-    assert json.loads(_script_json(odd)) == {"a": [1.0, None, None], "b": [{"c": None}], "d": "NaN"}
+    assert json.loads(data_of(odd)) == {"a": [1.0, None, None], "b": [{"c": None}], "d": "NaN"}
 
 
 def test_quantised_numbers_decode_within_their_step() -> None:
