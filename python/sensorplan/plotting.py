@@ -28,6 +28,7 @@ if TYPE_CHECKING:
 __all__ = [
     "camera_frustum",
     "figure_rc",
+    "plain_log_labels",
     "plot_convergence",
     "plot_front",
     "plot_networks",
@@ -113,6 +114,7 @@ def plot_front(data: RunData) -> Figure:
             color="tab:red",
         )
     ax.set_xscale("log")
+    plain_log_labels(ax.xaxis)
     ax.set_xlabel(f"f1: reconstruction uncertainty, {ACCURACY_NAMES[accuracy]} [m²] (log scale)")
     ax.set_ylabel(f"f2: robot motion, {MOTION_NAMES[motion]} [{data.motion_unit}]")
     what = "accuracy, motion and coverage" if data.coverage_objective else "accuracy vs motion"
@@ -122,6 +124,44 @@ def plot_front(data: RunData) -> Figure:
         ax.legend(loc="upper right")
     fig.tight_layout()
     return fig
+
+
+_SUPERSCRIPTS = str.maketrans("-0123456789", "\N{SUPERSCRIPT MINUS}⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def plain_log_labels(axis: Any) -> None:
+    """The labels of a log ``axis`` (base 10) written as text, 10⁻⁸, or 2 times 10⁻⁸, with superscript
+    digits, where matplotlib writes them as mathtext (``$\\mathdefault{10^{-8}}$``): the same ticks
+    and labels (matplotlib's own formatter picks them), without a mathtext parse of every label in
+    every format (a third of the front figure's time, docs/benchmarks.md). A label of another form
+    (a fractional exponent) stays mathtext."""
+    formatter = _plain_log_formatter()
+    axis.set_major_formatter(formatter(10.0))
+    axis.set_minor_formatter(formatter(10.0, labelOnlyBase=False))  # as matplotlib's log scale sets it
+
+
+def _plain_log_formatter() -> Any:
+    import re
+
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    mathtext = re.compile(r"\$\\mathdefault\{(-?)((?:\d+(?:\.\d+)?\\times)?)10\^\{(-?\d+)\}\}\$")
+
+    class PlainLogFormatter(LogFormatterSciNotation):
+        def __call__(self, x: float, pos: int | None = None) -> str:
+            label = str(super().__call__(x, pos))
+            m = mathtext.fullmatch(label)
+            if m is None:
+                return label
+            sign, coefficient, exponent = m.groups()
+            return (
+                ("\N{MINUS SIGN}" if sign else "")
+                + coefficient.replace("\\times", "\N{MULTIPLICATION SIGN}")
+                + "10"
+                + exponent.translate(_SUPERSCRIPTS)
+            )
+
+    return PlainLogFormatter
 
 
 def plot_convergence(data: RunData) -> Figure:

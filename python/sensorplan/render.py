@@ -174,21 +174,23 @@ def _preload() -> None:
 
 
 def _warm() -> None:
-    """Draw a small figure once in each backend (Agg and SVG): the fonts, the mathtext parser (log
-    axis labels), the 3-D axes and the SVG backend are loaded and cached here, once, rather than in
-    every worker forked after this (about 0.2 s of CPU each: docs/benchmarks.md). Draws nothing to disk."""
+    """Draw a small figure once in each backend (Agg and SVG): the fonts, the log axis (its labels as
+    the front writes them, as text: no mathtext parser is built), the 3-D axes and the SVG backend are
+    loaded and cached here, once, rather than in every worker forked after this (docs/benchmarks.md).
+    Draws nothing to disk."""
     import io
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from .plotting import figure_rc
+    from .plotting import figure_rc, plain_log_labels
 
     fig = Figure(figsize=(3.0, 2.0), dpi=50)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 2, 1)
     ax.plot([1e-5, 1e-3], [0.0, 1.0], label="x")
     ax.set_xscale("log")
+    plain_log_labels(ax.xaxis)
     ax.set_title("m² 0.1", fontweight="bold")
     ax.annotate("A", (1e-4, 0.5), fontweight="bold", fontsize=13)
     ax.legend()

@@ -147,3 +147,56 @@ def test_a_faint_view_drawn_by_its_front_faces_looks_as_all_its_faces(data: RunD
     diff = np.abs(now - before)
     assert diff.max() <= 16
     assert (diff > 2).mean() < 0.01
+
+
+def _number(label: str) -> float:
+    """A log axis label written as text (10⁻⁸, 2 times 10⁻⁸, minus 10³) read back as a number."""
+    digits = str.maketrans("⁻⁰¹²³⁴⁵⁶⁷⁸⁹", "-0123456789")
+    sign = -1.0 if label.startswith("\N{MINUS SIGN}") else 1.0
+    coefficient, _, power = label.lstrip("\N{MINUS SIGN}").rpartition("10")
+    return sign * float(coefficient.rstrip("\N{MULTIPLICATION SIGN}") or 1) * 10.0 ** int(power.translate(digits))
+
+
+_TIMES = "\N{MULTIPLICATION SIGN}"
+
+
+@pytest.mark.parametrize(
+    ("x", "label"),
+    [
+        (1e-8, "10⁻⁸"),
+        (1.0, "10⁰"),
+        (1e3, "10³"),
+        (2e-8, f"2{_TIMES}10⁻⁸"),
+        (5e12, f"5{_TIMES}10¹²"),
+        (3.1, f"3.1{_TIMES}10⁰"),
+    ],
+)
+def test_log_labels_are_text_for_their_values(x: float, label: str) -> None:
+    from matplotlib.figure import Figure
+
+    ax = Figure().add_subplot()
+    ax.set_xscale("log")
+    plotting.plain_log_labels(ax.xaxis)
+    assert ax.xaxis.get_minor_formatter()(x) == label
+    assert _number(label) == pytest.approx(x, rel=1e-12)
+    assert ax.xaxis.get_minor_formatter()(-x) == "\N{MINUS SIGN}" + label  # a symlog axis's negatives
+
+
+@pytest.mark.parametrize("span", [(1.3e-8, 1.6e-5), (2.1e-7, 6.5e-7), (3.0, 3.9)])  # decades, one, a fraction
+def test_the_front_labels_its_log_ticks_as_text_at_their_values(data: RunData, span: tuple[float, float]) -> None:
+    """The front's f1 ticks: matplotlib's own (its log locator and formatter's choice of which to
+    label), each label the number it stands at, and none of them mathtext (no parse when drawn)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig = plotting.plot_front(data)
+    ax = fig.axes[0]
+    ax.set_xlim(*span)
+    FigureCanvasAgg(fig).draw()
+    shown = 0
+    for tick in [*ax.xaxis.get_major_ticks(), *ax.xaxis.get_minor_ticks()]:
+        text = tick.label1.get_text()
+        assert "$" not in text
+        if text and span[0] <= tick.get_loc() <= span[1]:
+            assert _number(text) == pytest.approx(tick.get_loc(), rel=1e-9), text
+            shown += 1
+    assert shown >= 1
