@@ -8,7 +8,8 @@ tasks          each task of the render (render.TASKS: a figure in its formats, o
 workers        the figure tasks as `sensorplan run` shares them between its two workers, each share
                drawn in a process forked after the imports (and the warm-up drawing, where the tree
                has one: render._warm), and after the figures built once before the fork (where the
-               tree has render.build_figures), as the workers are: best of --repeat
+               tree has render.build_figures), as the workers are (figure_workers.layout where the
+               tree has it: three shares): best of --repeat
 
 .venv/bin/python benchmarks/bench_run_stages.py [--repeat 5] [--tree /path/to/other/python]
 """
@@ -92,6 +93,13 @@ def first_worker():  # as the first figure worker: the shared figures built befo
         key = " + ".join(n + (":" + ",".join(f) if f else "") for n, f in share)
         out[key] = forked(lambda share=share: share_cpu(share))
     return out
+
+try:  # wave 7: the front and the convergence in a worker of their own, the networks SVG and PNG in two
+    from sensorplan.figure_workers import layout
+    early, late = layout([t for t, _ in figures])
+    shares = [early, *late]
+except ImportError:
+    pass
 
 best = {}
 for _ in range(int(sys.argv[2])):

@@ -5,12 +5,13 @@ the problem. While this process builds the problem (one core) and the engine pla
 process imports matplotlib and draws a small figure in each backend (:func:`sensorplan.render.prepare_worker`:
 the fonts, the mathtext parser, the 3-D axes), then waits. Given the run's data
 (:meth:`FigureWorkers.submit`, pickled: a few MB, without the robot, which the figures do not need)
-it builds the networks figure (``render.SHARED``: its artists and ticks, a quarter of its cost), then
-forks a second worker, inheriting all that, and the two save the figures (``render.TASKS`` shared
-longest first: the networks figure's SVG in one, its PNG in the other) into a directory of their
-own, while this process writes plans.json, front.csv and report.html; :meth:`FigureWorkers.render`
-then moves the figures into the new set of files. So the imports no longer take CPU from the engine
-nor time after the plan, the networks figure is built once, and this process imports no matplotlib.
+it forks a worker for the front and the convergence, builds the networks figure (``render.SHARED``:
+its artists and ticks, a quarter of its cost), forks another worker, inheriting it, for its PNG and
+saves its SVG itself (:func:`layout`); they draw into a directory of their own, while this process
+writes plans.json, front.csv and report.html; :meth:`FigureWorkers.render` then moves the figures
+into the new set of files. So the imports no longer take CPU from the engine nor time after the
+plan, the networks figure is built once, no core waits while it is, and this process imports no
+matplotlib.
 
 The files are the ones :func:`sensorplan.render.render_outputs` writes (it is the fallback: no
 ``fork``, a single core, a daemonic process, or the worker gone). An error in a worker (a full disk,
@@ -33,7 +34,7 @@ from typing import Any
 
 from .run_data import RunData
 
-__all__ = ["FigureWorkers"]
+__all__ = ["FigureWorkers", "layout"]
 
 Share = list[tuple[str, tuple[str, ...]]]
 
@@ -69,16 +70,16 @@ class FigureWorkers:
     def submit(self, data: RunData) -> None:
         """Send the run's data: the workers start drawing now, into a directory of their own, while
         this process writes the run's other files; :meth:`render` moves the figures into OUTDIR."""
-        from .render import TASKS, groups
+        from .render import TASKS
 
         if self._conn is None or self._drawing is not None:
             return
         geo = data.ensure_geometry()
         light = dataclasses.replace(data, geometry=dataclasses.replace(geo, robot=None))
-        figures = tuple(t for t in TASKS if t[0][0] != "report")
+        figures = [t for t, _ in TASKS if t[0] != "report"]
         self._drawing = Path(tempfile.mkdtemp(prefix="sensorplan-figures-"))
         try:
-            self._conn.send((light, str(self._drawing), groups(2, figures)))
+            self._conn.send((light, str(self._drawing), figures))
         except OSError:  # the worker is gone: render() draws here
             self._stop()
 
@@ -151,6 +152,33 @@ def _error(e: Exception) -> tuple[str, Any]:
     return "error", e
 
 
+def layout(tasks: list[tuple[str, tuple[str, ...]]]) -> tuple[Share, list[Share]]:
+    """How the figure workers share ``tasks``: the tasks of figures not in ``render.SHARED`` (the
+    front, the convergence), drawn by a worker forked as the data arrives; then one share per format
+    of the shared figures (the networks SVG, its PNG), drawn once they are built, the first by the
+    worker that built them, each other by a worker it forks then. So no core waits while the
+    networks figure is built (docs/benchmarks.md)."""
+    from .render import SHARED
+
+    early = [t for t in tasks if t[0] not in SHARED]
+    late = [[t] for t in tasks if t[0] in SHARED]
+    return early, late
+
+
+def _fork(data: RunData, outdir: str, shares: list[Share], built: dict[str, Any]) -> tuple[int, Connection]:
+    """A worker forked to draw ``shares``; its replies come through the connection returned."""
+    theirs, mine = multiprocessing.Pipe(duplex=False)
+    pid = os.fork()
+    if pid == 0:
+        theirs.close()
+        try:
+            mine.send([_attempt(data, outdir, share, built) for share in shares])
+        finally:
+            os._exit(0)
+    mine.close()
+    return pid, theirs
+
+
 def _serve(conn: Connection) -> None:  # pragma: no cover (runs in the forked worker)
     from .render import SHARED, build_figures, prepare_worker
 
@@ -165,31 +193,27 @@ def _serve(conn: Connection) -> None:  # pragma: no cover (runs in the forked wo
         return
     if job is None:
         return
-    data, outdir, shares = job
-    # The figures both workers save (the networks figure: SVG here, PNG there) built once, before the fork.
-    drawn = {name for share in shares for name, _ in share}
-    try:
-        built = build_figures(data, tuple(n for n in SHARED if n in drawn))
-    except Exception as e:
-        conn.send([_error(e)])
-        return
+    data, outdir, tasks = job
+    early, late = layout(tasks)
+    others = [_fork(data, outdir, [early], {})] if early and late else []  # drawing while this one builds
     replies = []
-    if len(shares) > 1:
-        theirs, mine = multiprocessing.Pipe(duplex=False)
-        pid = os.fork()
-        if pid == 0:
-            theirs.close()
-            try:
-                mine.send([_attempt(data, outdir, share, built) for share in shares[1:]])
-            finally:
-                os._exit(0)
-        mine.close()
-        replies.append(_attempt(data, outdir, shares[0], built))
+    if late:
+        # The figures saved in several formats (the networks figure: SVG here, PNG in another worker)
+        # built once, before the fork.
+        try:
+            built = build_figures(data, tuple(n for n in SHARED if any(share[0][0] == n for share in late)))
+        except Exception as e:
+            replies.append(_error(e))
+        else:
+            others += [_fork(data, outdir, [share], built) for share in late[1:]]
+            replies.append(_attempt(data, outdir, late[0], built))
+    else:
+        replies.append(_attempt(data, outdir, early, {}))
+    for pid, theirs in others:
         try:
             replies += theirs.recv()
         except (EOFError, OSError):
             replies.append(("error", RuntimeError("a figure worker ended without a word")))
+        theirs.close()
         os.waitpid(pid, 0)
-    else:
-        replies.append(_attempt(data, outdir, shares[0], built))
     conn.send(replies)

@@ -125,3 +125,18 @@ def test_a_failed_plan_ends_the_workers(tmp_path: Path, monkeypatch: pytest.Monk
     assert started
     assert started[0] is not None
     assert _gone(started[0]._pid)
+
+
+def test_the_layout_draws_every_figure_task_once_and_the_shared_figure_after_its_build() -> None:
+    """figure_workers.layout: the figures that are not built before the fork in one early share, one
+    share per format of each built figure; together every task of render.TASKS but the report, once."""
+    from sensorplan.figure_workers import layout
+    from sensorplan.render import SHARED, TASKS
+
+    tasks = [t for t, _ in TASKS if t[0] != "report"]
+    early, late = layout(tasks)
+    assert all(name not in SHARED for name, _ in early)
+    assert all(len(share) == 1 and share[0][0] in SHARED for share in late)
+    assert sorted([*early, *(t for share in late for t in share)]) == sorted(tasks)
+    assert {name for name, _ in early} == {"front", "convergence"}
+    assert [share[0] for share in late] == [("networks", ("svg",)), ("networks", ("png",))]
