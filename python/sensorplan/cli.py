@@ -517,8 +517,11 @@ def _main(argv: list[str] | None) -> int:
 def _exit_quickly() -> None:
     """Every object alive now, frozen out of the collector's sight (:func:`gc.freeze`): the interpreter's
     shutdown then no longer walks them in its collections (0.1 s of the 3 s of ``sensorplan run``,
-    docs/benchmarks.md). Nothing is skipped: the atexit handlers run, the files are closed, the
-    objects are freed by their reference counts as before."""
+    docs/benchmarks.md). The atexit handlers still run and objects are still freed by their reference
+    counts; what is left in a reference cycle is no longer collected, so its finalizers do not run.
+    The program relies on none: every file it writes is written and closed before this. Only for
+    the program itself (``argv`` None: the console script, ``python -m sensorplan``); a caller from
+    Python passes ``argv`` and its process is left as it was."""
     import gc
 
     gc.freeze()

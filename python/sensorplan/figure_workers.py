@@ -144,9 +144,11 @@ def _attempt(data: RunData, outdir: str, share: Share, built: dict[str, Any]) ->
 
 
 def _error(e: Exception) -> tuple[str, Any]:
-    """An error, as sent back to be raised by the parent (as a RuntimeError if it does not pickle)."""
+    """An error, as sent back to be raised by the parent (as a RuntimeError if it does not pickle and
+    unpickle: an exception whose ``__init__`` takes other arguments than its ``args`` pickles but
+    fails to load in the parent)."""
     try:
-        pickle.dumps(e)
+        pickle.loads(pickle.dumps(e))
     except Exception:
         e = RuntimeError(f"{type(e).__name__}: {e}")
     return "error", e

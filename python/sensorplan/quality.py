@@ -58,11 +58,12 @@ def normalised_hypervolume(
 
 
 def hypervolume_2d(G: NDArray[np.float64], reference: NDArray[np.float64]) -> float:
-    """The hypervolume of the points ``G`` (k, 2), each below ``reference`` in both objectives (finite
-    or -inf, as :func:`normalised_hypervolume` keeps them), bit for bit the value of moocore's (its
+    """The hypervolume of the points ``G`` (k, 2) below ``reference`` (finite or -inf; a point not
+    below it in both objectives adds nothing), bit for bit the value of moocore's (its
     ``hv2d``: the points sorted by x then y, the staircase's rectangles added in that order), without
     importing moocore: `sensorplan run` computes one a generation (its progress, then the history's)
     and moocore's import (urllib, ssl: 30 ms, and OpenSSL's clean-up at exit) was most of their cost."""
+    G = G[np.all(G < reference, axis=1)]  # as moocore: a point not below the reference adds nothing
     order = np.lexsort((G[:, 1], G[:, 0]))
     x, y = G[order, 0], G[order, 1]
     below = np.minimum.accumulate(np.r_[reference[1], y])[:-1]  # the staircase's height before each point

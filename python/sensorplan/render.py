@@ -36,7 +36,7 @@ __all__ = [
 
 #: The tasks, with their cost relative to the longest (measured: benchmarks/bench_run.py), longest first:
 #: (figure stem, file formats) or ("report", ()).
-#: Measured in the figure workers (bench_run_stages.py "workers", wave 7), the networks figure built
+#: Measured in the figure workers (bench_run_stages.py "workers"), the networks figure built
 #: once before them (:data:`SHARED`): its SVG longer than its PNG, the front (built with a layout pass,
 #: then two log-axis drawings) between the two, the convergence.
 TASKS: tuple[tuple[tuple[str, tuple[str, ...]], float], ...] = (

@@ -3,11 +3,15 @@
 // against a brute force: dense roll sampling of every branch and the numeric solver alone with restarts.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "../../cpp/src/detail/roll_certificate.hpp"
 #include "kinematics_fixtures.hpp"
 #include "sensorplan/closed_form_ik.hpp"
 #include "sensorplan/ik.hpp"
@@ -112,5 +116,34 @@ TEST(RollCertificate, WhereItRulesEveryRollOutNoneHasASolution) {
     std::printf("%s: %d certified with some roll in reach, %d out of reach\n", arm.label.c_str(), certified,
                 refused_far);
     EXPECT_GE(certified, arm.at_least) << arm.label;
+  }
+}
+
+TEST(RollCertificate, TheRefinedIntervalsTileTheWholeCircle) {
+  // A certificate that holds only on the finest intervals: every_roll_excluded must then have asked
+  // it about intervals that together cover every roll once, with no gap and no overlap (a roll left
+  // out would let a goal whose only solutions lie there be refused).
+  const double leaf = M_PI / 16 / 16;  // the half-width after two splits in four
+  std::vector<std::pair<double, double>> leaves;
+  const bool all = detail::every_roll_excluded([&](double phi0, double h) {
+    if (h > 1.5 * leaf) return false;
+    leaves.emplace_back(phi0 - h, phi0 + h);
+    return true;
+  });
+  ASSERT_TRUE(all);
+  ASSERT_EQ(leaves.size(), 256u);
+  std::sort(leaves.begin(), leaves.end());
+  EXPECT_NEAR(leaves.front().first, -M_PI / 16, 1e-12);
+  EXPECT_NEAR(leaves.back().second, 2.0 * M_PI - M_PI / 16, 1e-12);
+  for (std::size_t i = 1; i < leaves.size(); ++i) EXPECT_NEAR(leaves[i].first, leaves[i - 1].second, 1e-12) << i;
+
+  // A roll window anywhere on the circle, however narrow, fails the interval holding it and every
+  // refinement of it that holds it: the answer is false.
+  for (double window : {0.0, M_PI / 16, 0.3, 1.0, 3.0, 5.9}) {
+    const bool refused = detail::every_roll_excluded([&](double phi0, double h) {
+      const double d = std::remainder(window - phi0, 2.0 * M_PI);
+      return std::abs(d) > h + 1e-4;  // ruled out only where the interval is clear of the window
+    });
+    EXPECT_FALSE(refused) << "a solution at roll " << window << " was ruled out";
   }
 }

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sensorplan.quality import log10_f1, normalised_hypervolume
+from sensorplan.quality import hypervolume_2d, log10_f1, normalised_hypervolume
 
 
 def test_hypervolume_of_a_hand_made_front_in_both_spaces() -> None:
@@ -40,8 +40,6 @@ def test_the_2d_hypervolume_is_moocores_bit_for_bit() -> None:
     moocore's own on random staircases: equal as floats, not only close; ties in x and in y, repeated
     points and points on the reference's edges included."""
     import moocore
-
-    from sensorplan.quality import hypervolume_2d
 
     rng = np.random.default_rng(7)
     ref = np.array([1.1, 1.1])
@@ -76,3 +74,12 @@ def test_the_run_imports_no_moocore(small_scenario: Path) -> None:
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]", out.stdout
+
+
+def test_points_beyond_the_reference_add_nothing_as_in_moocore() -> None:
+    import moocore
+
+    ref = np.array([1.0, 1.0])
+    for G in ([[1.5, 0.5]], [[0.5, 0.5], [1.5, 0.2]], [[0.2, 1.0], [0.5, 0.5]]):
+        pts = np.array(G, dtype=float)
+        assert hypervolume_2d(pts, ref) == pytest.approx(float(moocore.hypervolume(pts, ref=ref)), abs=0.0)

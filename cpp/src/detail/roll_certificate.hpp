@@ -11,6 +11,9 @@
 
 namespace sensorplan::detail {
 
+// Every angle interval of a certificate is widened by this much (rad) for rounding.
+constexpr double kAngleSlack = 1e-9;
+
 // Whether some 2 pi shift of the angle interval [a, b] meets [lo, hi].
 inline bool meets_modulo_turn(double a, double b, double lo, double hi) {
   constexpr double kTwoPi = 2.0 * M_PI;
@@ -56,7 +59,6 @@ inline bool opw_elbow_excludes_every_roll(const OpwGeometry& g, const Eigen::Iso
   // Elbow 0: phi_e = acos(cos) in [A, B]; elbow 1: -phi_e. theta3 = phi_e - atan2(a2, c3).
   const double A = std::acos(std::min(1.0, cos_hi)), B = std::acos(std::max(-1.0, cos_lo));
   const double delta = std::atan2(g.a2, g.c3);
-  constexpr double kAngleSlack = 1e-9;
   for (int elbow = 0; elbow < 2; ++elbow) {
     const double t_lo = (elbow == 0 ? A : -B) - delta, t_hi = (elbow == 0 ? B : -A) - delta;
     // The chain's joint: (theta3 - offset) * sign, an interval either way round.
@@ -98,7 +100,6 @@ inline double asin_bound(double x) { return x < 1.0 ? x / std::sqrt(1.0 - x * x)
 
 inline bool opw_interval_excluded(const OpwRollFrame& f, double phi0, double h) {
   const OpwGeometry& g = *f.g;
-  constexpr double kAngleSlack = 1e-9;
   const auto joint_misses = [&](int j, double theta_lo, double theta_hi) {
     double q_lo = (theta_lo - f.offset[j]) * f.sign[j], q_hi = (theta_hi - f.offset[j]) * f.sign[j];
     if (q_lo > q_hi) std::swap(q_lo, q_hi);
@@ -170,13 +171,29 @@ inline bool opw_interval_excluded(const OpwRollFrame& f, double phi0, double h) 
   return true;
 }
 
-// Every roll ruled out, interval by interval: 16 of them, each split in four where the bound is too
-// loose, and those once more (down to 1/256 of the circle); false at the first that cannot be.
-inline bool opw_roll_span_excluded(const OpwRollFrame& f, double phi0, double h, int depth) {
-  if (opw_interval_excluded(f, phi0, h)) return true;
+// Whether excluded(centre, half_width) holds on every part of the roll interval [phi0 - h, phi0 + h]:
+// the interval itself, or else its four quarters (each [phi0 - h + h/2 k, phi0 - h + h/2 (k + 1)]),
+// each refined the same way `depth` more times; false at the first part that cannot be ruled out.
+// The quarters tile their interval exactly (tests/cpp/test_ik_fallback.cpp), so a true answer
+// covers every roll of it.
+template <typename Excluded>
+bool span_excluded(double phi0, double h, int depth, const Excluded& excluded) {
+  if (excluded(phi0, h)) return true;
   if (depth == 0) return false;
   for (int part = 0; part < 4; ++part) {
-    if (!opw_roll_span_excluded(f, phi0 - h + 0.5 * h * (2 * part + 1), 0.25 * h, depth - 1)) return false;
+    if (!span_excluded(phi0 - h + 0.25 * h * (2 * part + 1), 0.25 * h, depth - 1, excluded)) return false;
+  }
+  return true;
+}
+
+// Every roll of [-h0, 2 pi - h0) ruled out, interval by interval: 16 of them, each split in four
+// where the bound is too loose, and those once more (down to 1/256 of the circle).
+template <typename Excluded>
+bool every_roll_excluded(const Excluded& excluded) {
+  constexpr int kIntervals = 16;
+  constexpr double h = M_PI / kIntervals;  // half an interval
+  for (int i = 0; i < kIntervals; ++i) {
+    if (!span_excluded(2.0 * h * i, h, 2, excluded)) return false;
   }
   return true;
 }
@@ -184,12 +201,7 @@ inline bool opw_roll_span_excluded(const OpwRollFrame& f, double phi0, double h,
 inline bool opw_every_roll_excluded(const OpwRollFrame& f) {
   const Eigen::Matrix3d& m = f.base_goal.linear();
   if (!((m.transpose() * m - Eigen::Matrix3d::Identity()).norm() < 1e-9)) return false;
-  constexpr int kIntervals = 16;
-  constexpr double h = M_PI / kIntervals;  // half an interval
-  for (int i = 0; i < kIntervals; ++i) {
-    if (!opw_roll_span_excluded(f, 2.0 * h * i, h, 2)) return false;
-  }
-  return true;
+  return every_roll_excluded([&f](double phi0, double h) { return opw_interval_excluded(f, phi0, h); });
 }
 
 }  // namespace sensorplan::detail
