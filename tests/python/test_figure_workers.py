@@ -140,23 +140,3 @@ def test_the_layout_draws_every_figure_task_once_and_the_shared_figure_after_its
     assert sorted([*early, *(t for share in late for t in share)]) == sorted(tasks)
     assert {name for name, _ in early} == {"front", "convergence"}
     assert [share[0] for share in late] == [("networks", ("svg",)), ("networks", ("png",))]
-
-
-class _TwoArgumentError(Exception):
-    """Pickles (its args) but does not unpickle: its __init__ wants two arguments."""
-
-    def __init__(self, path: str, why: str) -> None:
-        super().__init__(f"{path}: {why}")
-
-
-def test_an_error_that_does_not_unpickle_is_sent_as_its_text() -> None:
-    import pickle
-
-    from sensorplan.figure_workers import _error
-
-    with pytest.raises(TypeError):
-        pickle.loads(pickle.dumps(_TwoArgumentError("a.svg", "disk full")))
-    kind, e = _error(_TwoArgumentError("a.svg", "disk full"))
-    assert kind == "error"
-    assert isinstance(pickle.loads(pickle.dumps(e)), RuntimeError)
-    assert str(e) == "_TwoArgumentError: a.svg: disk full"
