@@ -322,6 +322,7 @@ PlanningProblem::PlanningProblem(const Robot& robot, const Scene& scene, const P
       repair_directions_.push_back(direction(v.alpha, v.beta));
     }
     grid_survey_ = summarise_grid(grid, settings_.repair_grid);  // the pre-flight survey's, when its step
+    seed_grid_ = grid_points(grid);                                // survey_seeds' (the same grid)
   }
 }
 
@@ -692,26 +693,24 @@ RowMatrixXd PlanningProblem::survey_seeds(int count, std::uint64_t seed) {
   RowMatrixXd X(count, n_var());
   if (count == 0) return X;
   const double step = settings_.repair_grid;
-  int na = 0;
-  const std::vector<Viewpoint> grid = decode_grid(step, 0, na);
-  std::vector<int> seen(grid.size(), -1);
-  for (std::size_t k = 0; k < grid.size(); ++k) {
-    if (!grid[k].valid) continue;
-    seen[k] = 0;
-    for (std::uint8_t v : grid[k].visible) seen[k] += v;
+  if (seed_grid_.empty()) {
+    int na = 0;
+    seed_grid_ = grid_points(decode_grid(step, 0, na));
   }
-  const int most = *std::max_element(seen.begin(), seen.end());
+  const std::vector<GridPoint>& grid = seed_grid_;
+  int most = -1;
+  for (const GridPoint& p : grid) most = std::max(most, p.seen);
   if (most <= 0) SENSORPLAN_THROW(InvalidArgument, "survey seeds: no grid viewpoint is valid");
   std::vector<int> centres;
   for (std::size_t k = 0; k < grid.size(); ++k)
-    if (seen[k] == most) centres.push_back(static_cast<int>(k));
+    if (grid[k].seen == most) centres.push_back(static_cast<int>(k));
   Random random(seed ^ 0x5eed5eed5eed5eedULL);
   const PlanningSettings& s = settings_;
   const int g = s.genes_per_camera();
   // A free distance within half a grid layer of the centre's (drawn after the angles).
   const double layer = s.free_distance() ? (s.radius_max - s.radius_min) / (s.radius_levels - 1) : 0.0;
   for (int r = 0; r < count; ++r) {
-    const Viewpoint& c = grid[centres[random.below(centres.size())]];
+    const GridPoint& c = grid[centres[random.below(centres.size())]];
     for (int i = 0; i < s.cameras; ++i) {
       const double a = bound_azimuth(c.alpha + step * (random.uniform() - 0.5), s);
       const double b = std::clamp(c.beta + step * (random.uniform() - 0.5), s.elevation_lower, s.elevation_upper);
@@ -722,6 +721,18 @@ RowMatrixXd PlanningProblem::survey_seeds(int count, std::uint64_t seed) {
     }
   }
   return X;
+}
+
+std::vector<PlanningProblem::GridPoint> PlanningProblem::grid_points(const std::vector<Viewpoint>& grid) {
+  std::vector<GridPoint> points(grid.size());
+  for (std::size_t k = 0; k < grid.size(); ++k) {
+    const Viewpoint& v = grid[k];
+    points[k] = {v.alpha, v.beta, v.distance, -1};
+    if (!v.valid) continue;
+    points[k].seen = 0;
+    for (std::uint8_t s : v.visible) points[k].seen += s;
+  }
+  return points;
 }
 
 SphereSurvey PlanningProblem::survey(double step_deg, int threads) {

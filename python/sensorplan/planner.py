@@ -8,6 +8,7 @@ Python does no per-evaluation work.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import time
@@ -112,14 +113,28 @@ def disabled_collisions(srdf: str | Path) -> list[tuple[str, str]]:
     return pairs
 
 
+@functools.lru_cache(maxsize=8)
+def _bundled_object(name: str) -> tuple[Mesh, Features]:
+    """A bundled object, read once per process: its files are the package's, a Mesh and its Features
+    are immutable, and the read (assimp in a child process) costs 20-30 ms of every plan otherwise."""
+    return bundled_object(name)
+
+
+@functools.lru_cache(maxsize=8)
+def _posed_bundled_mesh(name: str, pose: tuple[float, ...]) -> Mesh:
+    """A bundled object's mesh in the world, posed once per process and pose (the same arithmetic)."""
+    return _bundled_object(name)[0].transformed(np.asarray(pose, dtype=float).reshape(4, 4))
+
+
 def _object(scn: Scenario, environment: Environment) -> tuple[Mesh, Features]:
     o = scn.object
-    if is_file_path(o.mesh):
+    bundled = not is_file_path(o.mesh)
+    if not bundled:
         mesh = Mesh.load(o.mesh)
         features = None
     else:
         try:
-            mesh, features = bundled_object(o.mesh)
+            mesh, features = _bundled_object(o.mesh)
         except ValueError as e:
             raise ScenarioError(f"{scn.source}: object.mesh: {e}") from None
     pose = pose_matrix(o.pose.xyz, o.pose.rpy)
@@ -146,7 +161,8 @@ def _object(scn: Scenario, environment: Environment) -> tuple[Mesh, Features]:
         features = Features.load(o.features)
     if features is None:
         raise ScenarioError(f"{scn.source}: object.features: a mesh file needs a features CSV or sample_features > 0")
-    return mesh.transformed(pose), features.transformed(pose)
+    posed = _posed_bundled_mesh(o.mesh, tuple(pose.ravel().tolist())) if bundled else mesh.transformed(pose)
+    return posed, features.transformed(pose)
 
 
 def _environment(scn: Scenario) -> Environment:
@@ -465,7 +481,7 @@ def plan(
         crossover_eta=g.crossover_eta,
         mutation_prob=g.mutation_prob,
         mutation_eta=g.mutation_eta,
-        callback=on_generation,
+        callback=on_generation if callback is not None else None,  # none: no arrays made per generation
         threads=threads,
         record_history=True,
         checkpoint_path=checkpoint_path,

@@ -285,6 +285,14 @@ class PlanningProblem : public ParallelProblem {
   std::vector<double> repair_distances_;
   std::vector<Eigen::Vector3d> repair_directions_;
   std::optional<SphereSurvey> grid_survey_;  // the survey repair's grid, summarised
+  // The repair_grid-step grid as survey_seeds reads it, per viewpoint: (alpha, beta, distance) and
+  // the features it sees (-1: invalid); kept from the survey repair's decode, or made at the first call.
+  struct GridPoint {
+    double alpha = 0, beta = 0, distance = 0;
+    int seen = -1;
+  };
+  std::vector<GridPoint> seed_grid_;
+  static std::vector<GridPoint> grid_points(const std::vector<Viewpoint>& grid);
 };
 
 }  // namespace sensorplan
