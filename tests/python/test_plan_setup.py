@@ -1,0 +1,63 @@
+"""What `sp.plan` builds before the engine runs, made once where it can be: the survey grid shared by the
+survey repair and the survey seeds, and a bundled object read and posed once per process."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import sensorplan as sp
+from sensorplan import planner
+from sensorplan.scene import OBJECTS_DIR, Mesh
+from sensorplan.transforms import pose_matrix
+
+
+def _problem(repair: str):
+    problem, _ = planner.build_problem(sp.Scenario.default().with_overrides(constraints={"repair": repair}))
+    return problem
+
+
+@pytest.mark.parametrize("seed", [1, 7])
+def test_survey_seeds_are_the_same_from_the_repairs_grid_and_from_their_own(seed):
+    # The survey repair decodes the grid when the problem is built and the seeds read that; under the
+    # paper's repair the seeds decode it themselves. The grid is decoded from home without repair either way.
+    from_repair = _problem("survey").survey_seeds(30, seed)
+    own = _problem("paper").survey_seeds(30, seed)
+    np.testing.assert_array_equal(from_repair, own)
+
+
+def test_survey_seeds_cluster_about_a_grid_viewpoint_that_sees_the_most():
+    # Independently: every grid viewpoint decoded one at a time from home; the seeds' cameras lie within
+    # half a grid step of one viewpoint that sees as many features as any (a repaired one is not the grid's).
+    problem = _problem("survey")
+    step = planner.PREFLIGHT_STEP
+    seen = {}
+    for a in np.arange(-180.0, 180.0, step):
+        for b in np.arange(0.0, 90.0 + 1e-9, step):
+            v = problem.decode_viewpoint(float(a), float(b))
+            if v["valid"] and not v["repaired"]:
+                seen[(float(a), float(b))] = int(np.sum(v["visible"]))
+    most = max(seen.values())
+    centres = np.array([c for c, k in seen.items() if k == most])
+    X = problem.survey_seeds(40, 3)
+    for row in X.reshape(len(X), -1, 2):
+        da = np.abs((row[:, None, 0] - centres[None, :, 0] + 180.0) % 360.0 - 180.0)
+        db = np.abs(row[:, None, 1] - centres[None, :, 1])
+        near = (da <= step / 2 + 1e-9) & (db <= step / 2 + 1e-9)
+        assert near.all(axis=0).any(), row
+
+
+def test_a_bundled_object_is_read_once_and_posed_as_read_fresh():
+    scn = sp.Scenario.default()
+    _, first = planner.build_problem(scn)
+    _, second = planner.build_problem(scn)
+    assert second.object_mesh is first.object_mesh
+    o = scn.object
+    fresh = Mesh.load(OBJECTS_DIR / f"{o.mesh}.obj").transformed(pose_matrix(o.pose.xyz, o.pose.rpy))
+    np.testing.assert_array_equal(np.asarray(first.object_mesh.vertices), np.asarray(fresh.vertices))
+    np.testing.assert_array_equal(np.asarray(first.object_mesh.faces), np.asarray(fresh.faces))
+    # Another pose is posed anew, not taken from the cache.
+    moved = scn.with_overrides(object={"pose": {"xyz": [0.62, 0.0, 0.35], "rpy": [0.0, 0.0, 3.141592653589793]}})
+    _, other = planner.build_problem(moved)
+    shift = np.asarray(other.object_mesh.vertices) - np.asarray(first.object_mesh.vertices)
+    np.testing.assert_allclose(shift, np.tile([0.02, 0.0, 0.0], (len(shift), 1)), atol=1e-12)
