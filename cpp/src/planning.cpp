@@ -322,7 +322,7 @@ PlanningProblem::PlanningProblem(const Robot& robot, const Scene& scene, const P
       repair_directions_.push_back(direction(v.alpha, v.beta));
     }
     grid_survey_ = summarise_grid(grid, settings_.repair_grid);  // the pre-flight survey's, when its step
-    seed_grid_ = grid_points(grid);                                // survey_seeds' (the same grid)
+    seed_grid_ = grid_points(grid);                              // survey_seeds' (the same grid)
   }
 }
 
