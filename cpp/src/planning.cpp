@@ -187,6 +187,68 @@ class ShardedCache {
   std::atomic<long> hits_{0};
 };
 
+// What the engine is given for a plan, and what evaluate_one counts of it.
+struct PlanOutcome {
+  double f1 = 0, f2 = 0, f3 = 0, violation = 0;
+  int repairs = 0, lost = 0;
+  bool feasible = false;
+};
+
+// Whole plans by their genes, bit for bit: a child that is a copy of a plan evaluated before (a
+// pair not crossed and neither child mutated, about a fifth of the offspring at the paper's
+// settings) gets that plan's outcome instead of a second evaluation. Bounded and sharded as the
+// caches above; the genes are compared in full, the hash only picks the bucket.
+class PlanMemo {
+ public:
+  explicit PlanMemo(std::size_t entries) : per_shard_(std::max<std::size_t>(1, entries / kCacheShards)) {}
+
+  bool find(const double* x, long n, PlanOutcome& out) {
+    const std::uint64_t h = hash(x, n);
+    Shard& s = shards_[h % kCacheShards];
+    std::lock_guard<std::mutex> lock(s.mutex);
+    const auto it = s.map.find(h);
+    if (it == s.map.end()) return false;
+    for (const Stored& e : it->second)
+      if (std::memcmp(e.genes.data(), x, sizeof(double) * static_cast<std::size_t>(n)) == 0) {
+        out = e.outcome;
+        return true;
+      }
+    return false;
+  }
+  void insert(const double* x, long n, const PlanOutcome& outcome) {
+    const std::uint64_t h = hash(x, n);
+    Shard& s = shards_[h % kCacheShards];
+    std::lock_guard<std::mutex> lock(s.mutex);
+    if (s.size >= per_shard_) {  // bounded; an entry is only ever a shortcut
+      s.map.clear();
+      s.size = 0;
+    }
+    auto& bucket = s.map[h];
+    for (const Stored& e : bucket)  // another thread's copy of the same plan got here first
+      if (std::memcmp(e.genes.data(), x, sizeof(double) * static_cast<std::size_t>(n)) == 0) return;
+    bucket.push_back({std::vector<double>(x, x + n), outcome});
+    ++s.size;
+  }
+
+ private:
+  struct Stored {
+    std::vector<double> genes;
+    PlanOutcome outcome;
+  };
+  struct Shard {
+    std::mutex mutex;
+    std::unordered_map<std::uint64_t, std::vector<Stored>> map;
+    std::size_t size = 0;
+  };
+  static std::uint64_t hash(const double* x, long n) {
+    std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the genes' bits, then mixed
+    for (long k = 0; k < n; ++k) h = (h ^ bits_of(x[k])) * 1099511628211ULL;
+    return h ^ (h >> 29);
+  }
+  std::size_t per_shard_;
+  std::array<Shard, kCacheShards> shards_;
+};
+
 // What a camera position may see whatever the camera's roll (Scene::clear_features within the view
 // cone): the features facing it, inside the cone and with a clear line of sight, and their
 // incidence angles (degrees).
@@ -212,12 +274,13 @@ double view_cone_cosine(const Intrinsics& k) {
 }  // namespace
 
 struct PlanningProblem::Cache {
-  explicit Cache(std::size_t entries) : viewpoints(entries), sights(entries), legs(entries) {}
+  explicit Cache(std::size_t entries) : viewpoints(entries), sights(entries), legs(entries), plans(entries) {}
   // Key of a viewpoint decode: (alpha, beta, distance) and the IK seed; of a sight: the position's
   // (alpha, beta, distance).
   ShardedCache<3 + kMaxCachedDof, Viewpoint> viewpoints;
   ShardedCache<3, Sight> sights;
   ShardedCache<2 * kMaxCachedDof, char> legs;  // path checks: whether the leg between two configurations collides
+  PlanMemo plans;                               // the engine's evaluations of whole plans
 
   // Key of a leg: both ends, the lesser first (a leg collides both ways or neither).
   static CacheKey<2 * kMaxCachedDof> leg_key(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb) {
@@ -343,15 +406,22 @@ PlanningProblem::ThreadState& PlanningProblem::state(int thread) { return *state
 
 double PlanningProblem::evaluate_one(const double* x, double* f, int thread) {
   ThreadState& st = state(thread);
-  const PlanEvaluation e = evaluate_genes(x, st, false);
-  f[0] = e.f1;
-  f[1] = e.f2;
-  if (settings_.coverage_objective) f[2] = e.f3;
+  // A plan's outcome depends on its genes alone (the caches return what a recomputation would), so
+  // a copy of one evaluated before takes its outcome, and is counted as the evaluation it replaces.
+  PlanOutcome o;
+  if (!cache_ || !cache_->plans.find(x, n_var(), o)) {
+    const PlanEvaluation e = evaluate_genes(x, st, false);
+    o = {e.f1, e.f2, e.f3, e.violation, e.repairs, e.lost, e.feasible};
+    if (cache_) cache_->plans.insert(x, n_var(), o);
+  }
+  f[0] = o.f1;
+  f[1] = o.f2;
+  if (settings_.coverage_objective) f[2] = o.f3;
   ++st.stats.evaluations;
-  st.stats.infeasible += !e.feasible;
-  st.stats.repaired_viewpoints += e.repairs;
-  st.stats.lost_viewpoints += e.lost;
-  return settings_.handling == ConstraintHandling::Dominance ? e.violation : 0.0;
+  st.stats.infeasible += !o.feasible;
+  st.stats.repaired_viewpoints += o.repairs;
+  st.stats.lost_viewpoints += o.lost;
+  return settings_.handling == ConstraintHandling::Dominance ? o.violation : 0.0;
 }
 
 PlanEvaluation PlanningProblem::evaluate_plan(const Eigen::VectorXd& x) {

@@ -61,3 +61,36 @@ def test_a_bundled_object_is_read_once_and_posed_as_read_fresh():
     _, other = planner.build_problem(moved)
     shift = np.asarray(other.object_mesh.vertices) - np.asarray(first.object_mesh.vertices)
     np.testing.assert_allclose(shift, np.tile([0.02, 0.0, 0.0], (len(shift), 1)), atol=1e-12)
+
+
+def _settings(ctx, **changes):
+    s = ctx.settings
+    for k, v in changes.items():
+        setattr(s, k, v)
+    return s
+
+
+def test_a_copy_of_an_evaluated_plan_gets_that_plans_answer_and_counts():
+    # The engine's evaluations of whole plans are kept by their genes: a copy answers as a fresh
+    # evaluation of it, with the caches off (cache_entries = 0), would, and is counted as one.
+    from sensorplan import _core
+
+    problem, ctx = planner.build_problem(sp.Scenario.default())
+    rng = np.random.default_rng(11)
+    lo, hi = np.asarray(problem.lower), np.asarray(problem.upper)
+    X = lo + rng.random((30, problem.n_var)) * (hi - lo)
+    copies = X[[4, 0, 17, 4, 29, 11]]
+    F, V = problem.evaluate(np.vstack([X, copies]), 1)
+    uncached = _core.PlanningProblem(ctx.robot.native, ctx.scene, _settings(ctx, cache_entries=0))
+    for i, x in enumerate(np.vstack([X, copies])):
+        f, v = uncached.evaluate(x[None, :], 1)
+        np.testing.assert_array_equal(F[i], f[0])
+        assert V[i] == v[0]
+    a, b = problem.statistics(), uncached.statistics()
+    for key in ("evaluations", "infeasible", "repaired_viewpoints", "lost_viewpoints"):
+        assert a[key] == b[key], key
+    assert a["evaluations"] == 36
+    # The copies reached neither the viewpoint nor the sight cache: the same hits as the 30 plans alone.
+    alone, _ = planner.build_problem(sp.Scenario.default())
+    alone.evaluate(X, 1)
+    assert problem.statistics()["cache_hits"] == alone.statistics()["cache_hits"]
