@@ -280,7 +280,7 @@ struct PlanningProblem::Cache {
   ShardedCache<3 + kMaxCachedDof, Viewpoint> viewpoints;
   ShardedCache<3, Sight> sights;
   ShardedCache<2 * kMaxCachedDof, char> legs;  // path checks: whether the leg between two configurations collides
-  PlanMemo plans;                               // the engine's evaluations of whole plans
+  PlanMemo plans;                              // the engine's evaluations of whole plans
 
   // Key of a leg: both ends, the lesser first (a leg collides both ways or neither).
   static CacheKey<2 * kMaxCachedDof> leg_key(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb) {
