@@ -1,8 +1,9 @@
-// Small arms of collision spheres and a scene far from them, shared by the self-collision,
-// pair-map and disk-cache tests.
+// Small arms of collision spheres, the PUMA 560 and a scene far from them, shared by the
+// self-collision, pair-map, path-check and disk-cache tests.
 #pragma once
 
 #include <string>
+#include <utility>
 
 #include "scene_fixtures.hpp"
 #include "sensorplan/robot.hpp"
@@ -31,10 +32,17 @@ inline sp::Robot pair_map_arm() {
   return sp::Robot::from_urdf_string(urdf, "l0", "l3");
 }
 
-// A box and one feature 20 m away: nothing of the arms above can meet them.
-inline sp::Scene far_scene() {
+// A box and one feature 20 m away: nothing of the arms above can meet them (the environment's
+// solids can, when given).
+inline sp::Scene far_scene(sp::Environment environment = sp::Environment()) {
   const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
-  return sp::Scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment());
+  return sp::Scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), std::move(environment));
+}
+
+// The bundled PUMA 560, its camera the tip.
+inline sp::Robot puma560() {
+  return sp::Robot::from_urdf_file(std::string(SENSORPLAN_DATA_DIR) + "/robots/puma560.urdf", "base_link",
+                                   "camera_optical_frame");
 }
 
 }  // namespace scene_fixtures

@@ -9,7 +9,7 @@
 #include <random>
 #include <string>
 
-#include "scene_fixtures.hpp"
+#include "arm_fixtures.hpp"
 #include "sensorplan/errors.hpp"
 #include "sensorplan/ik.hpp"
 #include "sensorplan/path_collision.hpp"
@@ -52,8 +52,7 @@ double box_distance(const sp::Box& b, const Vector3d& p) {
 
 TEST(PathCollision, MotionBoundsHoldByMonteCarlo) {
   const sp::Robot robot = arm();
-  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
-  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment());
+  const sp::Scene scene = far_scene();
   const sp::RobotCollision collision(robot, scene);
   const sp::PathCollision path(robot, collision);
   const Eigen::MatrixXd& W = path.motion_bounds();
@@ -87,9 +86,7 @@ TEST(PathCollision, AgreesWithBruteForce) {
   sp::Box box;
   box.center = Vector3d(0.35, 0.2, 0.35);
   box.size = Vector3d(0.05, 0.3, 0.4);
-  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
-  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}),
-                        sp::Environment(std::nullopt, std::nullopt, {box}));
+  const sp::Scene scene = far_scene(sp::Environment(std::nullopt, std::nullopt, {box}));
   const sp::RobotCollision collision(robot, scene);
   const sp::PathCollision path(robot, collision);
   sp::KinematicsSolver solver(robot);
@@ -144,8 +141,7 @@ TEST(PathCollision, SelfPairsAgreeWithTheClosedForm) {
                            sphere_link("l1", 0.05, "0.25 0 0.3") + sphere_link("l2", 0.1, "0.5 0 0") +
                            planar("j1", "l0", "l1", "0 0 0") + planar("j2", "l1", "l2", "0.5 0 0") + "</robot>";
   const sp::Robot robot = sp::Robot::from_urdf_string(urdf, "l0", "l2");
-  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
-  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment());
+  const sp::Scene scene = far_scene();
   sp::RobotCollision collision(robot, scene);
   collision.set_self_pairs({{0, 2}});
   const sp::PathCollision path(robot, collision);
@@ -181,10 +177,8 @@ TEST(PathCollision, SelfPairsAgreeWithTheClosedForm) {
 // the bound is tighter than the
 // arm's worst case (motion_bounds) on most shapes, or it would not be worth computing.
 TEST(PathCollision, ConfigurationMotionBoundHoldsOnThePuma) {
-  const sp::Robot robot = sp::Robot::from_urdf_file(std::string(SENSORPLAN_DATA_DIR) + "/robots/puma560.urdf",
-                                                    "base_link", "camera_optical_frame");
-  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
-  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment());
+  const sp::Robot robot = puma560();
+  const sp::Scene scene = far_scene();
   sp::RobotCollision collision(robot, scene);
   std::vector<std::pair<int, int>> pairs;  // every two shapes of links two or more joints apart
   for (int a = 0; a < collision.num_shapes(); ++a)
@@ -269,10 +263,8 @@ TEST(PathCollision, ConfigurationMotionBoundHoldsOnThePuma) {
 // (in the link frame before it: at the cylinder's radius from its axis, within its length). And which
 // shapes those are: the cylinders centred on and along their link's joint axis, a box off it never.
 TEST(PathCollision, SymmetricShapesDoNotMoveWithTheirJoint) {
-  const sp::Robot robot = sp::Robot::from_urdf_file(std::string(SENSORPLAN_DATA_DIR) + "/robots/puma560.urdf",
-                                                    "base_link", "camera_optical_frame");
-  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
-  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment());
+  const sp::Robot robot = puma560();
+  const sp::Scene scene = far_scene();
   sp::RobotCollision collision(robot, scene);
   std::vector<std::pair<int, int>> pairs;  // every two shapes of links two or more joints apart
   for (int a = 0; a < collision.num_shapes(); ++a)
@@ -331,14 +323,11 @@ TEST(PathCollision, SymmetricShapesDoNotMoveWithTheirJoint) {
 // agrees with in_collision(frames) at random configurations, within the limits (where it skips the
 // pairs apart) and outside them (where it does not).
 TEST(PathCollision, PumaLegsAndViewsWithThePairsApartAgreeWithBruteForce) {
-  const sp::Robot robot = sp::Robot::from_urdf_file(std::string(SENSORPLAN_DATA_DIR) + "/robots/puma560.urdf",
-                                                    "base_link", "camera_optical_frame");
-  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
+  const sp::Robot robot = puma560();
   sp::Box table;
   table.center = Vector3d(0.6, 0.0, 0.325);
   table.size = Vector3d(1.0, 1.2, 0.05);
-  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}),
-                        sp::Environment(std::nullopt, table, {}));
+  const sp::Scene scene = far_scene(sp::Environment(std::nullopt, table, {}));
   sp::RobotCollision collision(robot, scene);
   collision.set_self_pairs(sp::self_collision_shape_pairs(collision, sp::self_collision_matrix(robot, collision)));
   const sp::PathCollision path(robot, collision);
