@@ -249,7 +249,43 @@ void RobotCollision::set_pairs_apart(std::vector<char> apart, Eigen::VectorXd lo
 bool RobotCollision::in_collision(const std::vector<Eigen::Isometry3d>& link_frames, const Eigen::VectorXd& q) const {
   bool within = !pairs_apart_.empty() && q.size() == apart_lower_.size();
   for (Eigen::Index j = 0; within && j < q.size(); ++j) within = q[j] >= apart_lower_[j] && q[j] <= apart_upper_[j];
-  return contact(link_frames, within).has_value();
+  return collides(link_frames, within);
+}
+
+bool RobotCollision::pair_touches(std::size_t p, const std::vector<Eigen::Isometry3d>& link_frames) const {
+  const auto [a, b] = self_pairs_[p];
+  // The bounding spheres alone, then with the capsules (pair_bound), then the support bound
+  // (pair_support_bound; the parts computed once): apart by more than the margin they cannot touch
+  // (FCL only where they might).
+  const Shape& sa = shapes_[static_cast<std::size_t>(a)];
+  const Shape& sb = shapes_[static_cast<std::size_t>(b)];
+  const Eigen::Isometry3d& fa = link_frames[static_cast<std::size_t>(sa.link)];
+  const Eigen::Isometry3d& fb = link_frames[static_cast<std::size_t>(sb.link)];
+  const Eigen::Vector3d ca = fa * sa.sphere_center;
+  const Eigen::Vector3d cb = fb * sb.sphere_center;
+  const double reach = sa.sphere_radius + sb.sphere_radius + kClearanceMargin;
+  if ((ca - cb).squaredNorm() > reach * reach) return false;
+  Eigen::Vector3d offset;
+  const double capsules =
+      segment_distance(fa * sa.capsule_a, fa * sa.capsule_b, fb * sb.capsule_a, fb * sb.capsule_b, &offset) -
+      sa.capsule_radius - sb.capsule_radius;
+  const double spheres = (ca - cb).norm() - sa.sphere_radius - sb.sphere_radius;
+  if (std::max(spheres, capsules) > kClearanceMargin) return false;
+  const Eigen::Isometry3d pa = fa * sa.proxy_origin, pb = fb * sb.proxy_origin;
+  const PosedSupport ya{&sa.support, pa.translation(), pa.linear()}, yb{&sb.support, pb.translation(), pb.linear()};
+  if (std::max({spheres, capsules, support_distance_bound(ya, yb, offset)}) > kClearanceMargin) return false;
+  return shapes_touch(a, b, link_frames);
+}
+
+int RobotCollision::environment_contact(std::size_t k, const Eigen::Isometry3d& pose) const {
+  const Shape& s = shapes_[k];
+  if (collide(*s.geometry, pose, *object_.collision_geometry(), Eigen::Isometry3d::Identity())) return 0;
+  const auto& solids = environment_.solids();
+  for (std::size_t i = 0; i < solids.size(); ++i) {
+    if (solids[i].is_table && s.may_touch_table) continue;
+    if (collide(*s.geometry, pose, *solids[i].geometry, solids[i].pose)) return static_cast<int>(i) + 1;
+  }
+  return -1;
 }
 
 std::optional<RobotContact> RobotCollision::contact(const std::vector<Eigen::Isometry3d>& link_frames,
@@ -258,44 +294,18 @@ std::optional<RobotContact> RobotCollision::contact(const std::vector<Eigen::Iso
     SENSORPLAN_THROW(InvalidArgument, "robot collision: expected ", num_links_, " link frames, got ",
                      link_frames.size());
   }
-  const Geometry& object = *object_.collision_geometry();
   for (std::size_t k = 0; k < shapes_.size(); ++k) {
     const Shape& s = shapes_[k];
-    const Eigen::Isometry3d pose = base_pose_ * link_frames[static_cast<std::size_t>(s.link)] * s.origin;
-    if (collide(*s.geometry, pose, object, Eigen::Isometry3d::Identity())) {
-      return RobotContact{static_cast<int>(k), s.link_name, "object"};
-    }
-    for (const auto& solid : environment_.solids()) {
-      if (solid.is_table && s.may_touch_table) continue;
-      if (collide(*s.geometry, pose, *solid.geometry, solid.pose)) {
-        return RobotContact{static_cast<int>(k), s.link_name, solid.name};
-      }
-    }
+    const int hit = environment_contact(k, base_pose_ * link_frames[static_cast<std::size_t>(s.link)] * s.origin);
+    if (hit == 0) return RobotContact{static_cast<int>(k), s.link_name, "object"};
+    if (hit > 0)
+      return RobotContact{static_cast<int>(k), s.link_name,
+                          environment_.solids()[static_cast<std::size_t>(hit - 1)].name};
   }
   for (std::size_t p = 0; p < self_pairs_.size(); ++p) {
     if (skip_apart && pairs_apart_[p]) continue;
-    const auto [a, b] = self_pairs_[p];
-    // The bounding spheres alone, then with the capsules (pair_bound), then the support bound
-    // (pair_support_bound; the parts computed once): apart by more than the margin they cannot touch
-    // (FCL only where they might).
-    const Shape& sa = shapes_[static_cast<std::size_t>(a)];
-    const Shape& sb = shapes_[static_cast<std::size_t>(b)];
-    const Eigen::Isometry3d& fa = link_frames[static_cast<std::size_t>(sa.link)];
-    const Eigen::Isometry3d& fb = link_frames[static_cast<std::size_t>(sb.link)];
-    const Eigen::Vector3d ca = fa * sa.sphere_center;
-    const Eigen::Vector3d cb = fb * sb.sphere_center;
-    const double reach = sa.sphere_radius + sb.sphere_radius + kClearanceMargin;
-    if ((ca - cb).squaredNorm() > reach * reach) continue;
-    Eigen::Vector3d offset;
-    const double capsules =
-        segment_distance(fa * sa.capsule_a, fa * sa.capsule_b, fb * sb.capsule_a, fb * sb.capsule_b, &offset) -
-        sa.capsule_radius - sb.capsule_radius;
-    const double spheres = (ca - cb).norm() - sa.sphere_radius - sb.sphere_radius;
-    if (std::max(spheres, capsules) > kClearanceMargin) continue;
-    const Eigen::Isometry3d pa = fa * sa.proxy_origin, pb = fb * sb.proxy_origin;
-    const PosedSupport ya{&sa.support, pa.translation(), pa.linear()}, yb{&sb.support, pb.translation(), pb.linear()};
-    if (std::max({spheres, capsules, support_distance_bound(ya, yb, offset)}) > kClearanceMargin) continue;
-    if (shapes_touch(a, b, link_frames)) {
+    if (pair_touches(p, link_frames)) {
+      const auto [a, b] = self_pairs_[p];
       return RobotContact{a, shapes_[static_cast<std::size_t>(a)].link_name,
                           "link " + shapes_[static_cast<std::size_t>(b)].link_name};
     }
@@ -308,6 +318,29 @@ std::optional<RobotContact> RobotCollision::contact(const std::vector<Eigen::Iso
     if (object_.contains(centre)) return RobotContact{static_cast<int>(k), s.link_name, "object"};
   }
   return std::nullopt;
+}
+
+bool RobotCollision::collides(const std::vector<Eigen::Isometry3d>& link_frames, bool skip_apart) const {
+  if (static_cast<int>(link_frames.size()) != num_links_) {
+    SENSORPLAN_THROW(InvalidArgument, "robot collision: expected ", num_links_, " link frames, got ",
+                     link_frames.size());
+  }
+  // contact's tests in another order, for the answer alone: the self pairs first, whose bounds are
+  // cheap and settle most of them, so that a view the arm itself blocks is refused before the
+  // object's and the environment's FCL tests.
+  for (std::size_t p = 0; p < self_pairs_.size(); ++p) {
+    if (skip_apart && pairs_apart_[p]) continue;
+    if (pair_touches(p, link_frames)) return true;
+  }
+  for (std::size_t k = 0; k < shapes_.size(); ++k) {
+    const Shape& s = shapes_[k];
+    if (environment_contact(k, base_pose_ * link_frames[static_cast<std::size_t>(s.link)] * s.origin) >= 0) return true;
+  }
+  for (const Shape& s : shapes_) {
+    if (object_.contains(base_pose_ * link_frames[static_cast<std::size_t>(s.link)] * s.origin.translation()))
+      return true;
+  }
+  return false;
 }
 
 void RobotCollision::set_self_pairs(std::vector<std::pair<int, int>> shape_pairs) {
@@ -462,7 +495,7 @@ double RobotCollision::pair_clearance(int a, int b, const std::vector<Eigen::Iso
 }
 
 bool RobotCollision::in_collision(const std::vector<Eigen::Isometry3d>& link_frames) const {
-  return first_contact(link_frames).has_value();
+  return collides(link_frames, false);
 }
 
 }  // namespace sensorplan

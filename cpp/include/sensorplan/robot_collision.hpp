@@ -120,8 +120,15 @@ class RobotCollision {
   std::string shape_key(int shape) const;
 
  private:
-  // first_contact, the pairs apart skipped when skip_apart.
+  // first_contact, the pairs apart skipped when skip_apart; and whether there is one (the same
+  // tests, in an order for the answer alone: no contact built).
   std::optional<RobotContact> contact(const std::vector<Eigen::Isometry3d>& link_frames, bool skip_apart) const;
+  bool collides(const std::vector<Eigen::Isometry3d>& link_frames, bool skip_apart) const;
+  // Whether self pair p touches (its cheap bounds first, FCL where they cannot tell).
+  bool pair_touches(std::size_t p, const std::vector<Eigen::Isometry3d>& link_frames) const;
+  // Shape k, posed, against the object's surface (0) and the environment's solids (1 + the solid's
+  // index; the table skipped where the shape may touch it), the first it touches; -1: none.
+  int environment_contact(std::size_t k, const Eigen::Isometry3d& pose) const;
   struct Shape {
     std::shared_ptr<const fcl::CollisionGeometry<double>> geometry;
     Eigen::Isometry3d origin;
