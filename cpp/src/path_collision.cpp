@@ -1,7 +1,9 @@
 #include "sensorplan/path_collision.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <utility>
 
@@ -14,10 +16,11 @@ namespace {
 // FCL distance between convex proxies is asked for a longer stretch.
 constexpr double kRefine = 4.0;
 constexpr double kMargin = kClearanceMargin;
+std::atomic<std::uint64_t> path_collision_count{0};
 }  // namespace
 
 PathCollision::PathCollision(const Robot& robot, const RobotCollision& collision, const PathCheckOptions& options)
-    : collision_(&collision), options_(options) {
+    : collision_(&collision), options_(options), id_(++path_collision_count) {
   if (!(std::isfinite(options.resolution) && options.resolution > 0.0)) {
     SENSORPLAN_THROW(InvalidArgument, "path check: resolution must be > 0 m, got ", options.resolution);
   }
@@ -258,6 +261,23 @@ double PathCollision::motion_bound(int item, const std::vector<Eigen::Isometry3d
 }
 
 namespace {
+// What a leg's check needs of one of its ends, kept per thread for the next legs from the same
+// configuration (a plan's views are each the end of several legs; the same views recur from plan to
+// plan): the link frames, and per item and shape the bounds, computed when first wanted (NaN: not yet).
+struct LegEnd {
+  std::uint64_t owner = 0;         // the PathCollision's id_ (0: empty)
+  std::vector<std::uint64_t> key;  // the configuration's bits
+  std::vector<Eigen::Isometry3d> frames;
+  std::vector<Eigen::Vector3d> origins, axes;  // the joints' axes (pose_axes)
+  std::vector<double> bound;                   // per item: shape_bound or pair_bound
+  std::vector<Eigen::Vector3d> offset;         // per item (pairs): pair_bound's capsules' offset
+  std::vector<double> refined;                 // per item: pair_support_bound or shape_clearance
+  std::vector<double> reach;                   // per shape and joint (< 0: not yet)
+  std::vector<Eigen::Vector3d> ends;           // per shape: its sphere's centre and capsule's ends
+  std::vector<char> reached;                   // per shape: whether ends is set
+};
+constexpr std::size_t kLegEnds = 512;  // the cache's slots (direct-mapped)
+
 // The scratch space of a path check, one per thread, looked up once per call: a thread_local of a
 // shared library is found by a call (__tls_get_addr), which the compiler repeats at every use of it
 // within a function, but not through a function it cannot see into.
@@ -265,6 +285,8 @@ struct Scratch {
   // Per item (each shape against the object and the environment, then each self pair): the first
   // grid point not yet proved free. An item is visited only there.
   std::vector<long> next;
+  // Per item: the last grid point not proved free from the leg's far end (those after it are).
+  std::vector<long> last;
   std::vector<Eigen::Vector3d> origins, axes;
   std::vector<double> ca, cb;                        // an item's motion_bound coefficients
   std::vector<double> reach_of;                      // per shape and joint, here (< 0: not yet)
@@ -273,10 +295,17 @@ struct Scratch {
   std::vector<long> pending;                         // the grid points (<= n) where items are due
   std::vector<std::pair<long, std::size_t>> proved;  // the items visited here: proved up to
   Eigen::VectorXd q;                                 // the grid point's configuration
+  std::vector<LegEnd> leg_ends = std::vector<LegEnd>(kLegEnds);
 };
 [[gnu::noinline]] Scratch& path_scratch() {
   thread_local Scratch scratch;
   return scratch;
+}
+
+std::uint64_t bits(double x) {
+  std::uint64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
 }
 }  // namespace
 
@@ -293,17 +322,20 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
   const long n = std::max(1L, static_cast<long>(strides));
   if (counts) counts->strides += n;
   const std::size_t n_shapes = static_cast<std::size_t>(travel.size());
+  const std::size_t n_items = n_shapes + pairs.size();
+  const std::size_t n_joints = joints_.size();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   Scratch& sc = path_scratch();
-  std::vector<long>& next = sc.next;
-  std::vector<Eigen::Vector3d>&origins = sc.origins, &axes = sc.axes;
-  std::vector<double>&ca = sc.ca, &cb = sc.cb, &reach_of = sc.reach_of;
-  std::vector<Eigen::Vector3d>& ends_of = sc.ends_of;
+  std::vector<long>&next = sc.next, &last = sc.last;
+  std::vector<double>&ca = sc.ca, &cb = sc.cb;
   std::vector<char>& reached = sc.reached;
   std::vector<long>& pending = sc.pending;
   std::vector<std::pair<long, std::size_t>>& proved = sc.proved;
-  next.assign(n_shapes + pairs.size(), 0);
-  reach_of.resize(n_shapes * joints_.size());
-  ends_of.resize(3 * n_shapes);
+  next.assign(n_items, 0);
+  last.assign(n_items, n);
+  sc.reach_of.resize(n_shapes * n_joints);
+  sc.ends_of.resize(3 * n_shapes);
   // A self pair that its free map proves apart wherever its joints are within their limits is free
   // along the whole leg when both ends are (the limits are a box): not visited at all.
   for (std::size_t p = 0; p < pairs.size(); ++p) {
@@ -313,94 +345,154 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
     }
   }
   const Eigen::VectorXd speed = dq.cwiseAbs();
-  long k = 0;
-  while (k <= n) {
-    const double t = static_cast<double>(k) / static_cast<double>(n);
-    sc.q.noalias() = qa + t * dq;  // (the same values as the expression's, without a temporary)
-    solver.link_frames(sc.q, frames);
-    if (counts) ++counts->samples;
-    bool posed = false;  // the joint axes at this grid point, posed once when first wanted
-    reached.assign(n_shapes, 0);
-    pending.clear();
-    proved.clear();
-    for (std::size_t item = 0; item < next.size(); ++item) {
-      if (next[item] != k) {
-        if (next[item] <= n) pending.push_back(next[item]);  // (those proved to the end are not due again)
-        continue;
+  const auto moving_of = [&](std::size_t item) {
+    return item < n_shapes ? travel[static_cast<Eigen::Index>(item)]
+                           : pair_travel[static_cast<Eigen::Index>(item - n_shapes)];
+  };
+  // Strides proved free by a clearance c of an item at a configuration (its link frames f, where the
+  // joints' axes o, ax and the shapes' reaches and ends are computed when first wanted), counted up
+  // to `room`: no point moves c in fewer than c n / D strides, D the better of two bounds on how far
+  // the item moves: the arm's worst case (over the whole path) and the one from this configuration
+  // (motion_bound).
+  const auto strides_free = [&](double c, std::size_t item, double room, const std::vector<Eigen::Isometry3d>& f,
+                                std::vector<Eigen::Vector3d>& o, std::vector<Eigen::Vector3d>& ax, bool& posed,
+                                double* reach_base, Eigen::Vector3d* ends_base, char* reached_base) {
+    if (c <= kMargin) return 0.0;
+    const double moving = moving_of(item);
+    double free_strides = moving > 0.0 ? (c - kMargin) * static_cast<double>(n) / moving : kInf;
+    if (free_strides < room) {
+      if (!posed) pose_axes(f, o, ax);
+      posed = true;
+      const Item& it = items_[item];
+      const auto shape = static_cast<std::size_t>(it.shape);  // the moving shape's reaches, each computed once
+      double* row = reach_base + shape * n_joints;
+      Eigen::Vector3d* ends = ends_base + 3 * shape;
+      if (!reached_base[shape]) {
+        const Eigen::Isometry3d& frame = f[static_cast<std::size_t>(it.link)];
+        ends[0] = frame * it.centre;
+        ends[1] = frame * it.end_a;
+        ends[2] = frame * it.end_b;
+        std::fill(row, row + n_joints, -1.0);
+        reached_base[shape] = 1;
       }
+      for (const int j : it.joints)
+        if (row[j] < 0.0) row[j] = reach(items_[shape], static_cast<std::size_t>(j), ends, o, ax);
+      coefficients(it, speed, row, ca, cb);
+      free_strides = std::max(free_strides, span(ca, cb, c - kMargin) * static_cast<double>(n));
+    }
+    return free_strides;
+  };
+  // A leg's end: from the thread's cache when the last legs had it (the same check, configuration).
+  const auto leg_end = [&](const Eigen::VectorXd& q) -> LegEnd& {
+    std::uint64_t h = id_ * 0x9E3779B97F4A7C15ULL;
+    for (Eigen::Index i = 0; i < q.size(); ++i) h = (h ^ bits(q[i])) * 0x100000001B3ULL;
+    LegEnd& e = sc.leg_ends[static_cast<std::size_t>((h ^ (h >> 29)) % kLegEnds)];
+    bool same = e.owner == id_ && static_cast<Eigen::Index>(e.key.size()) == q.size();
+    for (Eigen::Index i = 0; same && i < q.size(); ++i) same = e.key[static_cast<std::size_t>(i)] == bits(q[i]);
+    if (!same) {
+      e.owner = id_;
+      e.key.resize(static_cast<std::size_t>(q.size()));
+      for (Eigen::Index i = 0; i < q.size(); ++i) e.key[static_cast<std::size_t>(i)] = bits(q[i]);
+      solver.link_frames(q, e.frames);
+      if (counts) ++counts->samples;
+      pose_axes(e.frames, e.origins, e.axes);
+      e.bound.assign(n_items, nan);
+      e.offset.resize(n_items);
+      e.refined.assign(n_items, nan);
+      e.reach.resize(n_shapes * n_joints);
+      e.ends.resize(3 * n_shapes);
+      e.reached.assign(n_shapes, 0);
+    }
+    return e;
+  };
+  // Strides proved free from a leg's end by the item's bounds there (the cheap one, then the tighter
+  // where that proves fewer than kRefine strides), the way from it.
+  const auto end_free = [&](LegEnd& e, std::size_t item) {
+    const bool is_shape = item < n_shapes;
+    const std::size_t p = item - n_shapes;
+    double& bound = e.bound[item];
+    if (std::isnan(bound))
+      bound = is_shape ? collision_->shape_bound(static_cast<int>(item), e.frames)
+                       : collision_->pair_bound(pairs[p].first, pairs[p].second, e.frames, &e.offset[item]);
+    bool posed = true;
+    const double room = static_cast<double>(n + 1);
+    double free = strides_free(bound, item, room, e.frames, e.origins, e.axes, posed, e.reach.data(), e.ends.data(),
+                               e.reached.data());
+    if (free < kRefine) {
+      double& refined = e.refined[item];
+      if (std::isnan(refined)) {
+        if (is_shape && counts) ++counts->distance_queries;
+        refined =
+            is_shape ? collision_->shape_clearance(static_cast<int>(item), e.frames)
+                     : collision_->pair_support_bound(pairs[p].first, pairs[p].second, e.frames, bound, e.offset[item]);
+      }
+      free = std::max(free, strides_free(refined, item, room, e.frames, e.origins, e.axes, posed, e.reach.data(),
+                                         e.ends.data(), e.reached.data()));
+    }
+    return free;
+  };
+  // The first end (k = 0): each item proved free up to next[item], or tested exactly there.
+  {
+    LegEnd& ea = leg_end(qa);
+    for (std::size_t item = 0; item < n_items; ++item) {
+      if (next[item] != 0) continue;
       const bool is_shape = item < n_shapes;
       const std::size_t p = item - n_shapes;
       if (!is_shape && maps_[p]) {
-        const double until = maps_[p]->free_until(qa, dq, t);
-        if (until > t) {  // free on [t, until]: every grid point before until * n
-          proved.emplace_back(
-              until >= 1.0 ? n + 1 : std::max(k + 1, static_cast<long>(std::floor(until * static_cast<double>(n)))),
-              item);
+        const double until = maps_[p]->free_until(qa, dq, 0.0);
+        if (until > 0.0) {  // free on [0, until]: every grid point before until * n
+          next[item] =
+              until >= 1.0 ? n + 1 : std::max(1L, static_cast<long>(std::floor(until * static_cast<double>(n))));
           if (counts) ++counts->map_crossings;
           continue;
         }
       }
-      const double moving =
-          is_shape ? travel[static_cast<Eigen::Index>(item)] : pair_travel[static_cast<Eigen::Index>(p)];
-      // Strides proved free by a clearance c: no point moves c in fewer than c n / D strides, D the
-      // better of two bounds on how far the item moves: the arm's worst case (moving, over the whole
-      // path) and the one from this configuration (motion_bound, its coefficients computed once).
-      bool coefficients_known = false;
-      const auto strides_free = [&](double c) {
-        if (c <= kMargin) return 0.0;
-        double free_strides =
-            moving > 0.0 ? (c - kMargin) * static_cast<double>(n) / moving : std::numeric_limits<double>::infinity();
-        if (free_strides < static_cast<double>(n + 1 - k)) {
-          if (!posed) pose_axes(frames, origins, axes);
-          posed = true;
-          if (!coefficients_known) {  // the moving shape's reaches, each computed once here
-            const Item& it = items_[item];
-            const auto shape = static_cast<std::size_t>(it.shape);
-            double* row = reach_of.data() + shape * joints_.size();
-            Eigen::Vector3d* ends = ends_of.data() + 3 * shape;
-            if (!reached[shape]) {
-              const Eigen::Isometry3d& frame = frames[static_cast<std::size_t>(it.link)];
-              ends[0] = frame * it.centre;
-              ends[1] = frame * it.end_a;
-              ends[2] = frame * it.end_b;
-              std::fill(row, row + joints_.size(), -1.0);
-              reached[shape] = 1;
-            }
-            for (const int j : it.joints)
-              if (row[j] < 0.0) row[j] = reach(items_[shape], static_cast<std::size_t>(j), ends, origins, axes);
-            coefficients(it, speed, row, ca, cb);
-          }
-          coefficients_known = true;
-          free_strides = std::max(free_strides, span(ca, cb, c - kMargin) * static_cast<double>(n));
-        }
-        return free_strides;
-      };
-      Eigen::Vector3d offset;  // a pair's capsules' closest points' offset, for the support bound
-      const double bound = is_shape ? collision_->shape_bound(static_cast<int>(item), frames)
-                                    : collision_->pair_bound(pairs[p].first, pairs[p].second, frames, &offset);
-      double free = strides_free(bound);
-      if (free < kRefine && !is_shape)  // the proxies' support functions, tighter and still cheap
-        free = std::max(
-            free, strides_free(collision_->pair_support_bound(pairs[p].first, pairs[p].second, frames, bound, offset)));
-      if (free < kRefine && is_shape) {  // the convex proxies' distance (FCL), dearer and tighter
-        if (counts) ++counts->distance_queries;
-        free = std::max(free, strides_free(collision_->shape_clearance(static_cast<int>(item), frames)));
-      }
-      if (free <= 0.0) {  // the bounds cannot tell: the exact test, at this grid point
+      double free = end_free(ea, item);
+      if (free <= 0.0) {  // the bounds cannot tell: the exact test, at this end
         if (counts) ++counts->exact_checks;
-        const bool hit = is_shape ? collision_->shape_collides(static_cast<int>(item), frames)
-                                  : collision_->shapes_touch(pairs[p].first, pairs[p].second, frames);
+        const bool hit = is_shape ? collision_->shape_collides(static_cast<int>(item), ea.frames)
+                                  : collision_->shapes_touch(pairs[p].first, pairs[p].second, ea.frames);
         if (hit) return true;
-        if (moving == 0.0) free = std::numeric_limits<double>::infinity();  // it stays where it is, free
+        if (moving_of(item) == 0.0) free = kInf;  // it stays where it is, free
       }
-      // Free on [t_k, t_k + free / n): every grid point before k + free is proved free.
       const double step = std::ceil(free * (1.0 - 1e-12));
-      proved.emplace_back(step > static_cast<double>(n + 1 - k) ? n + 1 : k + std::max(1L, static_cast<long>(step)),
-                          item);
+      next[item] = step > static_cast<double>(n + 1) ? n + 1 : std::max(1L, static_cast<long>(step));
     }
-    // An item proved free up to `due` is looked at again there, or a little earlier (in the second
-    // half of its free stretch) at a grid point where another item is due anyway: fewer grid points
-    // visited, each one forward kinematics. The items visited here are placed the nearest first.
+  }
+  // The other end (k = n), for the items not yet proved to it: the grid points after last[item] are
+  // proved free by the item's bounds there (or its free map, the line taken backwards). No exact test
+  // here: the walk comes to it if it must.
+  {
+    LegEnd& eb = leg_end(qb);
+    const Eigen::VectorXd back = -dq;
+    for (std::size_t item = 0; item < n_items; ++item) {
+      if (next[item] > n) continue;
+      const bool is_shape = item < n_shapes;
+      const std::size_t p = item - n_shapes;
+      bool mapped = false;
+      if (!is_shape && maps_[p]) {
+        const double until = maps_[p]->free_until(qb, back, 0.0);
+        if (until > 0.0) {  // free on [1 - until, 1]: the grid points after (1 - until) n (that one kept)
+          last[item] =
+              until >= 1.0 ? -1L : std::min(n, static_cast<long>(std::ceil((1.0 - until) * static_cast<double>(n))));
+          if (counts) ++counts->map_crossings;
+          mapped = true;
+        }
+      }
+      if (!mapped) {
+        const double free = end_free(eb, item);
+        if (free > 0.0) {  // free on (t_n - free / n, t_n]
+          const double step = std::ceil(free * (1.0 - 1e-12));
+          last[item] = step > static_cast<double>(n) ? -1L : n - std::max(1L, static_cast<long>(step));
+        }
+      }
+      if (next[item] > last[item]) next[item] = n + 1;
+    }
+  }
+  // An item proved free up to `due` is looked at again there, or a little earlier (in the second
+  // half of its free stretch) at a grid point where another item is due anyway: fewer grid points
+  // visited, each one forward kinematics. The items visited at k are placed the nearest first.
+  const auto place = [&](long k) {
     std::sort(pending.begin(), pending.end());
     std::sort(proved.begin(), proved.end());
     for (const auto& [due, item] : proved) {
@@ -412,6 +504,67 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
       next[item] = at;
       if (at <= n) pending.insert(std::upper_bound(pending.begin(), pending.end(), at), at);
     }
+  };
+  pending.clear();
+  proved.clear();
+  for (std::size_t item = 0; item < n_items; ++item)
+    if (next[item] <= n) proved.emplace_back(next[item], item);
+  place(0);
+  long k = pending.empty() ? n + 1 : pending.front();
+  while (k <= n) {
+    const double t = static_cast<double>(k) / static_cast<double>(n);
+    sc.q.noalias() = qa + t * dq;  // (the same values as the expression's, without a temporary)
+    solver.link_frames(sc.q, frames);
+    if (counts) ++counts->samples;
+    bool posed = false;  // the joint axes at this grid point, posed once when first wanted
+    reached.assign(n_shapes, 0);
+    pending.clear();
+    proved.clear();
+    const double room = static_cast<double>(n + 1 - k);
+    for (std::size_t item = 0; item < n_items; ++item) {
+      if (next[item] != k) {
+        if (next[item] <= n) pending.push_back(next[item]);  // (those proved to the end are not due again)
+        continue;
+      }
+      const bool is_shape = item < n_shapes;
+      const std::size_t p = item - n_shapes;
+      // Due again at `due`, or never when the far end's proof covers the rest.
+      const auto prove = [&](long due) { proved.emplace_back(due > last[item] ? n + 1 : due, item); };
+      if (!is_shape && maps_[p]) {
+        const double until = maps_[p]->free_until(qa, dq, t);
+        if (until > t) {  // free on [t, until]: every grid point before until * n
+          prove(until >= 1.0 ? n + 1 : std::max(k + 1, static_cast<long>(std::floor(until * static_cast<double>(n)))));
+          if (counts) ++counts->map_crossings;
+          continue;
+        }
+      }
+      const auto here = [&](double c) {
+        return strides_free(c, item, room, frames, sc.origins, sc.axes, posed, sc.reach_of.data(), sc.ends_of.data(),
+                            reached.data());
+      };
+      Eigen::Vector3d offset;  // a pair's capsules' closest points' offset, for the support bound
+      const double bound = is_shape ? collision_->shape_bound(static_cast<int>(item), frames)
+                                    : collision_->pair_bound(pairs[p].first, pairs[p].second, frames, &offset);
+      double free = here(bound);
+      if (free < kRefine && !is_shape)  // the proxies' support functions, tighter and still cheap
+        free = std::max(free,
+                        here(collision_->pair_support_bound(pairs[p].first, pairs[p].second, frames, bound, offset)));
+      if (free < kRefine && is_shape) {  // the convex proxies' distance (FCL), dearer and tighter
+        if (counts) ++counts->distance_queries;
+        free = std::max(free, here(collision_->shape_clearance(static_cast<int>(item), frames)));
+      }
+      if (free <= 0.0) {  // the bounds cannot tell: the exact test, at this grid point
+        if (counts) ++counts->exact_checks;
+        const bool hit = is_shape ? collision_->shape_collides(static_cast<int>(item), frames)
+                                  : collision_->shapes_touch(pairs[p].first, pairs[p].second, frames);
+        if (hit) return true;
+        if (moving_of(item) == 0.0) free = kInf;  // it stays where it is, free
+      }
+      // Free on [t_k, t_k + free / n): every grid point before k + free is proved free.
+      const double step = std::ceil(free * (1.0 - 1e-12));
+      prove(step > static_cast<double>(n + 1 - k) ? n + 1 : k + std::max(1L, static_cast<long>(step)));
+    }
+    place(k);
     k = pending.empty() ? n + 1 : pending.front();
   }
   return false;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -120,6 +121,50 @@ TEST(PathCollision, AgreesWithBruteForce) {
   EXPECT_GT(free, 40);
   EXPECT_LT(exact, samples);  // the clearance bound spares exact checks
   EXPECT_THROW(sp::PathCollision(robot, collision, sp::PathCheckOptions{0.0}), sp::InvalidArgument);
+}
+
+// The ends of the legs are kept per thread for the next legs (their frames and bounds): legs checked
+// one after another by path checks of two scenes (built in turn at the same address, one with the box
+// above and one without anything near) and each leg both ways give each scene's own answer (brute
+// force): nothing of one check's ends is taken for another's.
+TEST(PathCollision, LegEndsKeptForTheNextLegsBelongToTheirCheck) {
+  const sp::Robot robot = arm();
+  sp::Box box;
+  box.center = Vector3d(0.35, 0.2, 0.35);
+  box.size = Vector3d(0.05, 0.3, 0.4);
+  const sp::Scene boxed = far_scene(sp::Environment(std::nullopt, std::nullopt, {box})), clear = far_scene();
+  const sp::RobotCollision with_box(robot, boxed), without(robot, clear);
+  sp::KinematicsSolver solver(robot);
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  std::vector<Eigen::Isometry3d> frames;
+  std::optional<sp::PathCollision> path;
+  int colliding = 0, free = 0;
+  for (int k = 0; k < 150; ++k) {
+    Eigen::VectorXd qa(3), qb(3);
+    qa << u(rng), u(rng), u(rng);
+    qb << u(rng), u(rng), u(rng);
+    double depth = -1e9;
+    for (int i = 0; i <= 10000; ++i) {
+      solver.link_frames(qa + (i / 10000.0) * (qb - qa), frames);
+      for (int s = 0; s < 3; ++s) {
+        const Vector3d c = frames[with_box.shape_link(s)] * with_box.shape_sphere_center(s);
+        depth = std::max(depth, 0.05 - box_distance(box, c));
+      }
+    }
+    if (depth > -1e-3 && depth < 0.01) continue;  // grazing: within the resolution, either answer is right
+    path.emplace(robot, without);
+    EXPECT_FALSE(path->collides(qa, qb, solver, frames)) << "leg " << k;
+    EXPECT_FALSE(path->collides(qb, qa, solver, frames)) << "leg " << k;
+    path.emplace(robot, with_box);
+    EXPECT_EQ(path->collides(qa, qb, solver, frames), depth > 0.0) << "leg " << k;
+    EXPECT_EQ(path->collides(qb, qa, solver, frames), depth > 0.0) << "leg " << k << " backwards";
+    path.emplace(robot, without);
+    EXPECT_FALSE(path->collides(qa, qb, solver, frames)) << "leg " << k;
+    (depth > 0.0 ? colliding : free) += 1;
+  }
+  EXPECT_GT(colliding, 20);
+  EXPECT_GT(free, 20);
 }
 
 // Self pairs along a path: l0 and l2 of a planar arm of spheres touch when |cos(q2 / 2)| < 0.2 (their

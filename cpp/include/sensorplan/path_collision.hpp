@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -59,7 +60,10 @@ class PathCollision {
   // [t_k, t_k + (c - 1e-5) / D), D how far it can move (relative to the other shape of a pair) over
   // the path, so it is next looked at on the first grid point past that. A self pair with a free
   // map is first looked up there: from a proved-free cell, the line through the map proves the pair
-  // free up to the first cell that is not.
+  // free up to the first cell that is not. Each item is also proved free from the far end (t = 1)
+  // backwards by its bounds there (or its map), so the walk stops where the two proofs meet. The
+  // ends' link frames and bounds are kept per thread (a small cache keyed by this object and the
+  // configuration) for the next legs from the same views: the answer is the same, only cheaper.
   bool collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb, KinematicsSolver& solver,
                 std::vector<Eigen::Isometry3d>& frames, PathCheckCounts* counts = nullptr) const;
 
@@ -122,6 +126,8 @@ class PathCollision {
   std::vector<std::shared_ptr<const PairFreeMap>> maps_;
   // Per self pair: whether its free map is wholly marked (the pair never touches within the limits).
   std::vector<char> apart_;
+  // This object's number in the process (a key of the per-thread cache of leg ends, which outlives it).
+  std::uint64_t id_;
 };
 
 }  // namespace sensorplan
