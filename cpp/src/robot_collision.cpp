@@ -277,9 +277,9 @@ bool RobotCollision::pair_touches(std::size_t p, const std::vector<Eigen::Isomet
   return shapes_touch(a, b, link_frames);
 }
 
-int RobotCollision::environment_contact(std::size_t k, const Eigen::Isometry3d& pose) const {
+int RobotCollision::environment_contact(std::size_t k, const Eigen::Isometry3d& pose, const Geometry& object) const {
   const Shape& s = shapes_[k];
-  if (collide(*s.geometry, pose, *object_.collision_geometry(), Eigen::Isometry3d::Identity())) return 0;
+  if (collide(*s.geometry, pose, object, Eigen::Isometry3d::Identity())) return 0;
   const auto& solids = environment_.solids();
   for (std::size_t i = 0; i < solids.size(); ++i) {
     if (solids[i].is_table && s.may_touch_table) continue;
@@ -294,9 +294,11 @@ std::optional<RobotContact> RobotCollision::contact(const std::vector<Eigen::Iso
     SENSORPLAN_THROW(InvalidArgument, "robot collision: expected ", num_links_, " link frames, got ",
                      link_frames.size());
   }
+  const Geometry& object = *object_.collision_geometry();
   for (std::size_t k = 0; k < shapes_.size(); ++k) {
     const Shape& s = shapes_[k];
-    const int hit = environment_contact(k, base_pose_ * link_frames[static_cast<std::size_t>(s.link)] * s.origin);
+    const int hit =
+        environment_contact(k, base_pose_ * link_frames[static_cast<std::size_t>(s.link)] * s.origin, object);
     if (hit == 0) return RobotContact{static_cast<int>(k), s.link_name, "object"};
     if (hit > 0)
       return RobotContact{static_cast<int>(k), s.link_name,
@@ -332,9 +334,11 @@ bool RobotCollision::collides(const std::vector<Eigen::Isometry3d>& link_frames,
     if (skip_apart && pairs_apart_[p]) continue;
     if (pair_touches(p, link_frames)) return true;
   }
+  const Geometry& object = *object_.collision_geometry();
   for (std::size_t k = 0; k < shapes_.size(); ++k) {
     const Shape& s = shapes_[k];
-    if (environment_contact(k, base_pose_ * link_frames[static_cast<std::size_t>(s.link)] * s.origin) >= 0) return true;
+    if (environment_contact(k, base_pose_ * link_frames[static_cast<std::size_t>(s.link)] * s.origin, object) >= 0)
+      return true;
   }
   for (const Shape& s : shapes_) {
     if (object_.contains(base_pose_ * link_frames[static_cast<std::size_t>(s.link)] * s.origin.translation()))

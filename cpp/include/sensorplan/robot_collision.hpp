@@ -126,9 +126,11 @@ class RobotCollision {
   bool collides(const std::vector<Eigen::Isometry3d>& link_frames, bool skip_apart) const;
   // Whether self pair p touches (its cheap bounds first, FCL where they cannot tell).
   bool pair_touches(std::size_t p, const std::vector<Eigen::Isometry3d>& link_frames) const;
-  // Shape k, posed, against the object's surface (0) and the environment's solids (1 + the solid's
-  // index; the table skipped where the shape may touch it), the first it touches; -1: none.
-  int environment_contact(std::size_t k, const Eigen::Isometry3d& pose) const;
+  // Shape k, posed, against the object's surface (its geometry given: Mesh::collision_geometry
+  // returns a shared pointer, counted at each call) and the environment's solids: 0 the object, 1 +
+  // the solid's index (the table skipped where the shape may touch it), the first it touches; -1: none.
+  int environment_contact(std::size_t k, const Eigen::Isometry3d& pose,
+                          const fcl::CollisionGeometry<double>& object) const;
   struct Shape {
     std::shared_ptr<const fcl::CollisionGeometry<double>> geometry;
     Eigen::Isometry3d origin;
