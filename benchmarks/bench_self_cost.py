@@ -7,11 +7,13 @@ evaluation (the figures of docs/benchmarks.md, "Self-collision's cost"):
     .venv/bin/python benchmarks/bench_self_cost.py record /tmp/genomes.npz
     # those genomes evaluated again, self-collision on or off (the path check on in both)
     valgrind --tool=callgrind --collect-atstart=no \
-        --toggle-collect='sensorplan::PlanningProblem::evaluate(*' \
+        --toggle-collect='sensorplan::PlanningProblem::evaluate_one(*' \
         --toggle-collect='sensorplan::PlanningProblem::evaluate_plan(*' \
         .venv/bin/python benchmarks/bench_self_cost.py replay /tmp/genomes.npz --self on [--no-cache]
     # 400 random plans (uniform genes, seed 3), no cache, evaluate_plan one after another
     ... bench_self_cost.py random 400 --self on
+    # a whole sp.plan(seed=1) (one thread), counted from the start: valgrind --tool=callgrind
+    .venv/bin/python benchmarks/bench_self_cost.py plan --self on
 
 `replay` evaluates the recorded batches as the run did (`PlanningProblem.evaluate`, its caches
 filling as in the run); with `--no-cache` each genome alone by `evaluate_plan` on a problem
@@ -104,6 +106,12 @@ def random_plans(n: int, seed: int, self_check: bool) -> None:
     print(f"{n} random plans, self-collision {'on' if self_check else 'off'}: violations {total:.6g}")
 
 
+def whole_plan(self_check: bool) -> None:
+    scn = sp.Scenario.default().with_overrides(constraints={"self_collision": self_check})
+    result = sp.plan(scn, seed=1, threads=1)
+    print(f"sp.plan(seed=1), self-collision {'on' if self_check else 'off'}: {len(result)} plans in the front")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -117,11 +125,15 @@ def main() -> None:
     q.add_argument("n", type=int)
     q.add_argument("--seed", type=int, default=3)
     q.add_argument("--self", choices=("on", "off"), required=True)
+    w = sub.add_parser("plan")
+    w.add_argument("--self", choices=("on", "off"), required=True)
     args = ap.parse_args()
     if args.cmd == "record":
         record(args.path)
     elif args.cmd == "replay":
         replay(args.path, args.self == "on", not args.no_cache)
+    elif args.cmd == "plan":
+        whole_plan(args.self == "on")
     else:
         random_plans(args.n, args.seed, args.self == "on")
 

@@ -820,9 +820,10 @@ std::string bench_collision(const std::string& data_dir) {
         plain_path.collides(free[static_cast<std::size_t>(k)], free[static_cast<std::size_t>(k + 1)], solver, scratch);
   });
   PathCheckCounts plain_counts;  // (counted apart: microseconds_per_call may repeat the calls)
+  long plain_colliding = 0;
   for (long k = 0; k + 1 < n; ++k) {
-    plain_path.collides(free[static_cast<std::size_t>(k)], free[static_cast<std::size_t>(k + 1)], solver, scratch,
-                        &plain_counts);
+    plain_colliding += plain_path.collides(free[static_cast<std::size_t>(k)], free[static_cast<std::size_t>(k + 1)],
+                                           solver, scratch, &plain_counts);
   }
   const auto t_maps = Clock::now();
   const PathCollision path(robot, with_self);
@@ -834,8 +835,10 @@ std::string bench_collision(const std::string& data_dir) {
     sink += path.collides(free[static_cast<std::size_t>(k)], free[static_cast<std::size_t>(k + 1)], solver, scratch);
   });
   PathCheckCounts counts;
+  long colliding = 0;
   for (long k = 0; k + 1 < n; ++k) {
-    path.collides(free[static_cast<std::size_t>(k)], free[static_cast<std::size_t>(k + 1)], solver, scratch, &counts);
+    colliding += path.collides(free[static_cast<std::size_t>(k)], free[static_cast<std::size_t>(k + 1)], solver,
+                               scratch, &counts);
   }
   PlanningSettings settings;
   settings.home.resize(6);
@@ -853,7 +856,9 @@ std::string bench_collision(const std::string& data_dir) {
   out.precision(4);
   out << "\"collision\": {\"robot\": \"puma560\", \"self_pairs\": " << matrix.checked.size()
       << ", \"check_us\": " << us_plain << ", \"check_with_self_us\": " << us_self
-      << ", \"path_leg_without_self_us\": " << us_plain_leg << ", \"path_samples_per_leg_without_self\": "
+      << ", \"path_leg_without_self_us\": " << us_plain_leg << ", \"path_legs\": " << n - 1
+      << ", \"path_colliding_legs_without_self\": " << plain_colliding << ", \"path_colliding_legs\": " << colliding
+      << ", \"path_samples_per_leg_without_self\": "
       << static_cast<double>(plain_counts.samples) / static_cast<double>(n - 1) << ", \"pair_maps\": " <<
       [&] {
         int m = 0;
