@@ -65,10 +65,14 @@ PathCollision::PathCollision(const Robot& robot, const RobotCollision& collision
       motion_bounds_(s, joint) = d;
     }
   }
+  // The robot's shapes tell which are symmetric about a joint's axis: only where the collision
+  // geometry's shape was built from the robot's (the same kind, size and pose).
   const auto& shapes = robot.collision_shapes();
-  const bool same_shapes = static_cast<int>(shapes.size()) == collision.num_shapes();
+  std::vector<char> same_shape(static_cast<std::size_t>(collision.num_shapes()), 0);
+  for (int s = 0; s < collision.num_shapes() && static_cast<std::size_t>(s) < shapes.size(); ++s)
+    same_shape[static_cast<std::size_t>(s)] = collision.built_from(s, shapes[static_cast<std::size_t>(s)]);
   const auto symmetric_about = [&](int shape, const KDL::Joint& kdl_joint) {
-    if (!same_shapes || kdl_joint.getType() == KDL::Joint::None) return false;
+    if (!same_shape[static_cast<std::size_t>(shape)] || kdl_joint.getType() == KDL::Joint::None) return false;
     const CollisionShape& c = shapes[static_cast<std::size_t>(shape)];
     const KDL::Vector ka = kdl_joint.JointAxis(), ko = kdl_joint.JointOrigin();
     const Eigen::Vector3d axis = Eigen::Vector3d(ka.x(), ka.y(), ka.z()).normalized();
@@ -90,7 +94,7 @@ PathCollision::PathCollision(const Robot& robot, const RobotCollision& collision
     const int link = collision.shape_link(shape);
     if (link < 1) return false;
     const KDL::Segment& seg = segments[static_cast<std::size_t>(link - 1)];
-    if (!same_shapes || joint_of[static_cast<std::size_t>(link - 1)] < 0) return false;
+    if (!same_shape[static_cast<std::size_t>(shape)] || joint_of[static_cast<std::size_t>(link - 1)] < 0) return false;
     const KDL::Joint& kdl_joint = seg.getJoint();
     const bool revolute = kdl_joint.getType() == KDL::Joint::RotAxis || kdl_joint.getType() == KDL::Joint::RotX ||
                           kdl_joint.getType() == KDL::Joint::RotY || kdl_joint.getType() == KDL::Joint::RotZ;

@@ -358,6 +358,24 @@ void RobotCollision::set_self_pairs(std::vector<std::pair<int, int>> shape_pairs
   pairs_apart_.clear();
 }
 
+bool RobotCollision::built_from(int shape, const CollisionShape& c) const {
+  const Shape& s = shapes_.at(static_cast<std::size_t>(shape));
+  if (s.link != c.link || !(s.origin.matrix() == c.origin.matrix())) return false;
+  const bool mesh = s.proxy != s.geometry;  // a mesh's proxy is its bounding box, a primitive's itself
+  switch (c.kind) {
+    case CollisionShape::Kind::Mesh:
+      return mesh;
+    case CollisionShape::Kind::Sphere:
+      return !mesh && s.support.kind == SupportShape::Kind::Sphere && s.support.half.x() == c.size.x();
+    case CollisionShape::Kind::Cylinder:
+      return !mesh && s.support.kind == SupportShape::Kind::Cylinder && s.support.half.x() == c.size.x() &&
+             s.support.half.y() == 0.5 * c.size.y();
+    case CollisionShape::Kind::Box:
+      return !mesh && s.support.kind == SupportShape::Kind::Box && s.support.half == 0.5 * c.size;
+  }
+  return false;
+}
+
 bool RobotCollision::shapes_touch(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const {
   const Shape& sa = shapes_.at(static_cast<std::size_t>(a));
   const Shape& sb = shapes_.at(static_cast<std::size_t>(b));

@@ -361,6 +361,48 @@ TEST(PathCollision, SymmetricShapesDoNotMoveWithTheirJoint) {
   EXPECT_GT(checked, 10000);
 }
 
+// Which shapes are symmetric about a joint is read from the robot's shapes only where the collision
+// geometry was built from them: a geometry of as many shapes as the PUMA's, each cylinder moved 1 cm
+// off its axis, leaves no joint out of any pair's bounds (each pair's joints are every joint between
+// its links but, at most, the first: the pedestal's, which is not moved), where the PUMA's own
+// geometry leaves some out.
+TEST(PathCollision, SymmetryReadOnlyFromTheShapesTheGeometryWasBuiltFrom) {
+  const sp::Robot robot = puma560();
+  const sp::Scene scene = far_scene();
+  std::vector<sp::CollisionShape> moved = robot.collision_shapes();
+  for (std::size_t s = 1; s < moved.size(); ++s)  // (shape 0, the pedestal, kept)
+    if (moved[s].kind == sp::CollisionShape::Kind::Cylinder) moved[s].origin.translation().x() += 0.01;
+  sp::RobotCollision own(robot, scene), other(moved, static_cast<int>(robot.link_names().size()), scene);
+  std::vector<std::pair<int, int>> pairs;  // every two shapes of links two or more joints apart
+  for (int a = 0; a < own.num_shapes(); ++a)
+    for (int b = a + 1; b < own.num_shapes(); ++b)
+      if (own.shape_link(b) - own.shape_link(a) >= 2) pairs.emplace_back(a, b);
+  own.set_self_pairs(pairs);
+  other.set_self_pairs(pairs);
+  sp::PathCheckOptions options;
+  options.pair_maps = false;
+  const sp::PathCollision own_path(robot, own, options), other_path(robot, other, options);
+  int left_out_own = 0, left_out_other = 0;
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    const int first = own.shape_link(pairs[p].first), last = std::min(own.shape_link(pairs[p].second), 6);
+    const int item = own.num_shapes() + static_cast<int>(p);
+    std::vector<int> all;
+    for (int j = first; j < last; ++j) all.push_back(j);
+    const auto& o = own_path.item_joints(item);
+    const auto& m = other_path.item_joints(item);
+    left_out_own += static_cast<int>(all.size() - o.size());
+    left_out_other += static_cast<int>(all.size() - m.size());
+    const std::vector<int> no_first = all.empty() ? all : std::vector<int>(all.begin() + 1, all.end());
+    EXPECT_TRUE(m == all || (pairs[p].first == 0 && m == no_first)) << "pair " << p;
+  }
+  EXPECT_GT(left_out_own, left_out_other + 5);
+  for (int s = 0; s < own.num_shapes(); ++s) {
+    const auto& c = robot.collision_shapes()[static_cast<std::size_t>(s)];
+    EXPECT_TRUE(own.built_from(s, c)) << "shape " << s;
+    EXPECT_EQ(other.built_from(s, c), s == 0 || c.kind != sp::CollisionShape::Kind::Cylinder) << "shape " << s;
+  }
+}
+
 // The PUMA 560 with its self pairs (the sampled matrix) and the table, the pairs apart (free maps
 // wholly marked) skipped on legs and at views: legs between random configurations within the limits
 // give in_collision's answer at every grid point t_k = k / n (brute force, every pair and shape

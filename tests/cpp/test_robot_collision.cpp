@@ -89,6 +89,45 @@ TEST(RobotCollision, HandBuiltShapes) {
   EXPECT_THROW(robot.in_collision({base}), sp::InvalidArgument);
 }
 
+// built_from: true for the shapes a geometry was built from, false for any of them with another
+// link, origin, kind or size.
+TEST(RobotCollision, BuiltFromTellsItsOwnShapes) {
+  sp::CollisionShape sphere, cylinder, box;
+  sphere.kind = sp::CollisionShape::Kind::Sphere;
+  sphere.size = Vector3d(0.1, 0, 0);
+  sphere.link = 1;
+  cylinder.kind = sp::CollisionShape::Kind::Cylinder;
+  cylinder.size = Vector3d(0.05, 0.3, 0);
+  cylinder.origin.translate(Vector3d(0.1, 0.0, 0.2));
+  cylinder.link = 2;
+  box.kind = sp::CollisionShape::Kind::Box;
+  box.size = Vector3d(0.1, 0.2, 0.3);
+  box.link = 2;
+  const std::vector<sp::CollisionShape> shapes = {sphere, cylinder, box};
+  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
+  const sp::RobotCollision collision(
+      shapes, 3, sp::Scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment()));
+  for (int s = 0; s < 3; ++s) {
+    EXPECT_TRUE(collision.built_from(s, shapes[static_cast<std::size_t>(s)])) << s;
+    sp::CollisionShape other = shapes[static_cast<std::size_t>(s)];
+    other.link = 0;
+    EXPECT_FALSE(collision.built_from(s, other)) << s;
+    other = shapes[static_cast<std::size_t>(s)];
+    other.origin.translate(Vector3d(0.0, 0.01, 0.0));
+    EXPECT_FALSE(collision.built_from(s, other)) << s;
+    other = shapes[static_cast<std::size_t>(s)];
+    other.size *= 1.5;
+    EXPECT_FALSE(collision.built_from(s, other)) << s;
+    for (int t = 0; t < 3; ++t) {  // another kind (moved onto this one's link and origin)
+      if (t == s) continue;
+      other = shapes[static_cast<std::size_t>(t)];
+      other.link = shapes[static_cast<std::size_t>(s)].link;
+      other.origin = shapes[static_cast<std::size_t>(s)].origin;
+      EXPECT_FALSE(collision.built_from(s, other)) << s << " as " << t;
+    }
+  }
+}
+
 TEST(RobotCollision, MeshShapesAndBadShapes) {
   using Kind = sp::CollisionShape::Kind;
   const sp::Scene scene = l_scene();

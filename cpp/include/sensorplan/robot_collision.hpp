@@ -75,6 +75,9 @@ class RobotCollision {
   // at when q is within their limits.
   bool in_collision(const std::vector<Eigen::Isometry3d>& link_frames, const Eigen::VectorXd& q) const;
   int shape_link(int shape) const { return shapes_.at(static_cast<std::size_t>(shape)).link; }
+  // Whether the shape was built from c: the same link, origin, kind and size (of a mesh: the link,
+  // the origin and that it is a mesh; its file is not kept).
+  bool built_from(int shape, const CollisionShape& c) const;
   // Whether shapes a and b touch at these link frames (FCL, surfaces).
   bool shapes_touch(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
   // Whether one shape touches the object (its surface, or its origin inside it) or a solid of the
