@@ -6,10 +6,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <string>
 
-#include "scene_fixtures.hpp"
+#include "arm_fixtures.hpp"
 #include "sensorplan/errors.hpp"
 #include "sensorplan/ik.hpp"
 #include "sensorplan/path_collision.hpp"
@@ -52,8 +53,7 @@ double box_distance(const sp::Box& b, const Vector3d& p) {
 
 TEST(PathCollision, MotionBoundsHoldByMonteCarlo) {
   const sp::Robot robot = arm();
-  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
-  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment());
+  const sp::Scene scene = far_scene();
   const sp::RobotCollision collision(robot, scene);
   const sp::PathCollision path(robot, collision);
   const Eigen::MatrixXd& W = path.motion_bounds();
@@ -87,9 +87,7 @@ TEST(PathCollision, AgreesWithBruteForce) {
   sp::Box box;
   box.center = Vector3d(0.35, 0.2, 0.35);
   box.size = Vector3d(0.05, 0.3, 0.4);
-  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
-  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}),
-                        sp::Environment(std::nullopt, std::nullopt, {box}));
+  const sp::Scene scene = far_scene(sp::Environment(std::nullopt, std::nullopt, {box}));
   const sp::RobotCollision collision(robot, scene);
   const sp::PathCollision path(robot, collision);
   sp::KinematicsSolver solver(robot);
@@ -125,6 +123,50 @@ TEST(PathCollision, AgreesWithBruteForce) {
   EXPECT_THROW(sp::PathCollision(robot, collision, sp::PathCheckOptions{0.0}), sp::InvalidArgument);
 }
 
+// The ends of the legs are kept per thread for the next legs (their frames and bounds): legs checked
+// one after another by path checks of two scenes (built in turn at the same address, one with the box
+// above and one without anything near) and each leg both ways give each scene's own answer (brute
+// force): nothing of one check's ends is taken for another's.
+TEST(PathCollision, LegEndsKeptForTheNextLegsBelongToTheirCheck) {
+  const sp::Robot robot = arm();
+  sp::Box box;
+  box.center = Vector3d(0.35, 0.2, 0.35);
+  box.size = Vector3d(0.05, 0.3, 0.4);
+  const sp::Scene boxed = far_scene(sp::Environment(std::nullopt, std::nullopt, {box})), clear = far_scene();
+  const sp::RobotCollision with_box(robot, boxed), without(robot, clear);
+  sp::KinematicsSolver solver(robot);
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  std::vector<Eigen::Isometry3d> frames;
+  std::optional<sp::PathCollision> path;
+  int colliding = 0, free = 0;
+  for (int k = 0; k < 150; ++k) {
+    Eigen::VectorXd qa(3), qb(3);
+    qa << u(rng), u(rng), u(rng);
+    qb << u(rng), u(rng), u(rng);
+    double depth = -1e9;
+    for (int i = 0; i <= 10000; ++i) {
+      solver.link_frames(qa + (i / 10000.0) * (qb - qa), frames);
+      for (int s = 0; s < 3; ++s) {
+        const Vector3d c = frames[with_box.shape_link(s)] * with_box.shape_sphere_center(s);
+        depth = std::max(depth, 0.05 - box_distance(box, c));
+      }
+    }
+    if (depth > -1e-3 && depth < 0.01) continue;  // grazing: within the resolution, either answer is right
+    path.emplace(robot, without);
+    EXPECT_FALSE(path->collides(qa, qb, solver, frames)) << "leg " << k;
+    EXPECT_FALSE(path->collides(qb, qa, solver, frames)) << "leg " << k;
+    path.emplace(robot, with_box);
+    EXPECT_EQ(path->collides(qa, qb, solver, frames), depth > 0.0) << "leg " << k;
+    EXPECT_EQ(path->collides(qb, qa, solver, frames), depth > 0.0) << "leg " << k << " backwards";
+    path.emplace(robot, without);
+    EXPECT_FALSE(path->collides(qa, qb, solver, frames)) << "leg " << k;
+    (depth > 0.0 ? colliding : free) += 1;
+  }
+  EXPECT_GT(colliding, 20);
+  EXPECT_GT(free, 20);
+}
+
 // Self pairs along a path: l0 and l2 of a planar arm of spheres touch when |cos(q2 / 2)| < 0.2 (their
 // centres are |cos(q2 / 2)| m apart, radii 0.1 each); q2 is linear along a leg, so brute force over
 // t is exact up to its step.
@@ -144,8 +186,7 @@ TEST(PathCollision, SelfPairsAgreeWithTheClosedForm) {
                            sphere_link("l1", 0.05, "0.25 0 0.3") + sphere_link("l2", 0.1, "0.5 0 0") +
                            planar("j1", "l0", "l1", "0 0 0") + planar("j2", "l1", "l2", "0.5 0 0") + "</robot>";
   const sp::Robot robot = sp::Robot::from_urdf_string(urdf, "l0", "l2");
-  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
-  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment());
+  const sp::Scene scene = far_scene();
   sp::RobotCollision collision(robot, scene);
   collision.set_self_pairs({{0, 2}});
   const sp::PathCollision path(robot, collision);
@@ -181,10 +222,8 @@ TEST(PathCollision, SelfPairsAgreeWithTheClosedForm) {
 // the bound is tighter than the
 // arm's worst case (motion_bounds) on most shapes, or it would not be worth computing.
 TEST(PathCollision, ConfigurationMotionBoundHoldsOnThePuma) {
-  const sp::Robot robot = sp::Robot::from_urdf_file(std::string(SENSORPLAN_DATA_DIR) + "/robots/puma560.urdf",
-                                                    "base_link", "camera_optical_frame");
-  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
-  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment());
+  const sp::Robot robot = puma560();
+  const sp::Scene scene = far_scene();
   sp::RobotCollision collision(robot, scene);
   std::vector<std::pair<int, int>> pairs;  // every two shapes of links two or more joints apart
   for (int a = 0; a < collision.num_shapes(); ++a)
@@ -269,10 +308,8 @@ TEST(PathCollision, ConfigurationMotionBoundHoldsOnThePuma) {
 // (in the link frame before it: at the cylinder's radius from its axis, within its length). And which
 // shapes those are: the cylinders centred on and along their link's joint axis, a box off it never.
 TEST(PathCollision, SymmetricShapesDoNotMoveWithTheirJoint) {
-  const sp::Robot robot = sp::Robot::from_urdf_file(std::string(SENSORPLAN_DATA_DIR) + "/robots/puma560.urdf",
-                                                    "base_link", "camera_optical_frame");
-  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
-  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}), sp::Environment());
+  const sp::Robot robot = puma560();
+  const sp::Scene scene = far_scene();
   sp::RobotCollision collision(robot, scene);
   std::vector<std::pair<int, int>> pairs;  // every two shapes of links two or more joints apart
   for (int a = 0; a < collision.num_shapes(); ++a)
@@ -324,6 +361,48 @@ TEST(PathCollision, SymmetricShapesDoNotMoveWithTheirJoint) {
   EXPECT_GT(checked, 10000);
 }
 
+// Which shapes are symmetric about a joint is read from the robot's shapes only where the collision
+// geometry was built from them: a geometry of as many shapes as the PUMA's, each cylinder moved 1 cm
+// off its axis, leaves no joint out of any pair's bounds (each pair's joints are every joint between
+// its links but, at most, the first: the pedestal's, which is not moved), where the PUMA's own
+// geometry leaves some out.
+TEST(PathCollision, SymmetryReadOnlyFromTheShapesTheGeometryWasBuiltFrom) {
+  const sp::Robot robot = puma560();
+  const sp::Scene scene = far_scene();
+  std::vector<sp::CollisionShape> moved = robot.collision_shapes();
+  for (std::size_t s = 1; s < moved.size(); ++s)  // (shape 0, the pedestal, kept)
+    if (moved[s].kind == sp::CollisionShape::Kind::Cylinder) moved[s].origin.translation().x() += 0.01;
+  sp::RobotCollision own(robot, scene), other(moved, static_cast<int>(robot.link_names().size()), scene);
+  std::vector<std::pair<int, int>> pairs;  // every two shapes of links two or more joints apart
+  for (int a = 0; a < own.num_shapes(); ++a)
+    for (int b = a + 1; b < own.num_shapes(); ++b)
+      if (own.shape_link(b) - own.shape_link(a) >= 2) pairs.emplace_back(a, b);
+  own.set_self_pairs(pairs);
+  other.set_self_pairs(pairs);
+  sp::PathCheckOptions options;
+  options.pair_maps = false;
+  const sp::PathCollision own_path(robot, own, options), other_path(robot, other, options);
+  int left_out_own = 0, left_out_other = 0;
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    const int first = own.shape_link(pairs[p].first), last = std::min(own.shape_link(pairs[p].second), 6);
+    const int item = own.num_shapes() + static_cast<int>(p);
+    std::vector<int> all;
+    for (int j = first; j < last; ++j) all.push_back(j);
+    const auto& o = own_path.item_joints(item);
+    const auto& m = other_path.item_joints(item);
+    left_out_own += static_cast<int>(all.size() - o.size());
+    left_out_other += static_cast<int>(all.size() - m.size());
+    const std::vector<int> no_first = all.empty() ? all : std::vector<int>(all.begin() + 1, all.end());
+    EXPECT_TRUE(m == all || (pairs[p].first == 0 && m == no_first)) << "pair " << p;
+  }
+  EXPECT_GT(left_out_own, left_out_other + 5);
+  for (int s = 0; s < own.num_shapes(); ++s) {
+    const auto& c = robot.collision_shapes()[static_cast<std::size_t>(s)];
+    EXPECT_TRUE(own.built_from(s, c)) << "shape " << s;
+    EXPECT_EQ(other.built_from(s, c), s == 0 || c.kind != sp::CollisionShape::Kind::Cylinder) << "shape " << s;
+  }
+}
+
 // The PUMA 560 with its self pairs (the sampled matrix) and the table, the pairs apart (free maps
 // wholly marked) skipped on legs and at views: legs between random configurations within the limits
 // give in_collision's answer at every grid point t_k = k / n (brute force, every pair and shape
@@ -331,14 +410,11 @@ TEST(PathCollision, SymmetricShapesDoNotMoveWithTheirJoint) {
 // agrees with in_collision(frames) at random configurations, within the limits (where it skips the
 // pairs apart) and outside them (where it does not).
 TEST(PathCollision, PumaLegsAndViewsWithThePairsApartAgreeWithBruteForce) {
-  const sp::Robot robot = sp::Robot::from_urdf_file(std::string(SENSORPLAN_DATA_DIR) + "/robots/puma560.urdf",
-                                                    "base_link", "camera_optical_frame");
-  const sp::Mesh far = box_mesh(Vector3d(20, 0, 0), Vector3d(20.1, 0.1, 0.1));
+  const sp::Robot robot = puma560();
   sp::Box table;
   table.center = Vector3d(0.6, 0.0, 0.325);
   table.size = Vector3d(1.0, 1.2, 0.05);
-  const sp::Scene scene(far, sp::Features({Vector3d(20, 0, 0.1)}, {Vector3d::UnitZ()}),
-                        sp::Environment(std::nullopt, table, {}));
+  const sp::Scene scene = far_scene(sp::Environment(std::nullopt, table, {}));
   sp::RobotCollision collision(robot, scene);
   collision.set_self_pairs(sp::self_collision_shape_pairs(collision, sp::self_collision_matrix(robot, collision)));
   const sp::PathCollision path(robot, collision);

@@ -75,6 +75,9 @@ class RobotCollision {
   // at when q is within their limits.
   bool in_collision(const std::vector<Eigen::Isometry3d>& link_frames, const Eigen::VectorXd& q) const;
   int shape_link(int shape) const { return shapes_.at(static_cast<std::size_t>(shape)).link; }
+  // Whether the shape was built from c: the same link, origin, kind and size (of a mesh: the link,
+  // the origin and that it is a mesh; its file is not kept).
+  bool built_from(int shape, const CollisionShape& c) const;
   // Whether shapes a and b touch at these link frames (FCL, surfaces).
   bool shapes_touch(int a, int b, const std::vector<Eigen::Isometry3d>& link_frames) const;
   // Whether one shape touches the object (its surface, or its origin inside it) or a solid of the
@@ -120,8 +123,17 @@ class RobotCollision {
   std::string shape_key(int shape) const;
 
  private:
-  // first_contact, the pairs apart skipped when skip_apart.
+  // first_contact, the pairs apart skipped when skip_apart; and whether there is one (the same
+  // tests, in an order for the answer alone: no contact built).
   std::optional<RobotContact> contact(const std::vector<Eigen::Isometry3d>& link_frames, bool skip_apart) const;
+  bool collides(const std::vector<Eigen::Isometry3d>& link_frames, bool skip_apart) const;
+  // Whether self pair p touches (its cheap bounds first, FCL where they cannot tell).
+  bool pair_touches(std::size_t p, const std::vector<Eigen::Isometry3d>& link_frames) const;
+  // Shape k, posed, against the object's surface (its geometry given: Mesh::collision_geometry
+  // returns a shared pointer, counted at each call) and the environment's solids: 0 the object, 1 +
+  // the solid's index (the table skipped where the shape may touch it), the first it touches; -1: none.
+  int environment_contact(std::size_t k, const Eigen::Isometry3d& pose,
+                          const fcl::CollisionGeometry<double>& object) const;
   struct Shape {
     std::shared_ptr<const fcl::CollisionGeometry<double>> geometry;
     Eigen::Isometry3d origin;
