@@ -2,7 +2,8 @@
 """The planner's cost against the number of features and of cameras (issue #18): a table, a log-log
 figure and the fitted exponents.
 
-Each point is the paper scenario (population 100, seed 1, the default survey repair) with m
+Each point is the paper scenario (population 100, seed 1, the default survey repair, a fifth of the
+initial population made from the survey as ``sp.plan`` makes it) with m
 features sampled on the bundled bracket (area-weighted, 3 mm apart, seed 1; the first m of those
 that at least two valid viewpoints of the 5-degree survey grid see) and n cameras, run for G
 generations on T threads as ``sp.plan`` runs the engine. The cost is CPU seconds of the process
@@ -62,6 +63,7 @@ def measure(csv: Path, cameras: int, generations: int, threads: int) -> dict[str
     )
     problem, _ = build_problem(scn)
     g = scn.nsga2
+    initial = problem.survey_seeds(g.survey_seed_count, g.seed) if g.survey_seed_count else None  # as sp.plan
     load = os.getloadavg()[0]
     cpu, wall = time.process_time(), time.perf_counter()
     nsga2(
@@ -74,6 +76,7 @@ def measure(csv: Path, cameras: int, generations: int, threads: int) -> dict[str
         mutation_prob=g.mutation_prob,
         mutation_eta=g.mutation_eta,
         threads=threads,
+        initial=initial,
     )
     cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
     evaluations = problem.statistics()["evaluations"]

@@ -602,6 +602,9 @@ std::string bench_planning(const std::string& data_dir) {
 // process (the machine is shared: the CPU figure is what the load does not change); the load average
 // is printed with it. SENSORPLAN_BENCH_SCALE="m:n,m:n,..." picks the points (default 41:4 with the
 // bundled features, and 1000:16); SENSORPLAN_BENCH_GENERATIONS the generations (default 20).
+// The run is sp.plan's: a fresh problem (its caches hold only the repair survey's grid sights), and
+// the initial population's first fifth made from the survey (`survey_seeds = "auto"`, seed 1);
+// SENSORPLAN_BENCH_SURVEY_SEEDS=0 draws them all at random, as the bench did up to wave 7.
 namespace {
 
 double thread_cpu_seconds() {
@@ -676,9 +679,12 @@ std::string bench_scale(const std::string& data_dir) {
   }
   int generations = 20;
   if (const char* env = std::getenv("SENSORPLAN_BENCH_GENERATIONS")) generations = std::stoi(env);
+  int survey_seeds = 100 / 5;  // the planner's "auto": a fifth of the population
+  if (const char* env = std::getenv("SENSORPLAN_BENCH_SURVEY_SEEDS")) survey_seeds = std::stoi(env);
   std::ostringstream out;
   out.precision(5);
-  out << "\"scale\": {\"threads\": 2, \"population\": 100, \"generations\": " << generations << ", \"runs\": [";
+  out << "\"scale\": {\"threads\": 2, \"population\": 100, \"generations\": " << generations
+      << ", \"survey_seeds\": " << survey_seeds << ", \"runs\": [";
   bool first = true;
   for (const auto& [m, n] : points) {
     // 41 features: the bundled ones (the default scenario); otherwise sampled.
@@ -734,6 +740,7 @@ std::string bench_scale(const std::string& data_dir) {
     es.mutation_eta = 2.0;
     es.seed = 1;
     es.threads = 2;
+    if (survey_seeds > 0) es.initial = problem.survey_seeds(survey_seeds, es.seed);  // as sp.plan
     double load[1] = {0.0};
     getloadavg(load, 1);
     const double cpu0 = process_cpu_seconds();
