@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -138,6 +139,28 @@ Scene::Scene(Mesh object, Features features, Environment environment, Visibility
   clear_cone_cos_ = clear_cone_cosines(object_, features_, options_.max_incidence / kRadToDeg, options_.end_epsilon);
   // The segment's end margin (kSightMargin of its length) under end_epsilon / 2.
   clear_cone_reach_ = 0.5 * options_.end_epsilon / detail::kSightMargin;
+  tops_settle_ = !environment_.table_height();
+  std::vector<Box> boxes = environment_.obstacles();
+  if (environment_.table_box()) boxes.push_back(*environment_.table_box());
+  for (const Box& b : boxes) {
+    tops_settle_ = tops_settle_ && b.rotation == Eigen::Matrix3d::Identity();
+    box_tops_.emplace_back(b.center.z(), 0.5 * b.size.z() + detail::kSightMargin);
+  }
+  for (const auto& p : features_.points) feature_abs_z_max_ = std::max(feature_abs_z_max_, std::abs(p.z()));
+}
+
+// A height z such that a segment from `eye` to a feature with both ends above it is beyond the top
+// face of every box (Environment::occluded's beyond_a_face, the same expressions with the feature's
+// |z| at its largest: a slack at least the test's own), so that the environment does not block it;
+// +inf when the environment's boxes do not allow it (a table plane, a turned box).
+double Scene::environment_clear_above(const Eigen::Vector3d& eye) const {
+  if (!tops_settle_) return std::numeric_limits<double>::infinity();
+  double above = -std::numeric_limits<double>::infinity();
+  for (const auto& [c, e] : box_tops_) {
+    const double slack = 1e-9 * (1.0 + std::abs(c) + e + std::abs(eye.z()) + feature_abs_z_max_);
+    above = std::max(above, c + e + slack);
+  }
+  return above;
 }
 
 bool Scene::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& target) const {
@@ -186,35 +209,49 @@ void Scene::clear_features(const Eigen::Vector3d& eye, std::vector<int>& indices
   cosines.clear();
   // Cheap tests first: the incidence (which also means facing the eye), the cone, the environment;
   // the object's lines of sight then in one batch for all that are left, taken in walk_order_ so
-  // that neighbours in the batch are neighbours on the part.
+  // that neighbours in the batch are neighbours on the part. The buffers are the thread's own, kept
+  // from call to call (no allocation once they have grown).
   const std::size_t m = features_.points.size();
-  std::vector<double> cosine(m);
-  std::vector<std::uint8_t> clear(m, 0);
-  std::vector<int> candidates;
-  std::vector<Eigen::Vector3d> targets;
-  candidates.reserve(m);
-  targets.reserve(m);
+  struct Buffers {
+    std::vector<double> cosine;
+    std::vector<std::uint8_t> clear, blocked;
+    std::vector<int> candidates;
+    std::vector<Eigen::Vector3d> targets;
+  };
+  thread_local Buffers b;
+  b.cosine.resize(m);
+  b.clear.assign(m, 0);
+  b.candidates.clear();
+  b.targets.clear();
+  // Back faces first, without the square root: a feature whose normal does not point to the eye has
+  // an incidence cosine of at most rounding (< 1e-15 for a unit normal), below cos_max_incidence_.
+  const bool back_faces = cos_max_incidence_ >= 1e-6;
+  const double clear_above = environment_clear_above(eye);
+  const bool eye_above = eye.z() > clear_above;
   for (int k : walk_order_) {
     const Eigen::Vector3d& p = features_.points[static_cast<std::size_t>(k)];
+    if (back_faces && !(features_.normals[static_cast<std::size_t>(k)].dot(eye - p) > 0.0)) continue;
     const double c = cos_incidence(eye, static_cast<std::size_t>(k));
     if (!(c >= cos_max_incidence_)) continue;
-    if (cos_cone > -1.0 && !((p - eye).dot(axis) >= cos_cone * (p - eye).norm())) continue;
-    if (environment_.occluded(eye, p, options_.end_epsilon)) continue;
-    cosine[static_cast<std::size_t>(k)] = c;
-    if (c > clear_cone_cos_[static_cast<std::size_t>(k)] && (p - eye).norm() <= clear_cone_reach_) {
-      clear[static_cast<std::size_t>(k)] = 1;  // inside the feature's clear cone: no walk
+    const Eigen::Vector3d to_p = p - eye;
+    const double distance = to_p.norm();  // the cone's and the clear cone's, computed once
+    if (cos_cone > -1.0 && !(to_p.dot(axis) >= cos_cone * distance)) continue;
+    if (!(eye_above && p.z() > clear_above) && environment_.occluded(eye, p, options_.end_epsilon)) continue;
+    b.cosine[static_cast<std::size_t>(k)] = c;
+    if (c > clear_cone_cos_[static_cast<std::size_t>(k)] && distance <= clear_cone_reach_) {
+      b.clear[static_cast<std::size_t>(k)] = 1;  // inside the feature's clear cone: no walk
       continue;
     }
-    candidates.push_back(k);
-    targets.push_back(p);
+    b.candidates.push_back(k);
+    b.targets.push_back(p);
   }
-  std::vector<std::uint8_t> blocked(targets.size());
-  object_.occluded_from(eye, targets.data(), targets.size(), options_.end_epsilon, blocked.data());
-  for (std::size_t i = 0; i < targets.size(); ++i) clear[static_cast<std::size_t>(candidates[i])] = !blocked[i];
+  b.blocked.resize(b.targets.size());
+  object_.occluded_from(eye, b.targets.data(), b.targets.size(), options_.end_epsilon, b.blocked.data());
+  for (std::size_t i = 0; i < b.targets.size(); ++i) b.clear[static_cast<std::size_t>(b.candidates[i])] = !b.blocked[i];
   for (std::size_t k = 0; k < m; ++k) {
-    if (!clear[k]) continue;
+    if (!b.clear[k]) continue;
     indices.push_back(static_cast<int>(k));
-    cosines.push_back(cosine[k]);
+    cosines.push_back(b.cosine[k]);
   }
 }
 

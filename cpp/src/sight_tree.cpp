@@ -217,11 +217,90 @@ bool SightTree::leaf_crosses(const Leaf& leaf, const Eigen::Vector3d& p, const E
 void SightTree::cross_from(const Eigen::Vector3d& origin, const Eigen::Vector3d* d, const int* open, std::size_t count,
                            std::uint8_t* blocked) const {
   const bool near = origin.cwiseAbs().maxCoeff() <= reach_ && root_ != -1;
+  // The segments for the box tree go down it in packets of kPacket, in the order given (the scene
+  // lists neighbours on the part next to each other, so a packet's segments meet mostly the same boxes).
+  int packet[kPacket];
+  int filled = 0;
   for (std::size_t i = 0; i < count; ++i) {
     const int k = open[i];
     const Eigen::Vector3d& dk = d[k];
-    blocked[k] = near && (origin + dk).cwiseAbs().maxCoeff() <= reach_ ? box_walk(origin, dk) : crosses(origin, dk);
+    if (!(near && (origin + dk).cwiseAbs().maxCoeff() <= reach_)) {
+      blocked[k] = crosses(origin, dk);
+    } else if (root_ < -1) {
+      blocked[k] = box_walk(origin, dk);  // a tree of one leaf
+    } else {
+      packet[filled++] = k;
+      if (filled == kPacket) packet_walk(origin, d, packet, filled, blocked), filled = 0;
+    }
   }
+  if (filled > 0) packet_walk(origin, d, packet, filled, blocked);
+}
+
+// box_walk for up to kPacket segments from one origin at once: each node's boxes are read once for
+// the packet and their offsets from the origin computed once, and each segment's slab test is
+// box_walk's own (the same float operations on the same numbers), so a segment reaches the same
+// leaves, each decided by leaf_crosses; a segment leaves the packet at its first crossing leaf.
+void SightTree::packet_walk(const Eigen::Vector3d& origin, const Eigen::Vector3d* d, const int* ks, int count,
+                            std::uint8_t* blocked) const {
+  Float4 o[3], inv[kPacket][3];
+  for (int a = 0; a < 3; ++a) o[a] = Float4{} + static_cast<float>(origin[a]);
+  for (int s = 0; s < count; ++s) {
+    const Eigen::Vector3d& dk = d[ks[s]];
+    for (int a = 0; a < 3; ++a) {
+      const float da = static_cast<float>(dk[a]);
+      const float ia = std::abs(dk[a]) < 1e-20 ? std::copysign(1e30f, da) : 1.0f / da;
+      inv[s][a] = Float4{} + ia;
+    }
+  }
+  const std::uint32_t all = count == 32 ? ~0u : (1u << count) - 1u;
+  std::uint32_t crossed = 0;
+  struct Entry {
+    std::int32_t node;
+    std::uint32_t active;
+  };
+  Entry stack[128];
+  int top = 0;
+  stack[top++] = {root_, all};
+  const Float4 zero{}, one = zero + 1.0f;
+  while (top > 0 && crossed != all) {
+    const Entry e = stack[--top];
+    std::uint32_t active = e.active & ~crossed;
+    if (!active) continue;
+    const Node& node = nodes_[static_cast<std::size_t>(e.node)];
+    Float4 lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = node.lo[a] - o[a];
+      hi[a] = node.hi[a] - o[a];
+    }
+    std::uint32_t meets_child[4] = {0, 0, 0, 0};
+    for (; active; active &= active - 1) {
+      const int s = __builtin_ctz(active);
+      Float4 t0 = zero, t1 = one;
+      for (int a = 0; a < 3; ++a) {
+        const Float4 ta = lo[a] * inv[s][a], tb = hi[a] * inv[s][a];
+        const Float4 near = ta < tb ? ta : tb, far = ta > tb ? ta : tb;
+        t0 = t0 < near ? near : t0;
+        t1 = far < t1 ? far : t1;
+      }
+      const auto meets = t0 <= t1;
+      for (int c = 0; c < 4; ++c) meets_child[c] |= static_cast<std::uint32_t>(meets[c] != 0) << s;
+    }
+    for (int c = 0; c < 4; ++c) {
+      const std::int32_t child = node.child[c];
+      std::uint32_t reached = meets_child[c] & ~crossed;
+      if (!reached || child == -1) continue;
+      if (child >= 0) {
+        stack[top++] = {child, reached};
+        continue;
+      }
+      const Leaf& leaf = leaves_[static_cast<std::size_t>(-2 - child)];
+      for (; reached; reached &= reached - 1) {
+        const int s = __builtin_ctz(reached);
+        if (leaf_crosses(leaf, origin, d[ks[s]])) crossed |= 1u << s;
+      }
+    }
+  }
+  for (int s = 0; s < count; ++s) blocked[ks[s]] = (crossed >> s) & 1u;
 }
 
 // The box tree, four boxes at a time, for the leaves to decide; the same verdict as crosses.

@@ -14,6 +14,7 @@
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "sensorplan/camera.hpp"
@@ -101,6 +102,14 @@ class Scene {
   // clear (2: none), and the farthest eye that holds for (m).
   std::vector<double> clear_cone_cos_;
   double clear_cone_reach_ = 0.0;
+  // Lines of sight the environment cannot block, settled without its test: with no table plane and
+  // every box axis-aligned, each box's top (centre and half height with the margin, z) and the
+  // features' largest |z|; a segment with both ends above every top (by Environment's own slack,
+  // taken at that |z|) is beyond a face of every box. Empty and false: the test for every feature.
+  std::vector<std::pair<double, double>> box_tops_;
+  double feature_abs_z_max_ = 0.0;
+  bool tops_settle_ = false;
+  double environment_clear_above(const Eigen::Vector3d& eye) const;
 };
 
 }  // namespace sensorplan

@@ -98,7 +98,24 @@ struct OpwRollFrame {
 // asin(x) for x in [0, 1): bounded above by x / sqrt(1 - x^2) (= tan(asin x)), +inf from 1.
 inline double asin_bound(double x) { return x < 1.0 ? x / std::sqrt(1.0 - x * x) : INFINITY; }
 
-inline bool opw_interval_excluded(const OpwRollFrame& f, double phi0, double h) {
+// What opw_interval_excluded takes from the frame alone, the same for every interval of a goal:
+// computed once a goal (opw_every_roll_excluded), by the very expressions the intervals used.
+struct OpwRollConstants {
+  explicit OpwRollConstants(const OpwRollFrame& f)
+      : r(std::hypot(f.t.x(), f.t.y())),
+        b(std::abs(f.g->b)),
+        k2(f.g->a2 * f.g->a2 + f.g->c3 * f.g->c3),
+        k(std::sqrt(k2)),
+        delta(std::atan2(f.g->a2, f.g->c3)),
+        tilt(std::hypot(f.tool_z.x(), f.tool_z.y())) {}
+  double r;      // the wrist centre's distance from the roll axis
+  double b;      // |b|
+  double k2, k;  // a2^2 + c3^2 and its root
+  double delta;  // atan2(a2, c3)
+  double tilt;   // the flange z axis's component across the roll axis
+};
+
+inline bool opw_interval_excluded(const OpwRollFrame& f, const OpwRollConstants& fixed, double phi0, double h) {
   const OpwGeometry& g = *f.g;
   const auto joint_misses = [&](int j, double theta_lo, double theta_hi) {
     double q_lo = (theta_lo - f.offset[j]) * f.sign[j], q_hi = (theta_hi - f.offset[j]) * f.sign[j];
@@ -109,9 +126,9 @@ inline bool opw_interval_excluded(const OpwRollFrame& f, double phi0, double h) 
   ::sincos(phi0, &s, &c);
   const Eigen::Vector3d local(c * f.t.x() - s * f.t.y(), s * f.t.x() + c * f.t.y(), f.t.z());
   const Eigen::Vector3d w = f.base_goal * local;
-  const double r = std::hypot(f.t.x(), f.t.y());
+  const double r = fixed.r;
   const double R = r * h + f.slack;
-  const double rho = std::hypot(w.x(), w.y()), b = std::abs(g.b);
+  const double rho = std::hypot(w.x(), w.y()), b = fixed.b;
   if (!(rho - R > b + 1e-6)) return false;
   const double rho_min = rho - R, rho_max = rho + R;
   const double n0 = std::sqrt(rho * rho - g.b * g.b);
@@ -120,11 +137,11 @@ inline bool opw_interval_excluded(const OpwRollFrame& f, double phi0, double h) 
   // slope is largest at rho_min, and it falls more towards rho_min than towards rho_max).
   const double w1 = asin_bound(R / rho) + (b / rho_min - b / rho) / std::sqrt(1.0 - (b / rho_min) * (b / rho_min));
   const double dn = std::max(n0 - n_min, n_max - n0), D = std::hypot(dn, R);
-  const double k2 = g.a2 * g.a2 + g.c3 * g.c3, k = std::sqrt(k2), delta = std::atan2(g.a2, g.c3);
+  const double k2 = fixed.k2, k = fixed.k, delta = fixed.delta;
   // The flange's z axis at phi0 and how far it turns over the interval.
   const Eigen::Vector3d tz(c * f.tool_z.x() - s * f.tool_z.y(), s * f.tool_z.x() + c * f.tool_z.y(), f.tool_z.z());
   const Eigen::Vector3d z_flange = f.base_goal.linear() * tz;
-  const double w_axis = 0.5 * M_PI * h * std::hypot(f.tool_z.x(), f.tool_z.y());
+  const double w_axis = 0.5 * M_PI * h * fixed.tilt;
   // g(phi) = phi - atan2(k sin phi, c2 + k cos phi), odd in phi: theta2 + theta3 = psi + g(phi_e) - delta.
   const auto g_of = [&](double phi, double cos_phi) {
     return phi - std::atan2(k * std::sqrt(std::max(0.0, 1.0 - cos_phi * cos_phi)), g.c2 + k * cos_phi);
@@ -171,6 +188,10 @@ inline bool opw_interval_excluded(const OpwRollFrame& f, double phi0, double h) 
   return true;
 }
 
+inline bool opw_interval_excluded(const OpwRollFrame& f, double phi0, double h) {
+  return opw_interval_excluded(f, OpwRollConstants(f), phi0, h);
+}
+
 // Whether excluded(centre, half_width) holds on every part of the roll interval [phi0 - h, phi0 + h]:
 // the interval itself, or else its four quarters (each [phi0 - h + h/2 k, phi0 - h + h/2 (k + 1)]),
 // each refined the same way `depth` more times; false at the first part that cannot be ruled out.
@@ -201,7 +222,8 @@ bool every_roll_excluded(const Excluded& excluded) {
 inline bool opw_every_roll_excluded(const OpwRollFrame& f) {
   const Eigen::Matrix3d& m = f.base_goal.linear();
   if (!((m.transpose() * m - Eigen::Matrix3d::Identity()).norm() < 1e-9)) return false;
-  return every_roll_excluded([&f](double phi0, double h) { return opw_interval_excluded(f, phi0, h); });
+  const OpwRollConstants fixed(f);
+  return every_roll_excluded([&f, &fixed](double phi0, double h) { return opw_interval_excluded(f, fixed, phi0, h); });
 }
 
 }  // namespace sensorplan::detail
