@@ -178,4 +178,88 @@ TEST(SightTree, ClearFeaturesMatchOneTestPerFeatureOnThePaperScene) {
   EXPECT_LT(clear, facing);  // some facing features are hidden by the object or the table
 }
 
+// The batch goes down the box tree in packets of 16 segments: batches of every size up to three
+// packets (full, partial and single packets) and orders mixing near and far targets give the
+// reference's answers.
+TEST(SightTree, BatchesOfEverySizeMatchTheReference) {
+  const sp::Mesh mesh = sp::Mesh::load(kBracket);
+  std::mt19937_64 rng(37);
+  const Vector3d centre = mesh.bounds().center();
+  const double size = mesh.bounds().sizes().norm();
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Tally tally;
+  for (int o = 0; o < 12; ++o) {
+    const Vector3d origin = centre + (o % 2 ? 0.4 : 2.0) * size * Vector3d(u(rng), u(rng), u(rng)).normalized();
+    for (int count = 1; count <= 49; ++count) {
+      std::vector<Vector3d> targets;
+      for (int k = 0; k < count; ++k)
+        targets.push_back(k % 7 == 3 ? Vector3d(centre + 1e3 * Vector3d(u(rng), u(rng), u(rng)))  // out of reach
+                                     : random_surface_point(mesh, rng));
+      compare(mesh, origin, targets, tally);
+    }
+  }
+  EXPECT_EQ(tally.differing, 0);
+  EXPECT_GT(tally.blocked, tally.segments / 10);
+  EXPECT_LT(tally.blocked, tally.segments - tally.segments / 10);
+}
+
+// clear_features settles the lines of sight that pass above every environment box without the
+// environment's test: against one test per feature with the table, boxes beside and over the part,
+// features a hair below and above the table's top (within and beyond the test's slack), eyes below
+// the top, and the environments where it must not (a table plane, a turned box).
+TEST(SightTree, ClearFeaturesMatchOneTestPerFeatureAmongBoxes) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Vector3d(0.6, 0.0, 0.35);
+  const sp::Mesh mesh = sp::Mesh::load(kBracket).transformed(pose);
+  sp::Features sampled = sp::Features::sample(mesh, 300, 0.004, 2);
+  std::vector<Vector3d> points = sampled.points, normals = sampled.normals;
+  const double top = 0.35;
+  for (double lift : {-1e-3, -1e-6, -1e-9, 0.0, 1e-12, 1e-10, 5e-10, 1e-9, 2e-9, 5e-9, 1e-8, 1e-6, 1.5e-6, 1e-3}) {
+    for (const Vector3d& xy : {Vector3d(0.45, 0.1, 0.0), Vector3d(0.75, -0.12, 0.0), Vector3d(0.6, 0.2, 0.0)}) {
+      points.push_back(Vector3d(xy.x(), xy.y(), top + lift));
+      normals.push_back(Vector3d(0.1, -0.2, 1.0).normalized());
+    }
+  }
+  const sp::Features features(points, normals);
+  sp::Box table;
+  table.center = Vector3d(0.6, 0.0, 0.325);
+  table.size = Vector3d(1.0, 1.2, 0.05);
+  sp::Box beside, over, turned;
+  beside.center = Vector3d(0.6, 0.35, 0.45);
+  beside.size = Vector3d(0.3, 0.05, 0.2);
+  over.center = Vector3d(0.75, 0.0, 0.62);
+  over.size = Vector3d(0.1, 0.1, 0.02);
+  turned = beside;
+  turned.rotation = Eigen::AngleAxisd(0.3, Vector3d::UnitZ()).toRotationMatrix();
+  const std::vector<sp::Environment> environments = {
+      sp::Environment(std::nullopt, table, {}), sp::Environment(std::nullopt, table, {beside, over}),
+      sp::Environment(std::nullopt, std::nullopt, {over}), sp::Environment(std::nullopt, table, {turned}),
+      sp::Environment(top, std::nullopt, {beside})};
+  std::mt19937_64 rng(38);
+  std::uniform_real_distribution<double> azimuth(-180.0, 180.0), elevation(-10.0, 90.0);
+  long clear = 0, facing = 0;
+  for (const sp::Environment& environment : environments) {
+    const sp::Scene scene(mesh, features, environment);
+    const double cos_max = std::cos(scene.options().max_incidence * M_PI / 180.0);
+    for (int i = 0; i < 40; ++i) {
+      const Vector3d eye = sp::viewing_sphere_point(azimuth(rng), elevation(rng), mesh.bounds().center(), 0.45);
+      std::vector<int> indices;
+      std::vector<double> cosines;
+      scene.clear_features(eye, indices, cosines);
+      std::vector<int> expected;
+      for (int k = 0; k < scene.features().size(); ++k) {
+        const Vector3d& p = scene.features().points[static_cast<std::size_t>(k)];
+        const Vector3d& n = scene.features().normals[static_cast<std::size_t>(k)];
+        if ((eye - p).normalized().dot(n) < cos_max) continue;
+        ++facing;
+        if (!scene.occluded(eye, p)) expected.push_back(k);
+      }
+      ASSERT_EQ(indices, expected) << "eye " << eye.transpose();
+      clear += static_cast<long>(indices.size());
+    }
+  }
+  EXPECT_GT(clear, facing / 4);
+  EXPECT_LT(clear, facing);
+}
+
 }  // namespace
