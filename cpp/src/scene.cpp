@@ -221,37 +221,47 @@ void Scene::clear_features(const Eigen::Vector3d& eye, std::vector<int>& indices
   thread_local Buffers b;
   b.cosine.resize(m);
   b.clear.assign(m, 0);
-  b.candidates.clear();
-  b.targets.clear();
+  b.candidates.resize(m);
+  b.targets.resize(m);
+  // Raw pointers in the loop: the byte stores to `clear` could otherwise alias the vectors' own.
+  double* const cosine = b.cosine.data();
+  std::uint8_t* const clear = b.clear.data();
+  int* const candidates = b.candidates.data();
+  Eigen::Vector3d* const targets = b.targets.data();
+  std::size_t open = 0;
   // Back faces first, without the square root: a feature whose normal does not point to the eye has
   // an incidence cosine of at most rounding (< 1e-15 for a unit normal), below cos_max_incidence_.
   const bool back_faces = cos_max_incidence_ >= 1e-6;
   const double clear_above = environment_clear_above(eye);
   const bool eye_above = eye.z() > clear_above;
   for (int k : walk_order_) {
-    const Eigen::Vector3d& p = features_.points[static_cast<std::size_t>(k)];
-    if (back_faces && !(features_.normals[static_cast<std::size_t>(k)].dot(eye - p) > 0.0)) continue;
-    const double c = cos_incidence(eye, static_cast<std::size_t>(k));
+    const auto j = static_cast<std::size_t>(k);
+    const Eigen::Vector3d& p = features_.points[j];
+    if (back_faces && !(features_.normals[j].dot(eye - p) > 0.0)) continue;
+    const double c = cos_incidence(eye, j);
     if (!(c >= cos_max_incidence_)) continue;
     const Eigen::Vector3d to_p = p - eye;
     const double distance = to_p.norm();  // the cone's and the clear cone's, computed once
     if (cos_cone > -1.0 && !(to_p.dot(axis) >= cos_cone * distance)) continue;
     if (!(eye_above && p.z() > clear_above) && environment_.occluded(eye, p, options_.end_epsilon)) continue;
-    b.cosine[static_cast<std::size_t>(k)] = c;
-    if (c > clear_cone_cos_[static_cast<std::size_t>(k)] && distance <= clear_cone_reach_) {
-      b.clear[static_cast<std::size_t>(k)] = 1;  // inside the feature's clear cone: no walk
+    cosine[j] = c;
+    if (c > clear_cone_cos_[j] && distance <= clear_cone_reach_) {
+      clear[j] = 1;  // inside the feature's clear cone: no walk
       continue;
     }
-    b.candidates.push_back(k);
-    b.targets.push_back(p);
+    candidates[open] = k;
+    targets[open] = p;
+    ++open;
   }
-  b.blocked.resize(b.targets.size());
-  object_.occluded_from(eye, b.targets.data(), b.targets.size(), options_.end_epsilon, b.blocked.data());
-  for (std::size_t i = 0; i < b.targets.size(); ++i) b.clear[static_cast<std::size_t>(b.candidates[i])] = !b.blocked[i];
+  b.blocked.resize(open);
+  object_.occluded_from(eye, targets, open, options_.end_epsilon, b.blocked.data());
+  for (std::size_t i = 0; i < open; ++i) clear[static_cast<std::size_t>(candidates[i])] = !b.blocked[i];
+  indices.reserve(m);
+  cosines.reserve(m);
   for (std::size_t k = 0; k < m; ++k) {
-    if (!b.clear[k]) continue;
+    if (!clear[k]) continue;
     indices.push_back(static_cast<int>(k));
-    cosines.push_back(b.cosine[k]);
+    cosines.push_back(cosine[k]);
   }
 }
 
