@@ -394,10 +394,10 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
     bool same = e.owner == id_ && static_cast<Eigen::Index>(e.key.size()) == q.size();
     for (Eigen::Index i = 0; same && i < q.size(); ++i) same = e.key[static_cast<std::size_t>(i)] == bits(q[i]);
     if (!same) {
-      e.owner = id_;
+      e.owner = 0;  // stamped only once the entry is whole (link_frames may throw)
+      solver.link_frames(q, e.frames);
       e.key.resize(static_cast<std::size_t>(q.size()));
       for (Eigen::Index i = 0; i < q.size(); ++i) e.key[static_cast<std::size_t>(i)] = bits(q[i]);
-      solver.link_frames(q, e.frames);
       if (counts) ++counts->samples;
       pose_axes(e.frames, e.origins, e.axes);
       e.bound.assign(n_items, nan);
@@ -406,6 +406,7 @@ bool PathCollision::collides(const Eigen::VectorXd& qa, const Eigen::VectorXd& q
       e.reach.resize(n_shapes * n_joints);
       e.ends.resize(3 * n_shapes);
       e.reached.assign(n_shapes, 0);
+      e.owner = id_;
     }
     return e;
   };

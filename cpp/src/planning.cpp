@@ -194,6 +194,10 @@ struct PlanOutcome {
   bool feasible = false;
 };
 
+// A plan's entry holds its genes (a viewpoint's holds five numbers), so the memo has its own bound:
+// a run of the paper's budget (10,100 evaluations) fits whole, and copies are of recent parents.
+constexpr std::size_t kPlanMemoEntries = std::size_t{1} << 14;
+
 // Whole plans by their genes, bit for bit: a child that is a copy of a plan evaluated before (a
 // pair not crossed and neither child mutated, about a fifth of the offspring at the paper's
 // settings) gets that plan's outcome instead of a second evaluation. Bounded and sharded as the
@@ -274,7 +278,8 @@ double view_cone_cosine(const Intrinsics& k) {
 }  // namespace
 
 struct PlanningProblem::Cache {
-  explicit Cache(std::size_t entries) : viewpoints(entries), sights(entries), legs(entries), plans(entries) {}
+  explicit Cache(std::size_t entries)
+      : viewpoints(entries), sights(entries), legs(entries), plans(std::min<std::size_t>(entries, kPlanMemoEntries)) {}
   // Key of a viewpoint decode: (alpha, beta, distance) and the IK seed; of a sight: the position's
   // (alpha, beta, distance).
   ShardedCache<3 + kMaxCachedDof, Viewpoint> viewpoints;
@@ -763,11 +768,14 @@ RowMatrixXd PlanningProblem::survey_seeds(int count, std::uint64_t seed) {
   RowMatrixXd X(count, n_var());
   if (count == 0) return X;
   const double step = settings_.repair_grid;
+  // The survey repair's grid, made when the problem was built; else decoded here, into a local (the
+  // call releases the GIL, so nothing of the problem's may be filled lazily).
+  std::vector<GridPoint> decoded;
   if (seed_grid_.empty()) {
     int na = 0;
-    seed_grid_ = grid_points(decode_grid(step, 0, na));
+    decoded = grid_points(decode_grid(step, 0, na));
   }
-  const std::vector<GridPoint>& grid = seed_grid_;
+  const std::vector<GridPoint>& grid = seed_grid_.empty() ? decoded : seed_grid_;
   int most = -1;
   for (const GridPoint& p : grid) most = std::max(most, p.seen);
   if (most <= 0) SENSORPLAN_THROW(InvalidArgument, "survey seeds: no grid viewpoint is valid");

@@ -121,9 +121,10 @@ def _bundled_object(name: str) -> tuple[Mesh, Features]:
 
 
 @functools.lru_cache(maxsize=8)
-def _posed_bundled_mesh(name: str, pose: tuple[float, ...]) -> Mesh:
-    """A bundled object's mesh in the world, posed once per process and pose (the same arithmetic)."""
-    return _bundled_object(name)[0].transformed(np.asarray(pose, dtype=float).reshape(4, 4))
+def _posed_bundled_mesh(name: str, pose: bytes) -> Mesh:
+    """A bundled object's mesh in the world, posed once per process and pose (the same arithmetic);
+    the pose by its bytes, so poses differing only in a zero's sign are not taken for one another."""
+    return _bundled_object(name)[0].transformed(np.frombuffer(pose, dtype=np.float64).reshape(4, 4))
 
 
 def _object(scn: Scenario, environment: Environment) -> tuple[Mesh, Features]:
@@ -161,7 +162,10 @@ def _object(scn: Scenario, environment: Environment) -> tuple[Mesh, Features]:
         features = Features.load(o.features)
     if features is None:
         raise ScenarioError(f"{scn.source}: object.features: a mesh file needs a features CSV or sample_features > 0")
-    posed = _posed_bundled_mesh(o.mesh, tuple(pose.ravel().tolist())) if bundled else mesh.transformed(pose)
+    if bundled:
+        posed = _posed_bundled_mesh(o.mesh, np.ascontiguousarray(pose, dtype=np.float64).tobytes())
+    else:
+        posed = mesh.transformed(pose)
     return posed, features.transformed(pose)
 
 

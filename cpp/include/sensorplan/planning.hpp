@@ -286,7 +286,8 @@ class PlanningProblem : public ParallelProblem {
   std::vector<Eigen::Vector3d> repair_directions_;
   std::optional<SphereSurvey> grid_survey_;  // the survey repair's grid, summarised
   // The repair_grid-step grid as survey_seeds reads it, per viewpoint: (alpha, beta, distance) and
-  // the features it sees (-1: invalid); kept from the survey repair's decode, or made at the first call.
+  // the features it sees (-1: invalid); kept from the survey repair's decode (else empty: survey_seeds
+  // decodes the grid itself).
   struct GridPoint {
     double alpha = 0, beta = 0, distance = 0;
     int seen = -1;
