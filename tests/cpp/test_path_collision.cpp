@@ -49,6 +49,22 @@ double box_distance(const sp::Box& b, const Vector3d& p) {
   return (local.cwiseAbs() - 0.5 * b.size).cwiseMax(0.0).norm();
 }
 
+// Brute force: the deepest penetration of arm()'s three 0.05 m spheres into the box (radius - centre
+// distance) at 10,001 points of the straight joint path qa -> qb.
+double deepest_penetration(const sp::RobotCollision& collision, const sp::Box& box, sp::KinematicsSolver& solver,
+                           const Eigen::VectorXd& qa, const Eigen::VectorXd& qb) {
+  std::vector<Eigen::Isometry3d> frames;
+  double depth = -1e9;
+  for (int i = 0; i <= 10000; ++i) {
+    solver.link_frames(qa + (i / 10000.0) * (qb - qa), frames);
+    for (int s = 0; s < 3; ++s) {
+      const Vector3d c = frames[collision.shape_link(s)] * collision.shape_sphere_center(s);
+      depth = std::max(depth, 0.05 - box_distance(box, c));
+    }
+  }
+  return depth;
+}
+
 }  // namespace
 
 TEST(PathCollision, MotionBoundsHoldByMonteCarlo) {
@@ -100,15 +116,7 @@ TEST(PathCollision, AgreesWithBruteForce) {
     Eigen::VectorXd qa(3), qb(3);
     qa << u(rng), u(rng), u(rng);
     qb << u(rng), u(rng), u(rng);
-    // Brute force: the deepest penetration (radius - centre distance to the box) along the path.
-    double depth = -1e9;
-    for (int i = 0; i <= 10000; ++i) {
-      solver.link_frames(qa + (i / 10000.0) * (qb - qa), frames);
-      for (int s = 0; s < 3; ++s) {
-        const Vector3d c = frames[collision.shape_link(s)] * collision.shape_sphere_center(s);
-        depth = std::max(depth, 0.05 - box_distance(box, c));
-      }
-    }
+    const double depth = deepest_penetration(collision, box, solver, qa, qb);
     if (depth > -1e-3 && depth < 0.01) continue;  // grazing: within the resolution, either answer is right
     sp::PathCheckCounts counts;
     const bool hit = path.collides(qa, qb, solver, frames, &counts);
@@ -144,14 +152,7 @@ TEST(PathCollision, LegEndsKeptForTheNextLegsBelongToTheirCheck) {
     Eigen::VectorXd qa(3), qb(3);
     qa << u(rng), u(rng), u(rng);
     qb << u(rng), u(rng), u(rng);
-    double depth = -1e9;
-    for (int i = 0; i <= 10000; ++i) {
-      solver.link_frames(qa + (i / 10000.0) * (qb - qa), frames);
-      for (int s = 0; s < 3; ++s) {
-        const Vector3d c = frames[with_box.shape_link(s)] * with_box.shape_sphere_center(s);
-        depth = std::max(depth, 0.05 - box_distance(box, c));
-      }
-    }
+    const double depth = deepest_penetration(with_box, box, solver, qa, qb);
     if (depth > -1e-3 && depth < 0.01) continue;  // grazing: within the resolution, either answer is right
     path.emplace(robot, without);
     EXPECT_FALSE(path->collides(qa, qb, solver, frames)) << "leg " << k;

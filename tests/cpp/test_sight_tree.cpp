@@ -110,6 +110,24 @@ void check_against_reference(const sp::Mesh& mesh, std::uint64_t seed) {
   EXPECT_GT(tally.margin_blocked, 10);
 }
 
+// Scene::clear_features from eye against one test per feature (facing within cos_max, then
+// Scene::occluded); counts the facing and the clear features.
+void expect_clear_features(const sp::Scene& scene, const Vector3d& eye, double cos_max, long& clear, long& facing) {
+  std::vector<int> indices;
+  std::vector<double> cosines;
+  scene.clear_features(eye, indices, cosines);
+  std::vector<int> expected;
+  for (int k = 0; k < scene.features().size(); ++k) {
+    const Vector3d& p = scene.features().points[static_cast<std::size_t>(k)];
+    const Vector3d& n = scene.features().normals[static_cast<std::size_t>(k)];
+    if ((eye - p).normalized().dot(n) < cos_max) continue;
+    ++facing;
+    if (!scene.occluded(eye, p)) expected.push_back(k);
+  }
+  ASSERT_EQ(indices, expected) << "eye " << eye.transpose();
+  clear += static_cast<long>(indices.size());
+}
+
 TEST(SightTree, MatchesTheReferenceWalkOnTheBracketIncludingGrazingSegments) {
   check_against_reference(sp::Mesh::load(kBracket), 31);
 }
@@ -160,19 +178,8 @@ TEST(SightTree, ClearFeaturesMatchOneTestPerFeatureOnThePaperScene) {
   long clear = 0, facing = 0;
   for (int i = 0; i < 60; ++i) {
     const Vector3d eye = sp::viewing_sphere_point(azimuth(rng), elevation(rng), mesh.bounds().center(), 0.45);
-    std::vector<int> indices;
-    std::vector<double> cosines;
-    scene.clear_features(eye, indices, cosines);
-    std::vector<int> expected;
-    for (int k = 0; k < scene.features().size(); ++k) {
-      const Vector3d& p = scene.features().points[static_cast<std::size_t>(k)];
-      const Vector3d& n = scene.features().normals[static_cast<std::size_t>(k)];
-      if ((eye - p).normalized().dot(n) < cos_max) continue;
-      ++facing;
-      if (!scene.occluded(eye, p)) expected.push_back(k);
-    }
-    ASSERT_EQ(indices, expected) << "eye " << eye.transpose();
-    clear += static_cast<long>(indices.size());
+    expect_clear_features(scene, eye, cos_max, clear, facing);
+    if (::testing::Test::HasFatalFailure()) return;
   }
   EXPECT_GT(clear, facing / 4);
   EXPECT_LT(clear, facing);  // some facing features are hidden by the object or the table
@@ -243,19 +250,8 @@ TEST(SightTree, ClearFeaturesMatchOneTestPerFeatureAmongBoxes) {
     const double cos_max = std::cos(scene.options().max_incidence * M_PI / 180.0);
     for (int i = 0; i < 40; ++i) {
       const Vector3d eye = sp::viewing_sphere_point(azimuth(rng), elevation(rng), mesh.bounds().center(), 0.45);
-      std::vector<int> indices;
-      std::vector<double> cosines;
-      scene.clear_features(eye, indices, cosines);
-      std::vector<int> expected;
-      for (int k = 0; k < scene.features().size(); ++k) {
-        const Vector3d& p = scene.features().points[static_cast<std::size_t>(k)];
-        const Vector3d& n = scene.features().normals[static_cast<std::size_t>(k)];
-        if ((eye - p).normalized().dot(n) < cos_max) continue;
-        ++facing;
-        if (!scene.occluded(eye, p)) expected.push_back(k);
-      }
-      ASSERT_EQ(indices, expected) << "eye " << eye.transpose();
-      clear += static_cast<long>(indices.size());
+      expect_clear_features(scene, eye, cos_max, clear, facing);
+      if (::testing::Test::HasFatalFailure()) return;
     }
   }
   EXPECT_GT(clear, facing / 4);
