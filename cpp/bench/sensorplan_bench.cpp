@@ -767,7 +767,9 @@ std::string bench_scale(const std::string& data_dir) {
         << ", \"sight_one_walk_per_feature_cpu_us\": " << walk_us << ", \"sight_answers_differing\": " << differ
         << ", \"clear_per_position\": " << static_cast<double>(seen) / (5.0 * static_cast<double>(eyes.size()))
         << ", \"viewpoint_decodes\": " << st.viewpoint_decodes << ", \"cache_hits\": " << st.cache_hits
-        << ", \"digest\": \"" << std::hex << digest << std::dec << "\"";
+        << ", \"infeasible\": " << st.infeasible << ", \"repaired_viewpoints\": " << st.repaired_viewpoints
+        << ", \"lost_viewpoints\": " << st.lost_viewpoints << ", \"digest\": \"" << std::hex << digest << std::dec
+        << "\"";
     if (profile) {
       out << ", \"seconds\": {\"ik\": " << st.ik << ", \"collision\": " << st.collision
           << ", \"visibility\": " << st.visibility << ", \"covariance\": " << st.covariance
