@@ -361,6 +361,17 @@ Isometry3d ClosedFormIk::fk(const Joints6& q) const {
   return base_ * (family_ == Family::Opw ? opw_fk(opw_, t) : ur_fk(ur_, t)) * tool_;
 }
 
+Eigen::Vector3d ClosedFormIk::tip_x_axis(const Joints6& q) const {
+  Joints6 t;
+  for (int i = 0; i < 6; ++i) t[i] = sign_[i] * q[i] + offset_[i];
+  // fk's (base flange) tool, its rotation's first column: ((base R) tool)(:, 0) = (base R) tool(:, 0).
+  // Eigen sums each entry of a 3x3 times 3x3 and a 3x3 times 3x1 product in the same order, so these
+  // are fk's bits (tests/cpp/test_closed_form_ik.cpp compares them).
+  const Matrix3d flange = family_ == Family::Opw ? opw_fk_rotation(t) : ur_fk_rotation(t);
+  const Matrix3d based = base_.linear() * flange;
+  return based * tool_.linear().col(0);
+}
+
 unsigned ClosedFormIk::solve_pose(const Isometry3d& tip, const Eigen::VectorXd& seed, std::array<Joints6, 8>& out,
                                   unsigned wanted, double* margin) const {
   Joints6 s;
@@ -370,10 +381,11 @@ unsigned ClosedFormIk::solve_pose(const Isometry3d& tip, const Eigen::VectorXd& 
 
 unsigned ClosedFormIk::solve_flange(const Isometry3d& flange, const Joints6& canonical_seed,
                                     std::array<Joints6, 8>& out, unsigned wanted, double* margin) const {
-  const unsigned found = family_ == Family::Opw ? opw_solve(opw_, flange, canonical_seed, out, wanted, margin)
-                                                : ur_solve(ur_, flange, canonical_seed, out, wanted, margin);
-  for (int b = 0; b < 8; ++b) {
-    if (!(found & (1u << b))) continue;
+  // (A stage fills both slots of its pair, the wanted or not: only the wanted are converted.)
+  const unsigned found = wanted & (family_ == Family::Opw ? opw_solve(opw_, flange, canonical_seed, out, wanted, margin)
+                                                          : ur_solve(ur_, flange, canonical_seed, out, wanted, margin));
+  for (unsigned rest = found; rest != 0; rest &= rest - 1) {
+    const int b = __builtin_ctz(rest);
     for (int i = 0; i < 6; ++i) out[b][i] = (out[b][i] - offset_[i]) * sign_[i];
   }
   return found;
@@ -467,7 +479,7 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
   // the steps taken (the parabola through the last points), Gauss-Newton where d^2 is not convex.
   Joints6 seed6;
   for (int i = 0; i < 6; ++i) seed6[i] = seed[i];
-  const Eigen::Vector3d seed_x = fk(seed6).linear().col(0);
+  const Eigen::Vector3d seed_x = tip_x_axis(seed6);
   const double phi_seed = detail::atan2(seed_x.dot(goal.linear().col(1)), seed_x.dot(goal.linear().col(0)));
   // The flange for the goal rolled by phi: base_inv (goal Rz(phi)) tool_inv, with (base_inv goal) once.
   Joints6 canonical_seed;

@@ -37,7 +37,19 @@ Eigen::Matrix3d rot_z(double a) {
   return rot_z(c, s);
 }
 
+// The flange's orientation, Rz(theta1) Ry(theta2 + theta3) Rz(theta4) Ry(theta5) Rz(theta6), from
+// Rz(theta1) and the cosine and sine of theta2 + theta3: opw_fk's and opw_fk_rotation's one expression.
+Eigen::Matrix3d flange_rotation(const Eigen::Matrix3d& r1, double c23, double s23, const Joints6& t) {
+  return r1 * rot_y(c23, s23) * rot_z(t[3]) * rot_y(t[4]) * rot_z(t[5]);
+}
+
 }  // namespace
+
+Eigen::Matrix3d opw_fk_rotation(const Joints6& t) {
+  double c23, s23;
+  detail::sincos(t[1] + t[2], s23, c23);
+  return flange_rotation(rot_z(t[0]), c23, s23, t);
+}
 
 Eigen::Isometry3d opw_fk(const OpwGeometry& g, const Joints6& t) {
   // Wrist centre in the arm plane (x, z), angles measured from z: the upper arm c2 at theta2, the
@@ -51,7 +63,7 @@ Eigen::Isometry3d opw_fk(const OpwGeometry& g, const Joints6& t) {
   const Eigen::Matrix3d r1 = rot_z(t[0]);
   Eigen::Isometry3d f = Eigen::Isometry3d::Identity();
   f.translation() = r1 * Eigen::Vector3d(x, g.b, z);
-  f.linear() = r1 * rot_y(c23, s23) * rot_z(t[3]) * rot_y(t[4]) * rot_z(t[5]);
+  f.linear() = flange_rotation(r1, c23, s23, t);
   return f;
 }
 

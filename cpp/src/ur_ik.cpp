@@ -12,10 +12,21 @@ namespace {
 constexpr double kCosineSlack = 1e-9;     // see opw_ik.cpp
 constexpr double kWristSingular = 1e-10;  // sin(theta5) below which joint 6's axis is joint 4's
 
+// The rotation of one standard DH row, Rz(theta) Rx(alpha), with cos/sin of theta and alpha given.
+Eigen::Matrix3d dh_rotation(double ct, double st, double ca, double sa) {
+  Eigen::Matrix3d r;
+  r << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca;
+  return r;
+}
+Eigen::Matrix3d dh_rotation(double theta, double ca, double sa) {
+  double st, ct;
+  detail::sincos(theta, st, ct);
+  return dh_rotation(ct, st, ca, sa);
+}
 // One standard DH row, Rz(theta) Tz(d) Tx(a) Rx(alpha), with cos/sin of theta and alpha given.
 Eigen::Isometry3d dh_cs(double ct, double st, double d, double a, double ca, double sa) {
   Eigen::Isometry3d t;
-  t.linear() << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca;
+  t.linear() = dh_rotation(ct, st, ca, sa);
   t.translation() << a * ct, a * st, d;
   t.makeAffine();
   return t;
@@ -31,6 +42,13 @@ Eigen::Isometry3d dh(double theta, double d, double a, double ca, double sa) {
 Eigen::Isometry3d ur_fk(const UrGeometry& g, const Joints6& t) {
   return dh(t[0], 0.0, 0.0, 0.0, 1.0) * dh(t[1], 0.0, g.a2, 1.0, 0.0) * dh(t[2], 0.0, g.a3, 1.0, 0.0) *
          dh(t[3], g.d4, 0.0, 0.0, 1.0) * dh(t[4], g.d5, 0.0, 0.0, -1.0) * dh(t[5], 0.0, 0.0, 1.0, 0.0);
+}
+
+Eigen::Matrix3d ur_fk_rotation(const Joints6& t) {
+  // The rotation of a product of rigid transforms is the product of their rotations, in the same order
+  // and by the same 3x3 product: ur_fk's bits.
+  return dh_rotation(t[0], 0.0, 1.0) * dh_rotation(t[1], 1.0, 0.0) * dh_rotation(t[2], 1.0, 0.0) *
+         dh_rotation(t[3], 0.0, 1.0) * dh_rotation(t[4], 0.0, -1.0) * dh_rotation(t[5], 1.0, 0.0);
 }
 
 UrStages::UrStages(const UrGeometry& g, const Eigen::Isometry3d& flange, const Joints6& seed,

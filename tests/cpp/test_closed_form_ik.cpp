@@ -106,6 +106,23 @@ TEST(ClosedFormIk, DetectedFromGeometry) {
   EXPECT_EQ(Robot::from_dh(five).ik_solver(), "numeric");
 }
 
+TEST(ClosedFormIk, TipXAxisIsTheFkColumnBitForBit) {
+  // The roll search starts from the seed's x axis, computed without the translations: it must be the
+  // model FK's first column exactly (the same products in the same order), or the answers would move.
+  for (const Case& c : robots()) {
+    const ClosedFormIk* cf = c.robot.closed_form();
+    ASSERT_NE(cf, nullptr) << c.label;
+    std::mt19937_64 rng(9);
+    for (int k = 0; k < 2000; ++k) {
+      const Eigen::VectorXd q = random_configuration(c.robot, rng);
+      Joints6 j;
+      for (int i = 0; i < 6; ++i) j[i] = q[i];
+      const Eigen::Vector3d x = cf->tip_x_axis(j), expected = cf->fk(j).linear().col(0);
+      for (int i = 0; i < 3; ++i) ASSERT_EQ(x[i], expected[i]) << c.label << " configuration " << k << " entry " << i;
+    }
+  }
+}
+
 TEST(ClosedFormIk, EveryBranchIsAnFkSolutionAndTheOriginalIsAmongThem) {
   for (const Case& c : robots()) {
     const ClosedFormIk* cf = c.robot.closed_form();

@@ -31,10 +31,13 @@ class ClosedFormIk {
   bool roll_is_last_joint() const { return roll_is_joint6_; }
 
   // Every solution (up to 8) for a full tip pose in the base frame, as joint values of the chain (not
-  // wrapped into limits); returns the bitmask of the slots filled.
+  // wrapped into limits); returns the bitmask of the slots filled, of those `wanted`.
   unsigned solve_pose(const Eigen::Isometry3d& tip, const Eigen::VectorXd& seed, std::array<Joints6, 8>& out,
                       unsigned wanted = 0xffu, double* margin = nullptr) const;
   Eigen::Isometry3d fk(const Joints6& q) const;  // the model's FK in the chain's terms
+  // fk(q).linear().col(0), the tip's x axis, bit for bit, without the translations (the roll search's
+  // start needs only the seed's x axis).
+  Eigen::Vector3d tip_x_axis(const Joints6& q) const;
 
   struct Limits {
     Eigen::VectorXd lower, upper;

@@ -25,6 +25,8 @@ struct OpwGeometry {
 
 // Flange (wrist centre, orientation) at joint angles theta (canonical).
 Eigen::Isometry3d opw_fk(const OpwGeometry& g, const Joints6& theta);
+// opw_fk's rotation alone (the same bits), without the wrist centre (which takes theta2's sincos).
+Eigen::Matrix3d opw_fk_rotation(const Joints6& theta);
 
 // Every solution for the flange pose, up to 8 (shoulder x elbow x wrist), in canonical angles; a
 // count of 0 when the wrist centre is out of reach. At the wrist singularity (theta5 ~ 0 or pi)

@@ -23,6 +23,8 @@ struct UrGeometry {
 
 // Frame 6 (on joint 6's axis, where joint 5's axis meets it) at joint angles theta.
 Eigen::Isometry3d ur_fk(const UrGeometry& g, const Joints6& theta);
+// ur_fk's rotation alone (the same bits), without the translations.
+Eigen::Matrix3d ur_fk_rotation(const Joints6& theta);
 
 // Every solution for frame 6, up to 8 (shoulder x wrist x elbow), in model angles; 0 when out of
 // reach. At the wrist singularity (sin theta5 ~ 0) joint 6 takes the seed's angle.
