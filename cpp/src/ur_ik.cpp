@@ -157,12 +157,18 @@ bool UrStages::wrist(int shoulder, int flip) {
   return true;
 }
 
-unsigned UrStages::elbow(int shoulder, int flip) {
+unsigned UrStages::elbow(int shoulder, int flip, unsigned elbows) {
   const int pair = 2 * shoulder + flip, slot = 2 * pair;
-  if (elbow_mask_[pair] >= 0) return static_cast<unsigned>(elbow_mask_[pair]) << slot;
+  const unsigned todo = elbows & 3u & ~elbows_done_[pair];
+  if (todo == 0) return elbows_done_[pair] << slot;
   const double x = x_[pair], y = y_[pair], c3 = c3_[pair], sin_t3 = sin_t3_[pair];
-  const double t3 = detail::atan2(sin_t3, c3), sum = detail::atan2(sum_y_[pair], sum_x_[pair]);
+  if (elbows_done_[pair] == 0) {
+    t3_[pair] = detail::atan2(sin_t3, c3);
+    sum_[pair] = detail::atan2(sum_y_[pair], sum_x_[pair]);
+  }
+  const double t3 = t3_[pair], sum = sum_[pair];
   for (int elbow = 0; elbow < 2; ++elbow) {
+    if (!(todo & (1u << elbow))) continue;  // theta2's atan2 only for the elbows asked for
     const double theta3 = elbow == 0 ? t3 : -t3, s3 = elbow == 0 ? sin_t3 : -sin_t3;
     // theta2 = atan2(y, x) - atan2(a3 sin theta3, a2 + a3 cos theta3), as one atan2.
     const double X = g_.a2 + g_.a3 * c3, Y = g_.a3 * s3;
@@ -172,8 +178,8 @@ unsigned UrStages::elbow(int shoulder, int flip) {
     q[2] = theta3;
     q[3] = sum - theta2 - theta3;
   }
-  elbow_mask_[pair] = 3;
-  return 3u << slot;
+  elbows_done_[pair] |= todo;
+  return elbows_done_[pair] << slot;
 }
 
 unsigned ur_solve(const UrGeometry& g, const Eigen::Isometry3d& flange, const Joints6& seed,
@@ -191,7 +197,7 @@ unsigned ur_solve(const UrGeometry& g, const Eigen::Isometry3d& flange, const Jo
       if (!(wanted & (3u << slot))) continue;
       const bool ok = stages.wrist(shoulder, flip);
       best_margin = std::max(best_margin, stages.wrist_margin(shoulder, flip));
-      if (ok) found |= stages.elbow(shoulder, flip);
+      if (ok) found |= stages.elbow(shoulder, flip, (wanted >> slot) & 3u);
     }
   }
   if (margin && best_margin > -INFINITY) *margin = best_margin;

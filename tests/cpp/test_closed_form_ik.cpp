@@ -123,6 +123,46 @@ TEST(ClosedFormIk, TipXAxisIsTheFkColumnBitForBit) {
   }
 }
 
+TEST(ClosedFormIk, OneSlotOfUrSolveIsTheFullSolvesBits) {
+  // The roll search solves one branch at a time (ur_solve with one wanted slot computes one elbow's
+  // theta2): each slot must be the full solve's, bit for bit, and UrStages' elbows asked for one by
+  // one the same as both at once.
+  const UrGeometry g{-0.425, -0.39225, 0.10915, 0.09465};
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  int compared = 0;
+  for (int k = 0; k < 500; ++k) {
+    Joints6 theta;
+    for (double& t : theta) t = angle(rng);
+    const Eigen::Isometry3d flange = ur_fk(g, theta);
+    std::array<Joints6, 8> all, one, split;
+    const unsigned mask = ur_solve(g, flange, theta, all);
+    ASSERT_NE(mask, 0u) << k;
+    for (int slot = 0; slot < 8; ++slot) {
+      const unsigned found = ur_solve(g, flange, theta, one, 1u << slot);
+      ASSERT_EQ((found >> slot) & 1u, (mask >> slot) & 1u) << k << " slot " << slot;
+      if (!(mask & (1u << slot))) continue;
+      for (int j = 0; j < 6; ++j) EXPECT_EQ(one[slot][j], all[slot][j]) << k << " slot " << slot << " joint " << j;
+      ++compared;
+    }
+    UrStages stages(g, flange, theta, split);
+    for (int s = 0; s < 2; ++s) {
+      stages.shoulder(s);
+      for (int w = 0; w < 2; ++w) {
+        if (!stages.wrist(s, w)) continue;
+        const int slot = 4 * s + 2 * w;
+        EXPECT_EQ(stages.elbow(s, w, 2u), 2u << slot);
+        EXPECT_EQ(stages.elbow(s, w, 1u), 3u << slot);
+        EXPECT_EQ(stages.elbow(s, w), 3u << slot);
+        for (int e = 0; e < 2; ++e) {
+          for (int j = 0; j < 6; ++j) EXPECT_EQ(split[slot + e][j], all[slot + e][j]) << k << " slot " << slot + e;
+        }
+      }
+    }
+  }
+  EXPECT_GT(compared, 2000);
+}
+
 TEST(ClosedFormIk, EveryBranchIsAnFkSolutionAndTheOriginalIsAmongThem) {
   for (const Case& c : robots()) {
     const ClosedFormIk* cf = c.robot.closed_form();

@@ -36,7 +36,7 @@ unsigned ur_solve(const UrGeometry& g, const Eigen::Isometry3d& flange, const Jo
 
 // ur_solve stage by stage, each stage computed once, when first asked for (see OpwStages): the
 // shoulder (theta1), the wrist (theta5, theta6, and with them theta3's cosine), the elbow (theta2-4
-// of both elbows), into out (model angles, slot = 4 shoulder + 2 wrist + elbow). ur_solve is made of
+// of either elbow or both), into out (model angles, slot = 4 shoulder + 2 wrist + elbow). ur_solve is made of
 // them: the same arithmetic.
 class UrStages {
  public:
@@ -53,8 +53,9 @@ class UrStages {
   // cannot reach.
   bool wrist(int s, int w);
   double wrist_margin(int s, int w) const { return wrist_margin_[2 * s + w]; }  // 1 - |cos theta3|
-  // theta2-4 into the same two slots (after wrist(s, w) returned true); the mask of the slots.
-  unsigned elbow(int s, int w);
+  // theta2-4 into the same two slots (after wrist(s, w) returned true), of the elbows in `elbows` (bit
+  // e: slot 4s + 2w + e); the mask of the slots filled so far.
+  unsigned elbow(int s, int w, unsigned elbows = 3u);
 
  private:
   const UrGeometry& g_;
@@ -75,7 +76,9 @@ class UrStages {
   int wrist_state_[4] = {-1, -1, -1, -1};
   double wrist_margin_[4] = {-INFINITY, -INFINITY, -INFINITY, -INFINITY};
   double x_[4] = {}, y_[4] = {}, c3_[4] = {}, sin_t3_[4] = {}, sum_y_[4] = {}, sum_x_[4] = {};
-  int elbow_mask_[4] = {-1, -1, -1, -1};
+  // Per pair: the elbows done (bit e), and theta3 and the wrist sum, once the first is.
+  unsigned elbows_done_[4] = {};
+  double t3_[4] = {}, sum_[4] = {};
 };
 
 }  // namespace sensorplan
