@@ -12,10 +12,21 @@ namespace {
 constexpr double kCosineSlack = 1e-9;     // see opw_ik.cpp
 constexpr double kWristSingular = 1e-10;  // sin(theta5) below which joint 6's axis is joint 4's
 
+// The rotation of one standard DH row, Rz(theta) Rx(alpha), with cos/sin of theta and alpha given.
+Eigen::Matrix3d dh_rotation(double ct, double st, double ca, double sa) {
+  Eigen::Matrix3d r;
+  r << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca;
+  return r;
+}
+Eigen::Matrix3d dh_rotation(double theta, double ca, double sa) {
+  double st, ct;
+  detail::sincos(theta, st, ct);
+  return dh_rotation(ct, st, ca, sa);
+}
 // One standard DH row, Rz(theta) Tz(d) Tx(a) Rx(alpha), with cos/sin of theta and alpha given.
 Eigen::Isometry3d dh_cs(double ct, double st, double d, double a, double ca, double sa) {
   Eigen::Isometry3d t;
-  t.linear() << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca;
+  t.linear() = dh_rotation(ct, st, ca, sa);
   t.translation() << a * ct, a * st, d;
   t.makeAffine();
   return t;
@@ -31,6 +42,13 @@ Eigen::Isometry3d dh(double theta, double d, double a, double ca, double sa) {
 Eigen::Isometry3d ur_fk(const UrGeometry& g, const Joints6& t) {
   return dh(t[0], 0.0, 0.0, 0.0, 1.0) * dh(t[1], 0.0, g.a2, 1.0, 0.0) * dh(t[2], 0.0, g.a3, 1.0, 0.0) *
          dh(t[3], g.d4, 0.0, 0.0, 1.0) * dh(t[4], g.d5, 0.0, 0.0, -1.0) * dh(t[5], 0.0, 0.0, 1.0, 0.0);
+}
+
+Eigen::Matrix3d ur_fk_rotation(const Joints6& t) {
+  // The rotation of a product of rigid transforms is the product of their rotations, in the same order
+  // and by the same 3x3 product: ur_fk's bits.
+  return dh_rotation(t[0], 0.0, 1.0) * dh_rotation(t[1], 1.0, 0.0) * dh_rotation(t[2], 1.0, 0.0) *
+         dh_rotation(t[3], 0.0, 1.0) * dh_rotation(t[4], 0.0, -1.0) * dh_rotation(t[5], 1.0, 0.0);
 }
 
 UrStages::UrStages(const UrGeometry& g, const Eigen::Isometry3d& flange, const Joints6& seed,
@@ -139,12 +157,18 @@ bool UrStages::wrist(int shoulder, int flip) {
   return true;
 }
 
-unsigned UrStages::elbow(int shoulder, int flip) {
+unsigned UrStages::elbow(int shoulder, int flip, unsigned elbows) {
   const int pair = 2 * shoulder + flip, slot = 2 * pair;
-  if (elbow_mask_[pair] >= 0) return static_cast<unsigned>(elbow_mask_[pair]) << slot;
+  const unsigned todo = elbows & 3u & ~elbows_done_[pair];
+  if (todo == 0) return elbows_done_[pair] << slot;
   const double x = x_[pair], y = y_[pair], c3 = c3_[pair], sin_t3 = sin_t3_[pair];
-  const double t3 = detail::atan2(sin_t3, c3), sum = detail::atan2(sum_y_[pair], sum_x_[pair]);
+  if (elbows_done_[pair] == 0) {
+    t3_[pair] = detail::atan2(sin_t3, c3);
+    sum_[pair] = detail::atan2(sum_y_[pair], sum_x_[pair]);
+  }
+  const double t3 = t3_[pair], sum = sum_[pair];
   for (int elbow = 0; elbow < 2; ++elbow) {
+    if (!(todo & (1u << elbow))) continue;  // theta2's atan2 only for the elbows asked for
     const double theta3 = elbow == 0 ? t3 : -t3, s3 = elbow == 0 ? sin_t3 : -sin_t3;
     // theta2 = atan2(y, x) - atan2(a3 sin theta3, a2 + a3 cos theta3), as one atan2.
     const double X = g_.a2 + g_.a3 * c3, Y = g_.a3 * s3;
@@ -154,8 +178,8 @@ unsigned UrStages::elbow(int shoulder, int flip) {
     q[2] = theta3;
     q[3] = sum - theta2 - theta3;
   }
-  elbow_mask_[pair] = 3;
-  return 3u << slot;
+  elbows_done_[pair] |= todo;
+  return elbows_done_[pair] << slot;
 }
 
 unsigned ur_solve(const UrGeometry& g, const Eigen::Isometry3d& flange, const Joints6& seed,
@@ -173,7 +197,7 @@ unsigned ur_solve(const UrGeometry& g, const Eigen::Isometry3d& flange, const Jo
       if (!(wanted & (3u << slot))) continue;
       const bool ok = stages.wrist(shoulder, flip);
       best_margin = std::max(best_margin, stages.wrist_margin(shoulder, flip));
-      if (ok) found |= stages.elbow(shoulder, flip);
+      if (ok) found |= stages.elbow(shoulder, flip, (wanted >> slot) & 3u);
     }
   }
   if (margin && best_margin > -INFINITY) *margin = best_margin;
