@@ -185,7 +185,7 @@ TEST(SightTree, ClearFeaturesMatchOneTestPerFeatureOnThePaperScene) {
   EXPECT_LT(clear, facing);  // some facing features are hidden by the object or the table
 }
 
-// The batch goes down the box tree in packets of 16 segments: batches of every size up to three
+// The batch goes down the box tree in packets of 32 segments: batches of every size up to three
 // packets (full, partial and single packets) and orders mixing near and far targets give the
 // reference's answers.
 TEST(SightTree, BatchesOfEverySizeMatchTheReference) {
@@ -197,7 +197,7 @@ TEST(SightTree, BatchesOfEverySizeMatchTheReference) {
   Tally tally;
   for (int o = 0; o < 12; ++o) {
     const Vector3d origin = centre + (o % 2 ? 0.4 : 2.0) * size * Vector3d(u(rng), u(rng), u(rng)).normalized();
-    for (int count = 1; count <= 49; ++count) {
+    for (int count = 1; count <= 97; ++count) {
       std::vector<Vector3d> targets;
       for (int k = 0; k < count; ++k)
         targets.push_back(k % 7 == 3 ? Vector3d(centre + 1e3 * Vector3d(u(rng), u(rng), u(rng)))  // out of reach

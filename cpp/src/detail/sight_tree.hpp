@@ -58,7 +58,7 @@ class SightTree {
   bool crosses_from(int node_index, const Eigen::Vector3d& p, const Eigen::Vector3d& d) const;
   bool leaf_crosses(const Leaf& leaf, const Eigen::Vector3d& p, const Eigen::Vector3d& d) const;
   bool box_walk(const Eigen::Vector3d& origin, const Eigen::Vector3d& d) const;
-  static constexpr int kPacket = 16;  // segments walked together (<= 32: a bit each)
+  static constexpr int kPacket = 32;  // segments walked together (<= 32: a bit each)
   void packet_walk(const Eigen::Vector3d& origin, const Eigen::Vector3d* d, const int* ks, int count,
                    std::uint8_t* blocked) const;
   std::int32_t build(std::vector<int>& items, std::size_t begin, std::size_t end, const std::vector<Region>& regions,
