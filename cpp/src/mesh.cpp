@@ -436,9 +436,12 @@ bool Mesh::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& target
 void Mesh::occluded_from(const Eigen::Vector3d& origin, const Eigen::Vector3d* targets, std::size_t count,
                          double end_epsilon, std::uint8_t* blocked) const {
   check_point(origin, "line of sight origin");
-  std::vector<Eigen::Vector3d> directions(count, Eigen::Vector3d::Zero());
-  std::vector<int> open;
-  open.reserve(count);
+  // The thread's own buffers, kept from call to call (the scene calls this once a camera position);
+  // cross_from reads only the directions of the segments listed in `open`.
+  thread_local std::vector<Eigen::Vector3d> directions;
+  thread_local std::vector<int> open;
+  if (directions.size() < count) directions.resize(count);
+  open.clear();
   for (std::size_t k = 0; k < count; ++k) {
     check_point(targets[k], "line of sight target");
     blocked[k] = 0;

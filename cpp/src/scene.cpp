@@ -237,11 +237,20 @@ void Scene::clear_features(const Eigen::Vector3d& eye, std::vector<int>& indices
   for (int k : walk_order_) {
     const auto j = static_cast<std::size_t>(k);
     const Eigen::Vector3d& p = features_.points[j];
-    if (back_faces && !(features_.normals[j].dot(eye - p) > 0.0)) continue;
-    const double c = cos_incidence(eye, j);
+    const Eigen::Vector3d to_eye = eye - p;
+    if (back_faces && !(features_.normals[j].dot(to_eye) > 0.0)) continue;
+    // The incidence's, the cone's and the clear cone's distance, computed once: cos_incidence's
+    // normalized() divides by this very norm (of the same squares), so c is its value bit for bit.
+    const double distance = to_eye.norm();
+    double c;
+    if (distance > 0.0) {
+      const Eigen::Vector3d unit = to_eye / distance;
+      c = std::clamp(unit.dot(features_.normals[j]), -1.0, 1.0);
+    } else {
+      c = cos_incidence(eye, j);
+    }
     if (!(c >= cos_max_incidence_)) continue;
-    const Eigen::Vector3d to_p = p - eye;
-    const double distance = to_p.norm();  // the cone's and the clear cone's, computed once
+    const Eigen::Vector3d to_p = -to_eye;  // p - eye, exactly
     if (cos_cone > -1.0 && !(to_p.dot(axis) >= cos_cone * distance)) continue;
     if (!(eye_above && p.z() > clear_above) && environment_.occluded(eye, p, options_.end_epsilon)) continue;
     cosine[j] = c;
