@@ -839,10 +839,16 @@ PlanEvaluation PlanningProblem::evaluate_genes(const double* x, ThreadState& st,
       if (w.valid && (w.camera_pose.translation() - v.camera_pose.translation()).norm() <= kCoincidentCameras)
         earlier.push_back(k);
     }
+    int* const counts = e.view_counts.data();
+    const std::uint8_t* const seen = v.visible.data();
+    if (earlier.empty()) {  // the common case: no camera before i at its position
+      for (int j = 0; j < m; ++j) counts[j] += seen[j] != 0;
+      continue;
+    }
     for (int j = 0; j < m; ++j) {
       bool counted = false;
       for (int k : earlier) counted = counted || e.viewpoints[k].visible[j];
-      e.view_counts[j] += v.visible[j] && !counted;
+      counts[j] += seen[j] && !counted;
     }
   }
   double missing = 0.0;

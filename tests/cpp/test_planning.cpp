@@ -340,6 +340,49 @@ TEST(Planning, FullCoverageIsThePapersDataSufficiency) {
   EXPECT_THROW(PlanningProblem(paper.robot, paper.scene, s), InvalidArgument);
 }
 
+// Data sufficiency counts a feature once per camera position: against a count straight from the
+// viewpoints, on random plans and on plans whose later cameras copy an earlier camera's genes (the
+// same position, so the camera before it at that position decides), on the path with and without
+// such cameras.
+TEST(Planning, ViewCountsCountEachPositionOnceAgainstADirectCount) {
+  Paper paper;
+  PlanningSettings s = paper.settings;
+  s.cameras = 5;
+  PlanningProblem p(paper.robot, paper.scene, s);
+  RowMatrixXd X = random_plans(p, 40, 29);
+  for (int r = 20; r < 40; ++r) {
+    X(r, 4) = X(r, 0), X(r, 5) = X(r, 1);             // camera 2 at camera 0's genes
+    if (r % 2) X(r, 8) = X(r, 2), X(r, 9) = X(r, 3);  // and camera 4 at camera 1's
+  }
+  const int m = paper.scene.features().size();
+  int coincident = 0;
+  for (int r = 0; r < X.rows(); ++r) {
+    const PlanEvaluation e = p.evaluate_plan(X.row(r).transpose());
+    ASSERT_EQ(static_cast<int>(e.view_counts.size()), m);
+    for (int i = 0; i < s.cameras; ++i)
+      for (int k = 0; k < i; ++k)
+        coincident += e.viewpoints[i].valid && e.viewpoints[k].valid &&
+                      (e.viewpoints[i].camera_pose.translation() - e.viewpoints[k].camera_pose.translation()).norm() <=
+                          kCoincidentCameras;
+    for (int j = 0; j < m; ++j) {
+      int count = 0;
+      for (int i = 0; i < s.cameras; ++i) {
+        const Viewpoint& v = e.viewpoints[i];
+        if (!v.valid || !v.visible[j]) continue;
+        bool earlier = false;  // a camera before i at its position that sees j
+        for (int k = 0; k < i; ++k) {
+          const Viewpoint& w = e.viewpoints[k];
+          const double apart = (w.camera_pose.translation() - v.camera_pose.translation()).norm();
+          if (w.valid && w.visible[j] && apart <= kCoincidentCameras) earlier = true;
+        }
+        count += !earlier;
+      }
+      EXPECT_EQ(e.view_counts[j], count) << "plan " << r << ", feature " << j;
+    }
+  }
+  EXPECT_GT(coincident, 0);  // the copies did stand some cameras at one position
+}
+
 TEST(Planning, RepairSchemeNamesParseAndABadOneIsRefused) {
   EXPECT_EQ(parse_repair_scheme("paper"), RepairScheme::Paper);
   EXPECT_EQ(parse_repair_scheme("survey"), RepairScheme::Survey);
