@@ -277,15 +277,31 @@ double view_cone_cosine(const Intrinsics& k) {
 
 }  // namespace
 
+// A survey repair's try of a grid viewpoint from an IK seed, for validity only (try_viewpoint with
+// full = false): whether it is valid and, if so, the configuration and the camera pose the IK gave.
+struct GridTry {
+  bool valid = false;
+  Eigen::VectorXd joints;
+  Eigen::Isometry3d camera_pose = Eigen::Isometry3d::Identity();
+};
+
 struct PlanningProblem::Cache {
   explicit Cache(std::size_t entries)
-      : viewpoints(entries), sights(entries), legs(entries), plans(std::min<std::size_t>(entries, kPlanMemoEntries)) {}
+      : viewpoints(entries),
+        sights(entries),
+        legs(entries),
+        grid_tries(entries),
+        plans(std::min<std::size_t>(entries, kPlanMemoEntries)) {}
   // Key of a viewpoint decode: (alpha, beta, distance) and the IK seed; of a sight: the position's
   // (alpha, beta, distance).
   ShardedCache<3 + kMaxCachedDof, Viewpoint> viewpoints;
   ShardedCache<3, Sight> sights;
   ShardedCache<2 * kMaxCachedDof, char> legs;  // path checks: whether the leg between two configurations collides
-  PlanMemo plans;                              // the engine's evaluations of whole plans
+  // The survey repair's tries of grid viewpoints, keyed as a viewpoint decode: the repairs of
+  // different invalid viewpoints from one seed (a plan's earlier views, shared by its relatives) try
+  // the same nearest grid viewpoints, and a view the arm blocks sends more repairs down that list.
+  ShardedCache<3 + kMaxCachedDof, GridTry> grid_tries;
+  PlanMemo plans;  // the engine's evaluations of whole plans
 
   // Key of a leg: both ends, the lesser first (a leg collides both ways or neither).
   static CacheKey<2 * kMaxCachedDof> leg_key(const Eigen::VectorXd& qa, const Eigen::VectorXd& qb) {
@@ -614,6 +630,36 @@ bool PlanningProblem::repair_by_draws(double alpha, double beta, double distance
   return false;
 }
 
+bool PlanningProblem::try_grid_viewpoint(double alpha, double beta, double distance, const Eigen::VectorXd& seed,
+                                         ThreadState& st, Viewpoint& out) {
+  if (!cache_) return try_viewpoint(alpha, beta, distance, seed, st, out, false);
+  const auto key = Cache::viewpoint_key(alpha, beta, distance, seed);
+  GridTry known;
+  if (cache_->grid_tries.find(key, known)) {
+    // What try_viewpoint(..., full = false) leaves in out: the genes, validity, and for a valid one
+    // the configuration and camera pose, no visibility yet.
+    out.alpha = alpha;
+    out.beta = beta;
+    out.distance = distance;
+    out.valid = known.valid;
+    if (known.valid) {
+      out.joints = known.joints;
+      out.camera_pose = known.camera_pose;
+      out.visible.clear();
+      out.incidence.clear();
+    }
+    return known.valid;
+  }
+  const bool valid = try_viewpoint(alpha, beta, distance, seed, st, out, false);
+  known.valid = valid;
+  if (valid) {
+    known.joints = out.joints;
+    known.camera_pose = out.camera_pose;
+  }
+  cache_->grid_tries.insert(key, known);
+  return valid;
+}
+
 bool PlanningProblem::repair_from_survey(double alpha, double beta, double distance, const Eigen::VectorXd& seed,
                                          ThreadState& st, Viewpoint& out, int& draws) {
   // The valid grid viewpoints by angle from the invalid one (-cos, monotone in the angle; ties by
@@ -639,7 +685,7 @@ bool PlanningProblem::repair_from_survey(double alpha, double beta, double dista
     ++draws;
     const auto& g = repair_genes_[order[t].second];
     const double gr = repair_distances_[order[t].second];
-    if (!try_viewpoint(g[0], g[1], gr, seed, st, out, false)) continue;
+    if (!try_grid_viewpoint(g[0], g[1], gr, seed, st, out)) continue;
     // Bisect between the valid viewpoint (va, vb, vr) and the invalid one (ia, ib, ir), in genes (the
     // azimuth the short way round when it is periodic, then wrapped into its bounds).
     const bool periodic = settings_.azimuth_upper - settings_.azimuth_lower >= 360.0;

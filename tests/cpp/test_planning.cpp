@@ -263,6 +263,61 @@ TEST(Planning, SurveyRepairLandsNoFartherThanTheNearestValidGridViewpoint) {
   }
 }
 
+// Repairs of nearby invalid viewpoints from one IK seed try the same nearest grid viewpoints; the
+// problem keeps those tries (cache) and must give, try for try, what an uncached problem computes:
+// the same repaired genes, configuration, camera pose, sight and draws.
+TEST(Planning, RepairsSharingGridTriesGiveWhatRecomputingGives) {
+  Paper paper;
+  PlanningProblem cached(paper.robot, paper.scene, paper.settings);
+  PlanningSettings uncached_settings = paper.settings;
+  uncached_settings.cache_entries = 0;
+  PlanningProblem uncached(paper.robot, paper.scene, uncached_settings);
+  const auto [a0, b0] = invalid_viewpoint(cached);
+  // Seeds: home, and the configurations of two valid viewpoints (a plan's earlier views).
+  std::vector<Eigen::VectorXd> seeds = {paper.settings.home};
+  for (const auto& g : {cached.repair_viewpoints().front(), cached.repair_viewpoints().back()})
+    seeds.push_back(cached.decode_viewpoint(g[0], g[1], {}).joints);
+  std::mt19937_64 rng(11);
+  int repaired = 0;
+  for (int k = 0; k < 60; ++k) {
+    const Eigen::VectorXd& seed = seeds[static_cast<std::size_t>(k) % seeds.size()];
+    const double a = a0 + std::uniform_real_distribution<double>(-3, 3)(rng);
+    const double b = std::clamp(b0 + std::uniform_real_distribution<double>(-3, 3)(rng), 0.0, 90.0);
+    const Viewpoint r = cached.decode_viewpoint(a, b, seed);
+    const Viewpoint again = uncached.decode_viewpoint(a, b, seed);
+    repaired += r.repaired;
+    ASSERT_EQ(r.valid, again.valid) << a << ", " << b;
+    EXPECT_EQ(r.repaired, again.repaired);
+    EXPECT_EQ(r.repair_draws, again.repair_draws);
+    EXPECT_EQ(r.alpha, again.alpha);
+    EXPECT_EQ(r.beta, again.beta);
+    EXPECT_EQ(r.joints, again.joints);
+    EXPECT_EQ(r.camera_pose.matrix(), again.camera_pose.matrix());
+    EXPECT_EQ(r.visible, again.visible);
+    EXPECT_EQ(r.incidence, again.incidence);
+  }
+  EXPECT_GT(repaired, 20) << "most of the viewpoints near an invalid one are repaired";
+  // Whole plans too, with relatives sharing their first views (the seeds of the later ones).
+  RowMatrixXd X = random_plans(cached, 24, 5);
+  for (int i = 12; i < 24; ++i) {
+    X.row(i) = X.row(i - 12);
+    X(i, X.cols() - 2) = std::fmod(X(i, X.cols() - 2) + 7.0 + 180.0, 360.0) - 180.0;
+  }
+  for (int i = 0; i < X.rows(); ++i) {
+    const PlanEvaluation e1 = cached.evaluate_plan(X.row(i).transpose());
+    const PlanEvaluation e2 = uncached.evaluate_plan(X.row(i).transpose());
+    EXPECT_EQ(e1.violation, e2.violation);
+    EXPECT_EQ(e1.f1, e2.f1);
+    EXPECT_EQ(e1.f2, e2.f2);
+    ASSERT_EQ(e1.viewpoints.size(), e2.viewpoints.size());
+    for (std::size_t v = 0; v < e1.viewpoints.size(); ++v) {
+      EXPECT_EQ(e1.viewpoints[v].alpha, e2.viewpoints[v].alpha);
+      EXPECT_EQ(e1.viewpoints[v].beta, e2.viewpoints[v].beta);
+      EXPECT_EQ(e1.viewpoints[v].joints, e2.viewpoints[v].joints);
+    }
+  }
+}
+
 // min_coverage and the coverage objective, against an independent count from each plan's view counts:
 // covered features, the violation (the missing views of the required features nearest to being
 // covered), f1 (the worst metric over the covered features, from the plan's own covariances) and f3.

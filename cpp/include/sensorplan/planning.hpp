@@ -265,6 +265,9 @@ class PlanningProblem : public ParallelProblem {
   SphereSurvey summarise_grid(const std::vector<Viewpoint>& decoded, double step_deg) const;
   bool repair_by_draws(double alpha, double beta, double distance, const Eigen::VectorXd& seed, ThreadState& st,
                        Viewpoint& out, int& draws);
+  // try_viewpoint(..., full = false) of a survey-repair grid viewpoint, its result kept in the cache.
+  bool try_grid_viewpoint(double alpha, double beta, double distance, const Eigen::VectorXd& seed, ThreadState& st,
+                          Viewpoint& out);
   bool repair_from_survey(double alpha, double beta, double distance, const Eigen::VectorXd& seed, ThreadState& st,
                           Viewpoint& out, int& draws);
 
