@@ -175,11 +175,11 @@ void register_planning(py::module_& m) {
           "One viewpoint with its repair; distance (m from the centre) defaults to the fixed sphere's radius.")
       .def(
           "survey_seeds",
-          [](PlanningProblem& p, int count, std::uint64_t seed) {
+          [](PlanningProblem& p, int count, std::uint64_t seed, bool ladder) {
             py::gil_scoped_release release;
-            return p.survey_seeds(count, seed);
+            return p.survey_seeds(count, seed, ladder);
           },
-          py::arg("count"), py::arg("seed"))
+          py::arg("count"), py::arg("seed"), py::arg("ladder") = false)
       .def(
           "survey",
           [](PlanningProblem& p, double step, int threads) {

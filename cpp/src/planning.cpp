@@ -73,6 +73,15 @@ constexpr int kCacheShards = 16;
 
 }  // namespace
 
+double seed_ladder_shrink(int r, int count, double step_deg, double distance) {
+  if (count < 2) return 1.0;
+  // The cluster's side along the elevation, distance * spread (rad), is kSeedLadderFloor coincidence
+  // radii at the last rung: cameras drawn in it mostly stand at two or more distinct positions.
+  const double floor = kSeedLadderFloor * kCoincidentCameras / distance * (180.0 / M_PI) / step_deg;
+  if (!(floor < 1.0)) return 1.0;
+  return std::pow(floor, static_cast<double>(r) / (count - 1));
+}
+
 ConstraintHandling parse_constraint_handling(const std::string& name) {
   if (name == "dominance") return ConstraintHandling::Dominance;
   if (name == "penalty") return ConstraintHandling::Penalty;
@@ -763,7 +772,7 @@ bool PlanningProblem::leg_collides(const Eigen::VectorXd& qa, const Eigen::Vecto
   return hit != 0;
 }
 
-RowMatrixXd PlanningProblem::survey_seeds(int count, std::uint64_t seed) {
+RowMatrixXd PlanningProblem::survey_seeds(int count, std::uint64_t seed, bool ladder) {
   if (count < 0) SENSORPLAN_THROW(InvalidArgument, "survey seeds: count must be >= 0, got ", count);
   RowMatrixXd X(count, n_var());
   if (count == 0) return X;
@@ -789,13 +798,16 @@ RowMatrixXd PlanningProblem::survey_seeds(int count, std::uint64_t seed) {
   const double layer = s.free_distance() ? (s.radius_max - s.radius_min) / (s.radius_levels - 1) : 0.0;
   for (int r = 0; r < count; ++r) {
     const GridPoint& c = grid[centres[random.below(centres.size())]];
+    const double shrink = ladder ? seed_ladder_shrink(r, count, step, c.distance) : 1.0;
+    const double spread = step * shrink;
     for (int i = 0; i < s.cameras; ++i) {
-      const double a = bound_azimuth(c.alpha + step * (random.uniform() - 0.5), s);
-      const double b = std::clamp(c.beta + step * (random.uniform() - 0.5), s.elevation_lower, s.elevation_upper);
+      const double a = bound_azimuth(c.alpha + spread * (random.uniform() - 0.5), s);
+      const double b = std::clamp(c.beta + spread * (random.uniform() - 0.5), s.elevation_lower, s.elevation_upper);
       X(r, g * i) = a;
       X(r, g * i + 1) = b;
       if (s.free_distance())
-        X(r, g * i + 2) = std::clamp(c.distance + layer * (random.uniform() - 0.5), s.radius_min, s.radius_max);
+        X(r, g * i + 2) =
+            std::clamp(c.distance + layer * shrink * (random.uniform() - 0.5), s.radius_min, s.radius_max);
     }
   }
   return X;

@@ -266,6 +266,43 @@ TEST(Planning, SurveyRepairLandsNoFartherThanTheNearestValidGridViewpoint) {
 // min_coverage and the coverage objective, against an independent count from each plan's view counts:
 // covered features, the violation (the missing views of the required features nearest to being
 // covered), f1 (the worst metric over the covered features, from the plan's own covariances) and f3.
+TEST(Planning, SurveySeedLadderFallsGeometricallyToAFewCoincidenceRadii) {
+  // Analytic: 1 at the first seed, a cluster kSeedLadderFloor * 1e-6 m across at the last (4e-6 m at
+  // 0.45 m is 5.09e-4 degrees, 1.02e-4 of a 5-degree step), a constant ratio between.
+  const double last = 4e-6 / 0.45 * 180.0 / M_PI / 5.0;
+  EXPECT_EQ(seed_ladder_shrink(0, 20, 5.0, 0.45), 1.0);
+  EXPECT_NEAR(seed_ladder_shrink(19, 20, 5.0, 0.45), last, 1e-15);
+  for (int r = 1; r < 20; ++r)
+    EXPECT_NEAR(seed_ladder_shrink(r, 20, 5.0, 0.45) / seed_ladder_shrink(r - 1, 20, 5.0, 0.45),
+                std::pow(last, 1.0 / 19.0), 1e-12);
+  EXPECT_EQ(seed_ladder_shrink(0, 1, 5.0, 0.45), 1.0);   // one seed: the grid step
+  EXPECT_EQ(seed_ladder_shrink(1, 2, 5.0, 1e-12), 1.0);  // a floor above the step: no ladder
+}
+
+TEST(Planning, LadderSeedsAreTheFlatSeedsDrawnTowardTheirGridViewpoint) {
+  // The same draws either way: camera i of ladder seed r is c + shrink_r (flat - c) for the grid
+  // viewpoint c of flat seed r (the 5-degree grid point nearest the ladder's cameras).
+  Paper paper;
+  PlanningProblem p(paper.robot, paper.scene, paper.settings);
+  const int count = 20;
+  const RowMatrixXd flat = p.survey_seeds(count, 3, false), ladder = p.survey_seeds(count, 3, true);
+  EXPECT_EQ(flat.row(0), ladder.row(0));
+  int compared = 0;
+  for (int r = 1; r < count; ++r) {
+    const double shrink = seed_ladder_shrink(r, count, 5.0, paper.settings.sphere_radius);
+    const double ca = 5.0 * std::round(ladder(r, 0) / 5.0), cb = 5.0 * std::round(ladder(r, 1) / 5.0);
+    for (int i = 0; i < paper.settings.cameras; ++i) {
+      const double fa = flat(r, 2 * i), fb = flat(r, 2 * i + 1);
+      const double da = std::remainder(fa - ca, 360.0);
+      EXPECT_NEAR(std::remainder(ladder(r, 2 * i) - (ca + shrink * da), 360.0), 0.0, 1e-9) << r << " " << i;
+      if (fb == 0.0 || fb == 90.0) continue;  // clamped to the elevation bounds
+      EXPECT_NEAR(ladder(r, 2 * i + 1), cb + shrink * (fb - cb), 1e-9) << r << " " << i;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 40);
+}
+
 TEST(Planning, CoverageCountsTheFeaturesSeenByMinViewsAndScoresOnlyThose) {
   Paper paper;
   PlanningSettings s = paper.settings;

@@ -81,6 +81,13 @@ std::string repair_scheme_name(RepairScheme scheme);
 // Far above the IK's position tolerance (1e-7 m), far below any useful baseline.
 constexpr double kCoincidentCameras = 1e-6;
 
+// The survey seeds' ladder (PlanningProblem::survey_seeds): seed r of `count` clusters its cameras
+// within step * shrink of its grid viewpoint, the shrink falling geometrically from 1 (the first
+// seed) to kSeedLadderFloor coincidence radii (kCoincidentCameras) across the cluster at `distance`
+// (m) from the centre (the last). 1 for fewer than two seeds.
+constexpr double kSeedLadderFloor = 4.0;
+double seed_ladder_shrink(int r, int count, double step_deg, double distance);
+
 struct PlanningSettings {
   int cameras = 4;
   Intrinsics intrinsics;
@@ -223,8 +230,10 @@ class PlanningProblem : public ParallelProblem {
   // `count` plans for the initial population, made from the survey grid (repair_grid step, decoded
   // from home): each clusters its cameras around one valid grid viewpoint among those that see the
   // most features (all of them, in a scenario that allows it), within half a grid step of it, so
-  // the run starts with feasible plans of little motion. Deterministic for `seed`.
-  RowMatrixXd survey_seeds(int count, std::uint64_t seed);
+  // the run starts with feasible plans of little motion. With `ladder`, seed r's cluster is
+  // seed_ladder_shrink(r, ...) of that (the same draws, drawn toward the grid viewpoint), down to a
+  // few coincidence radii across: the least-motion end of the front. Deterministic for `seed`.
+  RowMatrixXd survey_seeds(int count, std::uint64_t seed, bool ladder = false);
 
   // Covered features data sufficiency asks of a plan over `features`: max(1, ceil(min_coverage m)).
   int required_covered(int features) const;
