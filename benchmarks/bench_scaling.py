@@ -63,7 +63,8 @@ def measure(csv: Path, cameras: int, generations: int, threads: int) -> dict[str
     )
     problem, _ = build_problem(scn)
     g = scn.nsga2
-    initial = problem.survey_seeds(g.survey_seed_count, g.seed) if g.survey_seed_count else None  # as sp.plan
+    # as sp.plan
+    initial = problem.survey_seeds(g.survey_seed_count, g.seed, ladder=g.survey_ladder) if g.survey_seed_count else None
     load = os.getloadavg()[0]
     cpu, wall = time.process_time(), time.perf_counter()
     nsga2(

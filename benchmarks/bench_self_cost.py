@@ -50,7 +50,7 @@ def record(path: str) -> None:
     g = scn.nsga2
     problem, ctx = build_problem(scn)
     check_reachable(problem, ctx, threads=1)
-    initial = problem.survey_seeds(g.survey_seed_count, g.seed) if g.survey_seed_count else None
+    initial = problem.survey_seeds(g.survey_seed_count, g.seed, ladder=g.survey_ladder) if g.survey_seed_count else None
     batches: list[np.ndarray] = []
 
     def evaluate(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -494,7 +494,9 @@ def plan(
         checkpoint_tag=_scenario_tag(scn),
         # What is left of the limit after building and surveying (the engine's own clock starts now);
         # a limit already spent still runs the initial population.
-        initial=problem.survey_seeds(g.survey_seed_count, g.seed) if g.survey_seed_count else None,
+        initial=problem.survey_seeds(g.survey_seed_count, g.seed, ladder=g.survey_ladder)
+        if g.survey_seed_count
+        else None,
         eliminate_duplicates=g.eliminate_duplicates,
         time_limit=max(g.time_limit - (time.perf_counter() - started), 1e-9) if g.time_limit > 0 else 0.0,
     )

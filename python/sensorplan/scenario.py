@@ -295,6 +295,7 @@ class Nsga2Section(_Section):
     seed: Annotated[int, Field(ge=0, lt=2**63)]
     time_limit: Annotated[float, Field(ge=0, allow_inf_nan=False)]
     survey_seeds: Annotated[int, Field(ge=0)] | Literal["auto"]
+    survey_ladder: bool
     eliminate_duplicates: bool
 
     @field_validator("survey_seeds", mode="before")
