@@ -15,6 +15,8 @@ same C++ evaluation (the baseline a user would otherwise reach for), each report
   the reference front's range, reference point (1.1, 1.1), divided by the reference's own;
 - the gaps of the two extremes: the run's best f1 over the reference's best f1, and the same for f2
   (1.0 = the reference's extreme reached);
+- (in --json only) the accuracy the least motion comes with: the f1 of the run's least-f2 plan over
+  that of the reference's;
 - the least motion at a usable accuracy: the run's least f2 among its plans with f1 <= USABLE_F1 over
   the reference's (the front is asymptotic in f2, as the paper says: its best-f2 end creeps on toward
   f2 = 0 the longer a search runs, through plans whose f1 is metres squared, so the plain best-f2 gap
@@ -245,6 +247,7 @@ class Quality:
                 "f1_gap": float("inf"),
                 "f2_gap": float("inf"),
                 "f2_usable_gap": float("inf"),
+                "f1_at_best_f2_gap": float("inf"),
                 "wall": wall,
                 "plans": 0,
             }
@@ -253,6 +256,7 @@ class Quality:
             "f1_gap": float(F[:, 0].min() / self.reference[:, 0].min()),
             "f2_gap": float(F[:, 1].min() / self.reference[:, 1].min()),
             "f2_usable_gap": least_motion(F, USABLE_F1) / least_motion(self.reference, USABLE_F1),
+            "f1_at_best_f2_gap": float(F[np.argmin(F[:, 1]), 0] / self.reference[np.argmin(self.reference[:, 1]), 0]),
             "wall": wall,
             "plans": len(F),
         }
