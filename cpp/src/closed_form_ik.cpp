@@ -381,7 +381,7 @@ unsigned ClosedFormIk::solve_pose(const Isometry3d& tip, const Eigen::VectorXd& 
 
 unsigned ClosedFormIk::solve_flange(const Isometry3d& flange, const Joints6& canonical_seed,
                                     std::array<Joints6, 8>& out, unsigned wanted, double* margin) const {
-  // (A stage fills both slots of its pair, the wanted or not: only the wanted are converted.)
+  // (OPW's stages fill both slots of a pair, wanted or not: only the wanted are converted.)
   const unsigned found = wanted & (family_ == Family::Opw ? opw_solve(opw_, flange, canonical_seed, out, wanted, margin)
                                                           : ur_solve(ur_, flange, canonical_seed, out, wanted, margin));
   for (unsigned rest = found; rest != 0; rest &= rest - 1) {

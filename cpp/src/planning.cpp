@@ -284,8 +284,6 @@ double view_cone_cosine(const Intrinsics& k) {
   return half >= 0.5 * M_PI ? -1.0 : std::cos(half);
 }
 
-}  // namespace
-
 // A survey repair's try of a grid viewpoint from an IK seed, for validity only (try_viewpoint with
 // full = false): whether it is valid and, if so, the configuration and the camera pose the IK gave.
 struct GridTry {
@@ -293,6 +291,8 @@ struct GridTry {
   Eigen::VectorXd joints;
   Eigen::Isometry3d camera_pose = Eigen::Isometry3d::Identity();
 };
+
+}  // namespace
 
 struct PlanningProblem::Cache {
   explicit Cache(std::size_t entries)

@@ -247,7 +247,7 @@ void Scene::clear_features(const Eigen::Vector3d& eye, std::vector<int>& indices
       const Eigen::Vector3d unit = to_eye / distance;
       c = std::clamp(unit.dot(features_.normals[j]), -1.0, 1.0);
     } else {
-      c = cos_incidence(eye, j);
+      c = cos_incidence(eye, j);  // normalized() leaves a zero vector as it is: cos_incidence's own answer
     }
     if (!(c >= cos_max_incidence_)) continue;
     const Eigen::Vector3d to_p = -to_eye;  // p - eye, exactly

@@ -277,6 +277,16 @@ TEST(Planning, RepairsSharingGridTriesGiveWhatRecomputingGives) {
   std::vector<Eigen::VectorXd> seeds = {paper.settings.home};
   for (const auto& g : {cached.repair_viewpoints().front(), cached.repair_viewpoints().back()})
     seeds.push_back(cached.decode_viewpoint(g[0], g[1], {}).joints);
+  // Seeds drawn across the joint limits, from which some grid viewpoints fail: the cached refusals
+  // are exercised too (their own generator, so the draws below stay the same).
+  std::mt19937_64 seed_rng(12);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::VectorXd &lo = paper.robot.lower(), &hi = paper.robot.upper();
+    Eigen::VectorXd q(lo.size());
+    for (Eigen::Index j = 0; j < q.size(); ++j) q[j] = lo[j] + unit(seed_rng) * (hi[j] - lo[j]);
+    seeds.push_back(q);
+  }
   std::mt19937_64 rng(11);
   int repaired = 0;
   for (int k = 0; k < 60; ++k) {
