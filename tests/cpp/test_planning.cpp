@@ -51,6 +51,12 @@ struct Paper {
   }
 };
 
+// The same settings with the caches off: a problem that recomputes everything, to compare with.
+PlanningSettings without_caches(PlanningSettings s) {
+  s.cache_entries = 0;
+  return s;
+}
+
 RowMatrixXd random_plans(const PlanningProblem& p, int rows, unsigned seed) {
   std::mt19937_64 rng(seed);
   RowMatrixXd X(rows, p.n_var());
@@ -72,9 +78,7 @@ std::pair<double, double> invalid_viewpoint(PlanningProblem& p) {
 TEST(Planning, RepairIsDeterministicAndGivesAValidViewpoint) {
   Paper paper;
   PlanningProblem cached(paper.robot, paper.scene, paper.settings);
-  PlanningSettings uncached_settings = paper.settings;
-  uncached_settings.cache_entries = 0;
-  PlanningProblem uncached(paper.robot, paper.scene, uncached_settings);
+  PlanningProblem uncached(paper.robot, paper.scene, without_caches(paper.settings));
   const auto [a, b] = invalid_viewpoint(cached);
   const Viewpoint r1 = cached.decode_viewpoint(a, b, {});
   const Viewpoint r2 = uncached.decode_viewpoint(a, b, {});
@@ -269,9 +273,7 @@ TEST(Planning, SurveyRepairLandsNoFartherThanTheNearestValidGridViewpoint) {
 TEST(Planning, RepairsSharingGridTriesGiveWhatRecomputingGives) {
   Paper paper;
   PlanningProblem cached(paper.robot, paper.scene, paper.settings);
-  PlanningSettings uncached_settings = paper.settings;
-  uncached_settings.cache_entries = 0;
-  PlanningProblem uncached(paper.robot, paper.scene, uncached_settings);
+  PlanningProblem uncached(paper.robot, paper.scene, without_caches(paper.settings));
   const auto [a0, b0] = invalid_viewpoint(cached);
   // Seeds: home, and the configurations of two valid viewpoints (a plan's earlier views).
   std::vector<Eigen::VectorXd> seeds = {paper.settings.home};

@@ -11,6 +11,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 import sensorplan as sp
@@ -29,6 +30,25 @@ def _disk_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
     patch.delenv("SENSORPLAN_CACHE", raising=False)
     yield
     patch.undo()
+
+
+@pytest.fixture(scope="session")
+def grid_centres() -> Any:
+    """A function of (problem, step in degrees): the grid viewpoints that see the most features, found
+    independently of the survey's code by decoding every grid viewpoint one at a time from home (a
+    repaired one is not the grid's)."""
+
+    def centres(problem: Any, step: float) -> list[tuple[float, float]]:
+        seen = {}
+        for a in np.arange(-180.0, 180.0, step):
+            for b in np.arange(0.0, 90.0 + 1e-9, step):
+                v = problem.decode_viewpoint(float(a), float(b))
+                if v["valid"] and not v["repaired"]:
+                    seen[(float(a), float(b))] = int(np.sum(v["visible"]))
+        most = max(seen.values())
+        return [c for c, k in seen.items() if k == most]
+
+    return centres
 
 
 @pytest.fixture(scope="session")

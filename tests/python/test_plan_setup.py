@@ -26,19 +26,11 @@ def test_survey_seeds_are_the_same_from_the_repairs_grid_and_from_their_own(seed
     np.testing.assert_array_equal(from_repair, own)
 
 
-def test_survey_seeds_cluster_about_a_grid_viewpoint_that_sees_the_most():
-    # Independently: every grid viewpoint decoded one at a time from home; the seeds' cameras lie within
-    # half a grid step of one viewpoint that sees as many features as any (a repaired one is not the grid's).
+def test_survey_seeds_cluster_about_a_grid_viewpoint_that_sees_the_most(grid_centres):
+    # The seeds' cameras lie within half a grid step of one viewpoint that sees as many features as any.
     problem = _problem("survey")
     step = planner.PREFLIGHT_STEP
-    seen = {}
-    for a in np.arange(-180.0, 180.0, step):
-        for b in np.arange(0.0, 90.0 + 1e-9, step):
-            v = problem.decode_viewpoint(float(a), float(b))
-            if v["valid"] and not v["repaired"]:
-                seen[(float(a), float(b))] = int(np.sum(v["visible"]))
-    most = max(seen.values())
-    centres = np.array([c for c, k in seen.items() if k == most])
+    centres = np.array(grid_centres(problem, step))
     X = problem.survey_seeds(40, 3)
     for row in X.reshape(len(X), -1, 2):
         da = np.abs((row[:, None, 0] - centres[None, :, 0] + 180.0) % 360.0 - 180.0)

@@ -22,16 +22,9 @@ COUNT = 20  # the "auto" seeds at the paper's population
 
 
 @pytest.fixture(scope="module")
-def paper() -> tuple[object, object, list[tuple[float, float]]]:
+def paper(grid_centres) -> tuple[object, object, list[tuple[float, float]]]:
     problem, ctx = planner.build_problem(sp.Scenario.default())
-    seen = {}
-    for a in np.arange(-180.0, 180.0, STEP):
-        for b in np.arange(0.0, 90.0 + 1e-9, STEP):
-            v = problem.decode_viewpoint(float(a), float(b))
-            if v["valid"] and not v["repaired"]:
-                seen[(float(a), float(b))] = int(np.sum(v["visible"]))
-    most = max(seen.values())
-    return problem, ctx, [c for c, k in seen.items() if k == most]
+    return problem, ctx, grid_centres(problem, STEP)
 
 
 def rung_spreads(count: int, radius: float) -> np.ndarray:
