@@ -403,8 +403,10 @@ bool ClosedFormIk::to_limits(const Joints6& q, const Vector6& seed, const Limits
 }
 
 int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, const Limits& limits, bool free_roll,
-                        std::array<Vector6, 8>& candidates, bool& exhaustive, bool nearest_only) const {
+                        std::array<Vector6, 8>& candidates, bool& exhaustive, bool nearest_only,
+                        bool* every_seed) const {
   exhaustive = true;
+  if (every_seed) *every_seed = false;
   const Vector6 seed = seed_in.head<6>();
   std::array<Joints6, 8> sol;
   std::array<std::pair<double, int>, 8> ranked;
@@ -640,7 +642,8 @@ int ClosedFormIk::solve(const Isometry3d& goal, const Eigen::VectorXd& seed_in, 
     if (detail::opw_elbow_excludes_every_roll(opw_, base_goal, tool_inv_.translation(), sign_[2], offset_[2],
                                               limits.lower[2], limits.upper[2], 1e-6) ||
         detail::opw_every_roll_excluded(roll_frame)) {
-      return 0;  // exhaustive
+      if (every_seed) *every_seed = true;  // the certificates read the goal and the limits, not the seed
+      return 0;                            // exhaustive
     }
   }
   // Then samples around the circle, 8 then (unless clearly out of

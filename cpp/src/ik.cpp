@@ -288,6 +288,7 @@ std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goa
                                                     bool free_roll) {
   last_attempts_ = 0;
   last_closed_form_ = false;
+  last_refused_for_every_seed_ = false;
   robot_->check_configuration(seed);
   if (!goal.matrix().allFinite()) SENSORPLAN_THROW(InvalidArgument, "IK goal pose must be finite");
   Eigen::Isometry3d target = goal;
@@ -298,16 +299,19 @@ std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goa
   const int n = robot_->dof();
   if (n > kMaxIkDof) SENSORPLAN_THROW(InvalidArgument, "IK supports up to ", kMaxIkDof, " joints, the robot has ", n);
 
-  if (options_.reach_check && !may_reach(target, free_roll)) return std::nullopt;
+  if (options_.reach_check && !may_reach(target, free_roll)) {
+    last_refused_for_every_seed_ = true;
+    return std::nullopt;
+  }
   if (impl_->closed_form) {
     // Closed form: the branches within the limits, nearest the seed first; the first that the chain's
     // own FK confirms is the answer. The numeric solver below only when the roll search of an
     // off-axis camera may have missed a solution, or (rounding) no branch passes the check.
     // (For a full pose or a roll on joint 6, first the nearest branch alone; the others only if the
     // check refuses it.)
-    bool exhaustive = true;
-    int n_candidates =
-        impl_->closed_form->solve(target, seed, impl_->limits, free_roll, impl_->candidates, exhaustive, true);
+    bool exhaustive = true, every_seed = false;
+    int n_candidates = impl_->closed_form->solve(target, seed, impl_->limits, free_roll, impl_->candidates, exhaustive,
+                                                 true, &every_seed);
     last_attempts_ = 1;
     for (int pass = 0; pass < 2; ++pass) {
       for (int c = 0; c < n_candidates; ++c) {
@@ -323,7 +327,10 @@ std::optional<Eigen::VectorXd> KinematicsSolver::ik(const Eigen::Isometry3d& goa
         break;
       }
     }
-    if (exhaustive && n_candidates == 0) return std::nullopt;
+    if (exhaustive && n_candidates == 0) {
+      last_refused_for_every_seed_ = every_seed;
+      return std::nullopt;
+    }
   }
   last_closed_form_ = false;
   impl_->rng.seed(options_.restart_seed);  // each call is a pure function of its arguments

@@ -300,6 +300,7 @@ struct PlanningProblem::Cache {
         sights(entries),
         legs(entries),
         grid_tries(entries),
+        unreachable(entries),
         plans(std::min<std::size_t>(entries, kPlanMemoEntries)) {}
   // Key of a viewpoint decode: (alpha, beta, distance) and the IK seed; of a sight: the position's
   // (alpha, beta, distance).
@@ -310,6 +311,10 @@ struct PlanningProblem::Cache {
   // different invalid viewpoints from one seed (a plan's earlier views, shared by its relatives) try
   // the same nearest grid viewpoints, and a view the arm blocks sends more repairs down that list.
   ShardedCache<3 + kMaxCachedDof, GridTry> grid_tries;
+  // Positions (alpha, beta, distance) whose goal the IK refused by a proof that holds for every seed
+  // (KinematicsSolver::last_refused_for_every_seed): most of the repair's bisection midpoints beyond
+  // the reach, tried again from other seeds.
+  ShardedCache<3, char> unreachable;
   PlanMemo plans;  // the engine's evaluations of whole plans
 
   // Key of a leg: both ends, the lesser first (a leg collides both ways or neither).
@@ -522,10 +527,16 @@ bool PlanningProblem::try_viewpoint(double alpha, double beta, double distance, 
   out.valid = false;
   const Eigen::Isometry3d look = look_at_pose(alpha, beta, settings_.sphere_center, distance);
   if (scene_.position_blocked(look.translation())) return false;  // inside the object, below the table
+  const CacheKey<3> position_key{bits_of(alpha), bits_of(beta), bits_of(distance)};
+  char refused = 0;
+  if (cache_ && cache_->unreachable.find(position_key, refused)) return false;
   Lap lap(profiling_);
   const auto q = st.solver.ik(base_inverse_ * look, seed);
   lap.add_to(st.stats.ik);
-  if (!q) return false;
+  if (!q) {
+    if (cache_ && st.solver.last_refused_for_every_seed()) cache_->unreachable.insert(position_key, 1);
+    return false;
+  }
   st.solver.link_frames(*q, st.frames);
   const bool hit = collision_.in_collision(st.frames, *q);
   lap.add_to(st.stats.collision);
@@ -540,8 +551,7 @@ bool PlanningProblem::try_viewpoint(double alpha, double beta, double distance, 
     // view_from's, stopped early); the kept viewpoint's sight comes after (complete_sight).
     const Camera camera(settings_.intrinsics, out.camera_pose);
     Sight sight;
-    const CacheKey<3> sight_key{bits_of(alpha), bits_of(beta), bits_of(distance)};
-    if (cache_ && cache_->sights.find(sight_key, sight)) {
+    if (cache_ && cache_->sights.find(position_key, sight)) {
       for (std::size_t i = 0; i < sight.clear.size() && !sees; ++i) sees = scene_.in_view(camera, sight.clear[i]);
     } else {
       sees = scene_.sees_any(look.translation(), camera, look.linear().col(2), cos_view_cone_);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -422,4 +423,49 @@ TEST(ClosedFormIk, NearestOnlyIsTheFirstOfTheFullRanking) {
     }
   }
   EXPECT_GT(compared, 1500);
+}
+
+// A refusal reported as holding for every seed (the reach check or the roll certificates) must be
+// one: the same goal refused by the closed form from many other seeds, and by the numeric solver
+// (its own restarts) from some. The planner remembers such refusals by the goal alone.
+TEST(ClosedFormIk, RefusalsForEverySeedHoldFromOtherSeeds) {
+  for (const Case& c : robots()) {
+    KinematicsSolver closed(c.robot), other(c.robot);
+    const Robot numeric_robot = c.robot.with_ik_solver("numeric");
+    KinematicsSolver numeric(numeric_robot);
+    std::mt19937_64 rng(29);
+    std::uniform_real_distribution<double> u(-0.9, 0.9);
+    int proven = 0, certified = 0, solved = 0;
+    for (int k = 0; k < 400; ++k) {
+      Eigen::Isometry3d goal = Eigen::Isometry3d::Identity();
+      goal.translation() << u(rng), u(rng), u(rng);
+      goal.linear() = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
+      const auto q = closed.ik(goal, random_configuration(c.robot, rng));
+      solved += q.has_value();
+      if (q) EXPECT_FALSE(closed.last_refused_for_every_seed()) << c.label;
+      if (!closed.last_refused_for_every_seed()) continue;
+      ++proven;
+      if (closed.may_reach(goal)) {  // refused past the reach check: by a certificate
+        ++certified;
+        // Brute force over the roll: no full pose of the goal turned about its z axis is reachable.
+        for (int r = 0; r < 720; ++r) {
+          Eigen::Isometry3d rolled = goal;
+          rolled.linear() = goal.linear() * Eigen::AngleAxisd(r * M_PI / 360.0, Eigen::Vector3d::UnitZ());
+          EXPECT_FALSE(other.ik(rolled, random_configuration(c.robot, rng), false).has_value())
+              << c.label << " goal " << k << " roll " << r;
+        }
+      }
+      for (int s = 0; s < 24; ++s) {
+        const Eigen::VectorXd seed = random_configuration(c.robot, rng);
+        EXPECT_FALSE(other.ik(goal, seed).has_value()) << c.label << " goal " << k << " seed " << s;
+        if (s < 3) EXPECT_FALSE(numeric.ik(goal, seed).has_value()) << c.label << " goal " << k << " seed " << s;
+      }
+    }
+    EXPECT_GT(solved, 20) << c.label;
+    EXPECT_GT(proven, 20) << c.label;
+    if (c.family == "opw" && !c.robot.closed_form()->roll_is_last_joint())
+      EXPECT_GT(certified, 5) << c.label << ": the certificates refused too few goals to test";
+    std::printf("%s: %d solved, %d refused for every seed (%d by a certificate)\n", c.label.c_str(), solved, proven,
+                certified);
+  }
 }

@@ -50,10 +50,14 @@ class ClosedFormIk {
   // of the roll circle is reachable): the caller should then try the numeric solver.
   // Returns the number of candidates written. nearest_only: for a full pose or a roll on joint 6's
   // axis, only the first candidate (the nearest), found without solving the branches that cannot be
-  // it; the same first candidate as without (the others: call again without).
+  // it; the same first candidate as without (the others: call again without). `every_seed` (out, if
+  // given) is true when no candidate was found by a proof that holds whatever the seed (the roll
+  // certificates: no roll of the goal has a branch within the limits), so a caller may remember the
+  // refusal for the goal alone.
   using Vector6 = Eigen::Matrix<double, 6, 1>;
   int solve(const Eigen::Isometry3d& goal, const Eigen::VectorXd& seed, const Limits& limits, bool free_roll,
-            std::array<Vector6, 8>& candidates, bool& exhaustive, bool nearest_only = false) const;
+            std::array<Vector6, 8>& candidates, bool& exhaustive, bool nearest_only = false,
+            bool* every_seed = nullptr) const;
 
  private:
   ClosedFormIk() = default;

@@ -50,6 +50,9 @@ class KinematicsSolver {
   int last_attempts() const { return last_attempts_; }
   // The last ik call's answer came from the closed form (Robot::ik_solver "opw" or "ur").
   bool last_closed_form() const { return last_closed_form_; }
+  // The last ik call refused its goal by a proof that holds for every seed (may_reach, or the closed
+  // form's roll certificates), so the same goal is refused from any seed.
+  bool last_refused_for_every_seed() const { return last_refused_for_every_seed_; }
 
  private:
   struct Impl;
@@ -63,6 +66,7 @@ class KinematicsSolver {
   std::unique_ptr<Impl> impl_;
   int last_attempts_ = 0;
   bool last_closed_form_ = false;
+  bool last_refused_for_every_seed_ = false;
 };
 
 }  // namespace sensorplan
