@@ -79,6 +79,15 @@ double wrapped_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return std::sqrt(s);
 }
 
+// A camera goal in and around the workspace: a position in the cube of half-side `half`, any direction.
+Eigen::Isometry3d random_goal(std::mt19937_64& rng, double half) {
+  std::uniform_real_distribution<double> u(-half, half);
+  Eigen::Isometry3d goal = Eigen::Isometry3d::Identity();
+  goal.translation() << u(rng), u(rng), u(rng);
+  goal.linear() = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
+  return goal;
+}
+
 }  // namespace
 
 TEST(ClosedFormIk, DetectedFromGeometry) {
@@ -264,14 +273,9 @@ TEST(ClosedFormIk, RefusesUnreachableGoalsLikeTheNumericSolver) {
     const Robot numeric_robot = c.robot.with_ik_solver("numeric");
     KinematicsSolver numeric(numeric_robot);
     std::mt19937_64 rng(13);
-    std::uniform_real_distribution<double> u(-1.2, 1.2);
     int numeric_solved = 0, closed_solved = 0, missed = 0;
     for (int k = 0; k < 300; ++k) {
-      // Random camera goals in and around the workspace, any direction.
-      Eigen::Isometry3d goal = Eigen::Isometry3d::Identity();
-      goal.translation() << u(rng), u(rng), u(rng);
-      goal.linear() = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
-      (void)rng;
+      const Eigen::Isometry3d goal = random_goal(rng, 1.2);
       const Eigen::VectorXd seed = random_configuration(c.robot, rng);
       const auto a = closed.ik(goal, seed);
       const auto b = numeric.ik(goal, seed);
@@ -434,12 +438,9 @@ TEST(ClosedFormIk, RefusalsForEverySeedHoldFromOtherSeeds) {
     const Robot numeric_robot = c.robot.with_ik_solver("numeric");
     KinematicsSolver numeric(numeric_robot);
     std::mt19937_64 rng(29);
-    std::uniform_real_distribution<double> u(-0.9, 0.9);
     int proven = 0, certified = 0, solved = 0;
     for (int k = 0; k < 400; ++k) {
-      Eigen::Isometry3d goal = Eigen::Isometry3d::Identity();
-      goal.translation() << u(rng), u(rng), u(rng);
-      goal.linear() = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
+      const Eigen::Isometry3d goal = random_goal(rng, 0.9);
       const auto q = closed.ik(goal, random_configuration(c.robot, rng));
       solved += q.has_value();
       if (q) EXPECT_FALSE(closed.last_refused_for_every_seed()) << c.label;
